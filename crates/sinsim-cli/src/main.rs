@@ -72,6 +72,9 @@ enum Command {
         /// Do not draw the figures (trajectory, imu, errors as PNG and SVG).
         #[arg(long)]
         no_plots: bool,
+        /// Override the scenario's `[output] format` of the series files.
+        #[arg(long, value_parser = ["csv", "parquet"])]
+        format: Option<String>,
     },
     /// Apply a scenario's IMU error model to an increment file: writes OUT (same columns as imu_ideal.csv).
     Imu {
@@ -173,7 +176,20 @@ fn main() -> ExitCode {
             rate_hz,
             seed,
             no_plots,
-        } => run::run(scenario.as_deref(), &out, rate_hz, seed, !no_plots),
+            format,
+        } => run::run(
+            scenario.as_deref(),
+            &out,
+            run::Overrides {
+                rate_hz,
+                seed,
+                format: format.map(|f| {
+                    sinsim::scenario::OutputFormat::from_name(&f)
+                        .expect("clap admits only the known format names")
+                }),
+            },
+            !no_plots,
+        ),
         Command::Imu {
             input,
             scenario,

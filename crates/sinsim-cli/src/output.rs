@@ -1,10 +1,17 @@
-//! Output files: a directory whose files appear only when the whole run succeeded, and CSV writing with
-//! full f64 precision (shortest round-trip form).
+//! Output files: a directory whose files appear only when the whole run succeeded, CSV writing with
+//! full f64 precision (shortest round-trip form), and the same tables as Apache Parquet.
 
 use anyhow::{Context, Result};
+use parquet::basic::{Compression, Encoding, Repetition, Type as PhysicalType};
+use parquet::data_type::DoubleType;
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::Type;
+use sinsim::scenario::OutputFormat;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// An output directory whose files are written under temporary names and renamed into place by
 /// [`StagedDir::commit`]. Dropped without a commit, it removes what it wrote (and the directory, if it
@@ -112,5 +119,125 @@ impl<W: Write> CsvWriter<W> {
     pub fn finish(mut self) -> Result<W> {
         self.out.flush()?;
         Ok(self.out)
+    }
+}
+
+/// A table of f64 columns written as Apache Parquet: one `REQUIRED DOUBLE` column per name, rows
+/// buffered per column and flushed as a row group every [`ParquetTable::GROUP_ROWS`] rows, so memory
+/// stays bounded however long the run. Pages are Snappy-compressed (lossless; a reader needs no option).
+pub struct ParquetTable {
+    writer: SerializedFileWriter<BufWriter<File>>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl ParquetTable {
+    /// Rows per row group (at 14 columns, 3.7 MB of buffered values).
+    pub const GROUP_ROWS: usize = 32_768;
+
+    /// A table with the given column names, written to `out`.
+    pub fn new(out: BufWriter<File>, columns: &[&str]) -> Result<Self> {
+        let fields = columns
+            .iter()
+            .map(|name| {
+                Type::primitive_type_builder(name, PhysicalType::DOUBLE)
+                    .with_repetition(Repetition::REQUIRED)
+                    .build()
+                    .map(Arc::new)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let schema = Type::group_type_builder("sinsim")
+            .with_fields(fields)
+            .build()?;
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_dictionary_enabled(false)
+            .set_encoding(Encoding::BYTE_STREAM_SPLIT)
+            .set_created_by(format!("sinsim {}", env!("CARGO_PKG_VERSION")))
+            .build();
+        Ok(Self {
+            writer: SerializedFileWriter::new(out, Arc::new(schema), Arc::new(props))?,
+            columns: vec![Vec::with_capacity(Self::GROUP_ROWS); columns.len()],
+        })
+    }
+
+    /// Appends one row (`values.len()` must equal the number of columns).
+    #[inline]
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        debug_assert_eq!(values.len(), self.columns.len());
+        for (c, v) in self.columns.iter_mut().zip(values) {
+            c.push(*v);
+        }
+        if self.columns[0].len() >= Self::GROUP_ROWS {
+            self.flush_group()?;
+        }
+        Ok(())
+    }
+
+    fn flush_group(&mut self) -> Result<()> {
+        if self.columns[0].is_empty() {
+            return Ok(());
+        }
+        let mut group = self.writer.next_row_group()?;
+        for values in &mut self.columns {
+            let mut col = group
+                .next_column()?
+                .context("parquet schema has fewer columns than the table")?;
+            col.typed::<DoubleType>().write_batch(values, None, None)?;
+            col.close()?;
+            values.clear();
+        }
+        group.close()?;
+        Ok(())
+    }
+
+    /// Writes the last row group and the file footer.
+    pub fn finish(mut self) -> Result<()> {
+        self.flush_group()?;
+        let mut out = self.writer.into_inner()?;
+        out.flush()?;
+        Ok(())
+    }
+}
+
+/// A series file in the format the scenario asked for.
+pub enum TableWriter {
+    /// `.csv`.
+    Csv(CsvWriter<BufWriter<File>>),
+    /// `.parquet`.
+    Parquet(Box<ParquetTable>),
+}
+
+impl TableWriter {
+    /// Opens `{stem}.{ext}` in `dir` with the given columns.
+    pub fn create(
+        dir: &mut StagedDir,
+        stem: &str,
+        format: OutputFormat,
+        columns: &[&str],
+    ) -> Result<Self> {
+        let out = dir.file(&format!("{stem}.{}", format.name()))?;
+        Ok(match format {
+            OutputFormat::Csv => TableWriter::Csv(CsvWriter::new(out, columns)?),
+            OutputFormat::Parquet => {
+                TableWriter::Parquet(Box::new(ParquetTable::new(out, columns)?))
+            }
+        })
+    }
+
+    /// Writes one row.
+    #[inline]
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        match self {
+            TableWriter::Csv(w) => w.row(values),
+            TableWriter::Parquet(w) => w.row(values),
+        }
+    }
+
+    /// Completes the file.
+    pub fn finish(self) -> Result<()> {
+        match self {
+            TableWriter::Csv(w) => w.finish().map(drop),
+            TableWriter::Parquet(w) => w.finish(),
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! `sinsim run`: stream the truth and the ideal IMU into CSV files and write a JSON summary.
 
 use crate::figures::Recorder;
-use crate::output::{CsvWriter, StagedDir};
+use crate::output::{StagedDir, TableWriter};
 use crate::{load_scenario, Failure};
 use anyhow::Context;
 use serde::Serialize;
@@ -11,7 +11,7 @@ use sinsim::imu::units::{DEG_PER_HOUR, MILLI_G};
 use sinsim::motion::MotionPlan;
 use sinsim::nav::{VelocityRotation, Vertical};
 use sinsim::pipeline::Pipeline;
-use sinsim::scenario::{OutputFile, Scenario, OUTPUT_FILES};
+use sinsim::scenario::{OutputFile, OutputFormat, Scenario, OUTPUT_FILES};
 use sinsim::trajectory::{ImuIncrement, TruthState};
 use std::io::Write;
 use std::path::Path;
@@ -246,15 +246,34 @@ struct ImuErrorsJson {
     turn_on_bias_accel_mg: [f64; 3],
 }
 
+/// Command-line settings that replace the scenario's own.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Overrides {
+    /// IMU rate [Hz] (`--rate-hz`).
+    pub rate_hz: Option<f64>,
+    /// Noise seed (`--seed`).
+    pub seed: Option<u64>,
+    /// Series file format (`--format`).
+    pub format: Option<OutputFormat>,
+}
+
+/// `sinsim run`: simulates the scenario and writes its files into `out`.
 pub fn run(
     scenario: Option<&Path>,
     out: &Path,
-    rate_hz: Option<f64>,
-    seed: Option<u64>,
+    overrides: Overrides,
     plots: bool,
 ) -> Result<(), Failure> {
     let started = Instant::now();
-    let scenario = load_scenario(scenario)?;
+    let Overrides {
+        rate_hz,
+        seed,
+        format,
+    } = overrides;
+    let mut scenario = load_scenario(scenario)?;
+    if let Some(f) = format {
+        scenario.output.format = f;
+    }
     let rate = match rate_hz {
         Some(r) if !(r.is_finite() && r > 0.0 && r <= 100_000.0) => {
             return Err(Failure::Input(format!(
@@ -278,23 +297,18 @@ pub fn run(
 
     let mut dir = StagedDir::create(out)?;
     let o = &scenario.output;
-    let open = |dir: &mut StagedDir, file: OutputFile, name: &str, cols: &[&str]| {
+    let open = |dir: &mut StagedDir, file: OutputFile, stem: &str, cols: &[&str]| {
         if o.writes(file) {
-            Ok::<_, Failure>(Some(CsvWriter::new(dir.file(name)?, cols)?))
+            Ok::<_, Failure>(Some(TableWriter::create(dir, stem, o.format, cols)?))
         } else {
             Ok(None)
         }
     };
-    let mut truth_csv = open(&mut dir, OutputFile::Truth, "truth.csv", &TRUTH_COLUMNS)?;
-    let mut imu_csv = open(
-        &mut dir,
-        OutputFile::ImuIdeal,
-        "imu_ideal.csv",
-        &IMU_COLUMNS,
-    )?;
-    let mut err_csv = open(&mut dir, OutputFile::Imu, "imu.csv", &IMU_COLUMNS)?;
-    let mut nav_csv = open(&mut dir, OutputFile::Nav, "nav.csv", &TRUTH_COLUMNS)?;
-    let mut errors_csv = open(&mut dir, OutputFile::Errors, "errors.csv", &ERROR_COLUMNS)?;
+    let mut truth_csv = open(&mut dir, OutputFile::Truth, "truth", &TRUTH_COLUMNS)?;
+    let mut imu_csv = open(&mut dir, OutputFile::ImuIdeal, "imu_ideal", &IMU_COLUMNS)?;
+    let mut err_csv = open(&mut dir, OutputFile::Imu, "imu", &IMU_COLUMNS)?;
+    let mut nav_csv = open(&mut dir, OutputFile::Nav, "nav", &TRUTH_COLUMNS)?;
+    let mut errors_csv = open(&mut dir, OutputFile::Errors, "errors", &ERROR_COLUMNS)?;
     // Thinning of the stored series: every `sample_every`-th sample (the IMU files sum the increments
     // over the skipped samples, so they stay exact increment files at the lower rate) and every
     // `update_every`-th update. Statistics (Table 2, final errors) use every sample.
@@ -388,7 +402,7 @@ pub fn run(
     let mut files: Vec<String> = OUTPUT_FILES
         .iter()
         .filter(|(_, f)| o.writes(*f))
-        .map(|(k, _)| format!("{k}.csv"))
+        .map(|(k, _)| format!("{k}.{}", o.format.name()))
         .chain(std::iter::once("summary.json".to_string()))
         .collect();
     if let Some(r) = recorder {

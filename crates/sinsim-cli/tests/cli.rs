@@ -907,3 +907,126 @@ fn montecarlo_is_thread_independent() {
     assert_eq!(o.status.code(), Some(2));
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Reads a Parquet file of f64 columns into (column names, rows) with the parquet crate's own reader.
+fn read_parquet(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+    let reader = SerializedFileReader::new(fs::File::open(p).unwrap()).unwrap();
+    let names = reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    let rows = reader
+        .get_row_iter(None)
+        .unwrap()
+        .map(|r| {
+            let r = r.unwrap();
+            (0..r.len()).map(|i| r.get_double(i).unwrap()).collect()
+        })
+        .collect();
+    (names, rows)
+}
+
+/// `[output] format = "parquet"` (and `--format parquet`) writes the same tables as CSV, value for value:
+/// same column names, same row count (over more than one row group), bit-identical doubles. When Python
+/// has pandas and pyarrow (CI installs them), pandas' own reader must agree too: that is the promise
+/// that numpy/pandas/MATLAB read the files without custom code.
+#[test]
+fn parquet_output_equals_csv_bit_for_bit() {
+    let dir = tmp("parquet");
+    // 345 s uniform, then the 3 s turn with 1 s roll-in and roll-out: 350 s at 100 Hz, 35 001 truth rows,
+    // more than one row group of 32 768.
+    let text = BASE
+        .replace("rate_hz = 100.0", "rate_hz = 100.0\npreset = \"tactical\"")
+        .replace("duration_s = 2.0", "duration_s = 345.0");
+    let scen = write(&dir, &text);
+    let csv = dir.join("csv");
+    let pq = dir.join("pq");
+    for (out, extra) in [(&csv, None), (&pq, Some("parquet"))] {
+        let mut args = vec!["run", &scen, "--no-plots", "--out", out.to_str().unwrap()];
+        if let Some(f) = extra {
+            args.extend(["--format", f]);
+        }
+        let o = sinsim(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for stem in ["truth", "imu_ideal", "imu", "nav", "errors"] {
+        assert!(!pq.join(format!("{stem}.csv")).exists());
+        let text = fs::read_to_string(csv.join(format!("{stem}.csv"))).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        let (names, prows) = read_parquet(&pq.join(format!("{stem}.parquet")));
+        assert_eq!(names, header, "{stem}");
+        assert_eq!(prows.len(), rows.len(), "{stem}");
+        for (a, b) in prows.iter().zip(&rows) {
+            assert!(
+                a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{stem}: {a:?} vs {b:?}"
+            );
+        }
+    }
+    assert_eq!(read_parquet(&pq.join("truth.parquet")).1.len(), 35_001);
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(pq.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["files"][0], "truth.parquet");
+
+    let have_pandas = Command::new("python3")
+        .args(["-c", "import pandas, pyarrow"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if have_pandas {
+        let check = format!(
+            "import pandas as pd, sys\n\
+             for s in ['truth', 'imu_ideal', 'imu', 'nav', 'errors']:\n\
+             \x20   a = pd.read_parquet('{p}/' + s + '.parquet')\n\
+             \x20   b = pd.read_csv('{c}/' + s + '.csv', engine='python')\n\
+             \x20   assert list(a.columns) == list(b.columns), s\n\
+             \x20   assert (a.dtypes == 'float64').all(), s\n\
+             \x20   assert a.shape == b.shape and (a.values == b.values).all(), s\n",
+            p = pq.display(),
+            c = csv.display()
+        );
+        let o = Command::new("python3")
+            .args(["-c", &check])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    } else {
+        eprintln!("pandas/pyarrow not installed: skipping the pandas cross-check");
+    }
+
+    // The scenario key, and a bad format name.
+    let by_key = dir.join("key");
+    fs::write(
+        dir.join("key.toml"),
+        format!("{BASE}[output]\nformat = \"parquet\"\nfiles = [\"errors\"]\n"),
+    )
+    .unwrap();
+    let o = sinsim(&[
+        "run",
+        dir.join("key.toml").to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        by_key.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 7 s (2 s, then the 3 s turn with 1 s roll-in and roll-out) at 100 Hz, 2 sub-samples: 350 updates.
+    assert_eq!(
+        read_parquet(&by_key.join("errors.parquet")).1.len(),
+        1 + 350
+    );
+    bad(
+        "format",
+        &format!("{BASE}[output]\nformat = \"hdf5\"\n"),
+        &["[output] format `hdf5` is unknown; allowed: csv, parquet"],
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}

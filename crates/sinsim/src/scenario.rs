@@ -83,6 +83,8 @@ struct RawOutput {
     rate_hz: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     files: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    format: Option<String>,
 }
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
@@ -220,6 +222,43 @@ pub struct OutputSettings {
     pub thinning: Thinning,
     /// Which series files are written (`summary.json` always is).
     pub files: Vec<OutputFile>,
+    /// The format of the series files.
+    pub format: OutputFormat,
+}
+
+/// The format of the series files (`[output] format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputFormat {
+    /// Comma-separated text with a header row, every value in its shortest round-trip form (`.csv`).
+    #[default]
+    Csv,
+    /// Apache Parquet: one column of IEEE doubles per CSV column, same names (`.parquet`).
+    Parquet,
+}
+
+impl OutputFormat {
+    /// The formats by name, as `[output] format` and `--format` spell them.
+    pub const ALL: [(&'static str, OutputFormat); 2] = [
+        ("csv", OutputFormat::Csv),
+        ("parquet", OutputFormat::Parquet),
+    ];
+
+    /// The format named `name`, or an error message listing the allowed names.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .find(|(k, _)| *k == name)
+            .map(|(_, f)| *f)
+            .ok_or_else(|| format!("format `{name}` is unknown; allowed: csv, parquet"))
+    }
+
+    /// The name (`csv`, `parquet`), which is also the file extension.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutputFormat::Csv => "csv",
+            OutputFormat::Parquet => "parquet",
+        }
+    }
 }
 
 /// How the stored series are thinned (`[output] decimate` or `rate_hz`).
@@ -279,6 +318,7 @@ impl Default for OutputSettings {
             times_s: PAPER_TIMES_S.to_vec(),
             thinning: Thinning::Every(1),
             files: OUTPUT_FILES.iter().map(|(_, f)| *f).collect(),
+            format: OutputFormat::Csv,
         }
     }
 }
@@ -753,10 +793,16 @@ impl Scenario {
                         })
                         .collect::<Result<Vec<_>, _>>()?,
                 };
+                let format = match ro.format {
+                    None => OutputFormat::Csv,
+                    Some(f) => OutputFormat::from_name(&f)
+                        .map_err(|m| ctx.err(l, None, format!("[output] {m}")))?,
+                };
                 OutputSettings {
                     times_s: times,
                     thinning,
                     files,
+                    format,
                 }
             }
         };
@@ -820,6 +866,8 @@ impl Scenario {
                         })
                         .collect(),
                 ),
+                format: (self.output.format != OutputFormat::Csv)
+                    .then(|| self.output.format.name().to_string()),
             }),
             segments: self
                 .segments
@@ -1171,6 +1219,20 @@ euler_rate_dps = [1, 0, -2]
             seg.line = None;
         }
         assert_eq!(back, orig);
+    }
+
+    #[test]
+    fn output_settings_round_trip() {
+        let text = format!(
+            "{GOOD}[output]\nrate_hz = 10\nfiles = [\"nav\", \"errors\"]\nformat = \"parquet\"\ntimes_s = [60, 5]\n"
+        );
+        let s = Scenario::from_toml_str(&text, "out.toml").unwrap();
+        assert_eq!(s.output.format, OutputFormat::Parquet);
+        assert_eq!(s.output.thinning, Thinning::Rate(10.0));
+        assert_eq!(s.output.files, [OutputFile::Nav, OutputFile::Errors]);
+        assert_eq!(s.output.times_s, [5.0, 60.0]);
+        let back = Scenario::from_toml_str(&s.to_toml_string(), "out.toml").unwrap();
+        assert_eq!(back.output, s.output);
     }
 
     fn err(text: &str) -> ScenarioError {
