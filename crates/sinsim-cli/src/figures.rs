@@ -63,7 +63,7 @@ impl Recorder {
 
     /// Records one sample (truth at its end, measured increments over it).
     pub fn sample(&mut self, truth: &TruthState, imu: &ImuIncrement) {
-        if self.samples % self.every_sample == 0 {
+        if self.samples.is_multiple_of(self.every_sample) {
             let p = self.en_km(truth);
             self.map[0].push(p);
             self.height.push((truth.t, truth.height));
@@ -79,7 +79,7 @@ impl Recorder {
     /// Counts one navigation update and says whether its error should be recorded (so that the caller
     /// computes errors only for the kept points).
     pub fn error_due(&mut self) -> bool {
-        let due = self.updates % self.every_update == 0;
+        let due = self.updates.is_multiple_of(self.every_update);
         self.updates += 1;
         due
     }

@@ -356,7 +356,7 @@ fn equator_static_errors(imu_keys: &str) -> Vec<NavError> {
     let plan = MotionPlan::new(&s).unwrap();
     Pipeline::new(&s, &plan, 50.0, s.seed)
         .filter_map(|step| step.unwrap().update)
-        .filter(|u| (u.nav.t * 25.0).round() as u64 % 250 == 0)
+        .filter(|u| ((u.nav.t * 25.0).round() as u64).is_multiple_of(250))
         .map(|u| u.error())
         .collect()
 }

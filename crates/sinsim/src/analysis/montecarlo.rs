@@ -111,7 +111,7 @@ fn one_run(
     for step in p {
         if let Some(u) = step?.update {
             k += 1;
-            if k % every == 0 {
+            if k.is_multiple_of(every) {
                 times.push(u.nav.t);
                 series.push(components(&u.error()));
             }

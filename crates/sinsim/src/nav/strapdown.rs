@@ -298,7 +298,7 @@ impl Strapdown {
         // changes it by ~1e-11 rad only where the acceleration jumps); its Earth quantities are reused by
         // both passes, with the inverse radii precomputed (no divisions in the passes).
         let (sin0, cos0, inv_m0) = match self.carried.take() {
-            Some(c) if self.updates % LOCAL_REFRESH != 0 => c,
+            Some(c) if !self.updates.is_multiple_of(LOCAL_REFRESH) => c,
             _ => {
                 let l = Local::new(s0.lat, s0.height);
                 (l.sin_lat, l.cos_lat, 1.0 / (l.rm + s0.height))
