@@ -1,15 +1,19 @@
-//! `sinsim bench`: samples per second of the truth + ideal-IMU generator, and of generation plus CSV
-//! formatting, as medians of several runs on one core.
+//! `sinsim bench`: samples per second of every stage of the pipeline (truth + ideal-IMU generation, CSV
+//! and Parquet encoding, error injection, navigation) and of the whole pipeline, as medians of several
+//! runs on one core. Stages after the generator are timed on blocks of generated samples, so the memory
+//! stays bounded and a 24-hour scenario can be measured as well as the paper's.
 
-use crate::output::CsvWriter;
+use crate::output::{CsvWriter, ParquetTable};
 use crate::run::{imu_row, truth_row, IMU_COLUMNS, TRUTH_COLUMNS};
 use crate::{load_scenario, Failure};
 use sinsim::imu::units::*;
 use sinsim::imu::{ErrorInjector, ImuErrorModel};
 use sinsim::motion::MotionPlan;
-use sinsim::trajectory::TruthGenerator;
+use sinsim::nav::{NavConfig, NavState, Strapdown, VelocityRotation};
+use sinsim::pipeline::Pipeline;
+use sinsim::trajectory::{Sample, TruthGenerator};
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -32,131 +36,172 @@ fn full_model() -> ImuErrorModel {
     m
 }
 
+/// Samples per block for the stages timed after the generator (a multiple of every sub-sample count).
+const BLOCK: usize = 60 * 1024;
+
+/// The stages, in the order printed.
+const STAGES: [&str; 7] = [
+    "truth + ideal IMU generation",
+    "CSV encoding of truth + ideal IMU",
+    "Parquet encoding of truth + ideal IMU",
+    "error injection, scenario preset",
+    "error injection, full model",
+    "navigation, exact rotation",
+    "navigation, second-order rotation",
+];
+
+fn timed(total: &mut Duration, f: impl FnOnce() -> Result<(), Failure>) -> Result<(), Failure> {
+    let t = Instant::now();
+    f()?;
+    *total += t.elapsed();
+    Ok(())
+}
+
+/// `sinsim bench [SCENARIO] --repeat N`.
 pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
     if repeat == 0 {
         return Err(Failure::Input("--repeat must be at least 1".into()));
     }
     let scenario = load_scenario(path)?;
-    let mut checksum = 0.0;
     let plan = MotionPlan::new(&scenario)?;
     let rate = scenario.imu.rate_hz;
     let n = TruthGenerator::new(&plan, rate).sample_count();
+    let n_sub = scenario.nav.config.subsamples;
     say!(
-        "{}: {} samples at {} Hz, {} runs each (median)",
+        "{}: {} samples at {} Hz ({} s), {} runs each (median), one core",
         scenario.name,
         n,
         rate,
+        plan.duration(),
         repeat
     );
-
-    let mut gen_rates = Vec::new();
-    for _ in 0..repeat + 1 {
+    let bad = |e: sinsim::trajectory::TrajectoryError| Failure::Input(e.to_string());
+    let mut checksum = 0.0;
+    // Warm-up: caches, page faults, CPU frequency.
+    for s in TruthGenerator::new(&plan, rate).take(200_000) {
+        checksum += s.map_err(bad)?.truth.lat;
+    }
+    let full = full_model();
+    let nav_config = |rotation| NavConfig {
+        velocity_rotation: rotation,
+        ..scenario.nav.config
+    };
+    let start = NavState::from_truth(&TruthGenerator::new(&plan, rate).initial());
+    let mut stage_rates: Vec<Vec<f64>> = vec![Vec::new(); STAGES.len()];
+    let mut pipeline_rates: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..repeat {
+        // The generator alone.
         let t = Instant::now();
         for s in TruthGenerator::new(&plan, rate) {
-            let s = s.map_err(|e| Failure::Input(e.to_string()))?;
+            let s = s.map_err(bad)?;
             checksum += s.imu.dvel.z() + s.truth.lat;
         }
-        gen_rates.push(n as f64 / t.elapsed().as_secs_f64());
-    }
-    gen_rates.remove(0); // warm-up
-    let mut csv_rates = Vec::new();
-    for _ in 0..repeat {
-        let t = Instant::now();
-        let mut truth = CsvWriter::new(std::io::sink(), &TRUTH_COLUMNS)?;
-        let mut imu = CsvWriter::new(std::io::sink(), &IMU_COLUMNS)?;
-        for s in TruthGenerator::new(&plan, rate) {
-            let s = s.map_err(|e| Failure::Input(e.to_string()))?;
-            truth.row(&truth_row(&s.truth))?;
-            imu.row(&imu_row(&s.imu))?;
-        }
-        csv_rates.push(n as f64 / t.elapsed().as_secs_f64());
-    }
-    say!(
-        "  truth + ideal IMU:               {:>8.3} M samples/s  ({:.1} ms per run)",
-        median(gen_rates.clone()) / 1e6,
-        n as f64 / median(gen_rates) * 1e3
-    );
-    say!(
-        "  ... + CSV formatting (no disk):  {:>8.3} M samples/s  ({:.1} ms per run)",
-        median(csv_rates.clone()) / 1e6,
-        n as f64 / median(csv_rates) * 1e3
-    );
-    // Error injection alone, on increments generated once: the scenario's model, and the full model
-    // (every term on, every axis).
-    let ideal: Vec<_> = TruthGenerator::new(&plan, rate)
-        .map(|s| s.map(|s| s.imu))
-        .collect::<Result<_, _>>()
-        .map_err(|e| Failure::Input(e.to_string()))?;
-    let full = full_model();
-    for (name, model) in [
-        (
-            format!("preset {}", scenario.imu.preset.name()),
-            &scenario.imu.errors,
-        ),
-        ("full model (all terms)".to_string(), &full),
-    ] {
-        let mut rates = Vec::new();
-        for _ in 0..repeat {
-            let t = Instant::now();
-            let mut inj = ErrorInjector::new(model, scenario.seed);
-            for s in &ideal {
-                checksum += inj.apply(s).dvel.y();
+        stage_rates[0].push(n as f64 / t.elapsed().as_secs_f64());
+
+        // Every later stage on blocks of generated samples (the generation not timed).
+        let mut spent = [Duration::ZERO; STAGES.len()];
+        let mut truth_csv = CsvWriter::new(std::io::sink(), &TRUTH_COLUMNS)?;
+        let mut imu_csv = CsvWriter::new(std::io::sink(), &IMU_COLUMNS)?;
+        let mut truth_pq = ParquetTable::new(std::io::sink(), &TRUTH_COLUMNS)?;
+        let mut imu_pq = ParquetTable::new(std::io::sink(), &IMU_COLUMNS)?;
+        let mut preset = ErrorInjector::new(&scenario.imu.errors, scenario.seed);
+        let mut all_terms = ErrorInjector::new(&full, scenario.seed);
+        let mut nav_exact = Strapdown::new(start, nav_config(VelocityRotation::Exact));
+        let mut nav_second = Strapdown::new(start, nav_config(VelocityRotation::SecondOrder));
+        let mut generator = TruthGenerator::new(&plan, rate);
+        let mut block: Vec<Sample> = Vec::with_capacity(BLOCK);
+        let mut ideal = Vec::with_capacity(BLOCK);
+        loop {
+            block.clear();
+            for s in generator.by_ref().take(BLOCK) {
+                block.push(s.map_err(bad)?);
             }
-            rates.push(n as f64 / t.elapsed().as_secs_f64());
+            if block.is_empty() {
+                break;
+            }
+            ideal.clear();
+            ideal.extend(block.iter().map(|s| s.imu));
+            timed(&mut spent[1], || {
+                for s in &block {
+                    truth_csv.row(&truth_row(&s.truth))?;
+                    imu_csv.row(&imu_row(&s.imu))?;
+                }
+                Ok(())
+            })?;
+            timed(&mut spent[2], || {
+                for s in &block {
+                    truth_pq.row(&truth_row(&s.truth))?;
+                    imu_pq.row(&imu_row(&s.imu))?;
+                }
+                Ok(())
+            })?;
+            for (k, inj) in [(3, &mut preset), (4, &mut all_terms)] {
+                timed(&mut spent[k], || {
+                    for s in &ideal {
+                        checksum += inj.apply(s).dvel.y();
+                    }
+                    Ok(())
+                })?;
+            }
+            for (k, nav) in [(5, &mut nav_exact), (6, &mut nav_second)] {
+                timed(&mut spent[k], || {
+                    for chunk in ideal.chunks_exact(n_sub) {
+                        nav.update(chunk);
+                    }
+                    Ok(())
+                })?;
+            }
         }
-        say!(
-            "  error injection, {name:23} {:>8.3} M samples/s",
-            median(rates) / 1e6
-        );
+        timed(&mut spent[2], || {
+            truth_pq.finish()?;
+            imu_pq.finish()?;
+            Ok(())
+        })?;
+        checksum += nav_exact.state().lat + nav_second.state().lat;
+        for k in 1..STAGES.len() {
+            let count = if k >= 5 { n / n_sub as u64 } else { n };
+            stage_rates[k].push(count as f64 / spent[k].as_secs_f64());
+        }
+
+        // The whole pipeline: truth, errors, navigation, and the error against the truth either at 1 Hz
+        // (what `sinsim run` with decimated output and `sinsim montecarlo` compute) or at every update.
+        for (k, stride) in [(0, (rate / n_sub as f64).round().max(1.0) as u64), (1, 1)] {
+            let t = Instant::now();
+            let mut updates = 0u64;
+            for step in Pipeline::new(&scenario, &plan, rate, scenario.seed) {
+                let step = step.map_err(|e| Failure::Input(e.to_string()))?;
+                if let Some(u) = step.update {
+                    updates += 1;
+                    if updates.is_multiple_of(stride) {
+                        checksum += u.error().horizontal;
+                    }
+                }
+            }
+            pipeline_rates[k].push(n as f64 / t.elapsed().as_secs_f64());
+        }
     }
-    // Navigation alone on the ideal increments (updates per second), and the whole pipeline without files.
-    for (name, rotation) in [
-        ("exact rotation", sinsim::nav::VelocityRotation::Exact),
-        (
-            "second-order rotation",
-            sinsim::nav::VelocityRotation::SecondOrder,
-        ),
-    ] {
-        let config = sinsim::nav::NavConfig {
-            velocity_rotation: rotation,
-            ..scenario.nav.config
+    for (k, (name, rates)) in STAGES.iter().zip(stage_rates).enumerate() {
+        let unit = if k >= 5 {
+            format!("M updates/s ({n_sub} sub-samples)")
+        } else {
+            "M samples/s".to_string()
         };
-        let n_sub = config.subsamples;
-        let updates = ideal.len() / n_sub;
-        let start = TruthGenerator::new(&plan, rate).initial();
-        let mut rates = Vec::new();
-        for _ in 0..repeat {
-            let t = Instant::now();
-            let mut nav =
-                sinsim::nav::Strapdown::new(sinsim::nav::NavState::from_truth(&start), config);
-            for chunk in ideal.chunks_exact(n_sub) {
-                nav.update(chunk);
-            }
-            checksum += nav.state().lat;
-            rates.push(updates as f64 / t.elapsed().as_secs_f64());
-        }
-        let best = rates.iter().copied().fold(0.0, f64::max);
+        say!("  {name:44} {:>8.3} {unit}", median(rates) / 1e6);
+    }
+    for (name, rates) in [
+        "whole pipeline, error vs truth at 1 Hz",
+        "whole pipeline, error vs truth every update",
+    ]
+    .iter()
+    .zip(pipeline_rates)
+    {
+        let p = median(rates);
         say!(
-            "  navigation ({n_sub} sub-samples, {name:21}) {:>8.3} M updates/s (best {:.3})",
-            median(rates) / 1e6,
-            best / 1e6
+            "  {name:44} {:>8.3} M samples/s  ({:.3} s per run)",
+            p / 1e6,
+            n as f64 / p
         );
     }
-    let mut rates = Vec::new();
-    for _ in 0..repeat {
-        let t = Instant::now();
-        for step in sinsim::pipeline::Pipeline::new(&scenario, &plan, rate, scenario.seed) {
-            let step = step.map_err(|e| Failure::Input(e.to_string()))?;
-            if let Some(u) = step.update {
-                checksum += u.error().horizontal;
-            }
-        }
-        rates.push(n as f64 / t.elapsed().as_secs_f64());
-    }
-    say!(
-        "  whole pipeline (truth, errors, navigation, error vs truth; no files) {:>6.3} M samples/s",
-        median(rates) / 1e6
-    );
     // Printed so the optimizer cannot drop the work.
     say!("  (checksum {checksum:.6e})");
     Ok(())

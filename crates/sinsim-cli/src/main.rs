@@ -20,6 +20,7 @@ mod montecarlo;
 mod nav;
 mod output;
 mod plot;
+mod resources;
 mod run;
 
 use clap::{Parser, Subcommand};

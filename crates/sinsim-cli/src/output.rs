@@ -125,17 +125,17 @@ impl<W: Write> CsvWriter<W> {
 /// A table of f64 columns written as Apache Parquet: one `REQUIRED DOUBLE` column per name, rows
 /// buffered per column and flushed as a row group every [`ParquetTable::GROUP_ROWS`] rows, so memory
 /// stays bounded however long the run. Pages are Snappy-compressed (lossless; a reader needs no option).
-pub struct ParquetTable {
-    writer: SerializedFileWriter<BufWriter<File>>,
+pub struct ParquetTable<W: Write + Send> {
+    writer: SerializedFileWriter<W>,
     columns: Vec<Vec<f64>>,
 }
 
-impl ParquetTable {
+impl<W: Write + Send> ParquetTable<W> {
     /// Rows per row group (at 14 columns, 3.7 MB of buffered values).
     pub const GROUP_ROWS: usize = 32_768;
 
     /// A table with the given column names, written to `out`.
-    pub fn new(out: BufWriter<File>, columns: &[&str]) -> Result<Self> {
+    pub fn new(out: W, columns: &[&str]) -> Result<Self> {
         let fields = columns
             .iter()
             .map(|name| {
@@ -204,7 +204,7 @@ pub enum TableWriter {
     /// `.csv`.
     Csv(CsvWriter<BufWriter<File>>),
     /// `.parquet`.
-    Parquet(Box<ParquetTable>),
+    Parquet(Box<ParquetTable<BufWriter<File>>>),
 }
 
 impl TableWriter {

@@ -234,6 +234,9 @@ struct Summary {
     imu_errors: ImuErrorsJson,
     files: Vec<String>,
     timeline: Vec<SegmentJson>,
+    /// Wall time of the run [s] and the process's peak resident memory [bytes] (null where unknown).
+    wall_s: f64,
+    peak_rss_bytes: Option<u64>,
 }
 
 #[derive(Serialize)]
@@ -456,6 +459,8 @@ pub fn run(
                 distance_m: s.distance_m,
             })
             .collect(),
+        wall_s: started.elapsed().as_secs_f64(),
+        peak_rss_bytes: crate::resources::peak_rss_bytes(),
     };
     let mut f = dir.file("summary.json")?;
     serde_json::to_writer_pretty(&mut f, &summary).context("writing summary.json")?;

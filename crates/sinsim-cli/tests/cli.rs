@@ -1030,3 +1030,50 @@ fn parquet_output_equals_csv_bit_for_bit() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An hour at 200 Hz (720 000 samples, tactical IMU, figures on, series kept at 1 Hz) uses no more memory
+/// than six minutes of the same: the pipeline streams, and only the requested outputs are kept. Memory is
+/// read as the process's peak RSS (`summary.json` `peak_rss_bytes`, Linux `VmHWM`), the stored rows are
+/// counted; nothing is timed.
+#[test]
+fn an_hour_at_200_hz_runs_in_bounded_memory() {
+    let dir = tmp("hour");
+    let run = |seconds: f64| {
+        let text = BASE
+            .replace("rate_hz = 100.0", "rate_hz = 200.0\npreset = \"tactical\"")
+            .replace(
+                "duration_s = 2.0",
+                &format!("duration_s = {}", seconds - 5.0),
+            )
+            + "[output]\nrate_hz = 1\n";
+        let p = dir.join(format!("{seconds}.toml"));
+        fs::write(&p, text).unwrap();
+        let out = dir.join(format!("out{seconds}"));
+        let o = sinsim(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["samples"], (seconds * 200.0).round() as u64);
+        let rows = fs::read_to_string(out.join("errors.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            - 1;
+        // The initial row and one per second.
+        assert_eq!(rows, 1 + seconds as usize, "{seconds} s");
+        summary["peak_rss_bytes"].as_u64()
+    };
+    // Wall clocks and the figures' fixed point budgets make the short run's peak a fair baseline.
+    let (short, long) = (run(360.0), run(3600.0));
+    match (short, long) {
+        (Some(short), Some(long)) => {
+            assert!(long < 100 << 20, "peak RSS {long} bytes for one hour");
+            assert!(
+                long < short + (4 << 20),
+                "an hour took {long} bytes at peak, six minutes {short}: memory grows with the run"
+            );
+        }
+        _ => eprintln!("peak RSS not reported on this system: only the stored rows were checked"),
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
