@@ -1,5 +1,6 @@
 //! Analysis of IMU data and navigation errors.
 
 pub mod allan;
+pub mod covariance;
 pub mod errors;
 pub mod montecarlo;
