@@ -110,3 +110,87 @@ fn monte_carlo_sigma_agrees_with_the_linear_covariance() {
     let last = cov.std.last().unwrap();
     assert!(last[6] > 10.0 && last[0] > 1e-5, "{last:?}");
 }
+
+/// The covariance tool's mean is the linear error model driven by the deterministic sensor errors; at rest
+/// at 45° latitude (Foucault coupling on), with gyro biases on all three axes, an accelerometer bias and
+/// initial misalignments, it must follow the full nonlinear simulation over 2 h. Measured: misfits of
+/// 2.5e-4 to 1.1e-3 of each attitude and horizontal component's largest value, 4–5e-3 for the vertical
+/// velocity and height (small, and driven by the Coriolis term of the East velocity error); the model is
+/// first order in the errors and drops the radii's change with latitude. Asserted to 1 % and 2 %.
+#[test]
+fn covariance_mean_follows_the_nonlinear_simulation_at_rest() {
+    use sinsim::pipeline::Pipeline;
+    let text = r#"
+[initial]
+lat_deg = 45.0
+lon_deg = 10.0
+height_m = 0.0
+[imu]
+rate_hz = 20.0
+[imu.gyro]
+bias_dph = [0.02, -0.01, 0.03]
+[imu.accel]
+bias_ug = [50, -30, 0]
+[nav]
+vertical = "damped"
+[nav.initial_error]
+attitude_arcsec = [10, -5, 60]
+[[segment]]
+kind = "static"
+duration_s = 7200
+"#;
+    let s = Scenario::from_toml_str(text, "static45").unwrap();
+    let plan = MotionPlan::new(&s).unwrap();
+    let every = 100; // 10 s at 10 Hz updates
+    let cov = covariance(&s, &plan, 20.0, every, 1.0).unwrap();
+    let mut sim = Vec::new();
+    let mut k = 0u64;
+    for step in Pipeline::new(&s, &plan, 20.0, s.seed) {
+        if let Some(u) = step.unwrap().update {
+            k += 1;
+            if k.is_multiple_of(every) {
+                sim.push(u.error());
+            }
+        }
+    }
+    assert_eq!(sim.len() + 1, cov.times.len());
+    let value = |e: &sinsim::analysis::errors::NavError| {
+        [
+            e.attitude[0],
+            e.attitude[1],
+            e.attitude[2],
+            e.velocity[0],
+            e.velocity[1],
+            e.velocity[2],
+            e.position[0],
+            e.position[1],
+            e.position[2],
+        ]
+    };
+    let mut largest = [0.0f64; 9];
+    let mut misfit = [0.0f64; 9];
+    for (e, m) in sim.iter().zip(&cov.mean[1..]) {
+        let v = value(e);
+        for c in 0..9 {
+            largest[c] = largest[c].max(v[c].abs());
+            misfit[c] = misfit[c].max((v[c] - m[c]).abs());
+        }
+    }
+    let rel: Vec<f64> = (0..9).map(|c| misfit[c] / largest[c].max(1e-12)).collect();
+    eprintln!(
+        "largest {:?}\nrelative misfit {:?}",
+        largest.map(|x| format!("{x:.2e}")),
+        rel.iter().map(|x| format!("{x:.1e}")).collect::<Vec<_>>()
+    );
+    // Horizontal position errors reach kilometres; the vertical one is held by the damping loop.
+    assert!(largest[6].max(largest[7]) > 100.0, "{largest:?}");
+    for c in 0..9 {
+        let tol = if c == 5 || c == 8 { 0.02 } else { 0.01 };
+        assert!(
+            rel[c] < tol,
+            "component {c}: misfit {} of {}",
+            misfit[c],
+            largest[c]
+        );
+    }
+}

@@ -519,3 +519,39 @@ fn gyro_bias_gives_the_schuler_oscillation() {
     assert!(worst_v < 0.01 * 2.0 * r * eps, "{worst_v}");
     assert!(worst_a < 0.02 * eps / ws, "{worst_a}");
 }
+
+/// Gyro bias with Earth-rate coupling: at rest on the equator with an Up gyro bias ε only, the heading
+/// error couples through the Earth rate Ω into the East tilt and the North channel. The linear error
+/// model reduces to z̈₁ = −(Ω² + ω_s²)z₁ − Ω²δL + Ωε, δL̈ = ω_s² z₁ (z₁ = φ_E), whose modes are Ω and
+/// ω_s ((λ² + Ω²)(λ² + ω_s²) = 0); from rest,
+///   δL(t) = (ε/Ω)·[1 − (ω_s² cos Ωt − Ω² cos ω_s t)/(ω_s² − Ω²)],   φ_U(t) = −(ε/Ω)·sin Ωt,
+/// so δp_N = (R_M+h)·δL grows as R·ε·Ω·t²/2 (584 m after 2 h for 0.01 °/h) and the heading error as −ε·t,
+/// bounded by the 24 h Earth-rate oscillation. Measured over 2 h: 542 m and 3.3e-4 rad at most, misfits
+/// 4.3e-6 m and 5e-13 rad (second order in the errors); asserted to 1e-5 of the amplitudes.
+#[test]
+fn up_gyro_bias_couples_through_the_earth_rate() {
+    let eps = 0.01 * sinsim::imu::units::DEG_PER_HOUR;
+    let w = sinsim::earth::OMEGA_IE;
+    let g = sinsim::earth::gravity(0.0, 0.0);
+    let r = sinsim::earth::meridian_radius(0.0);
+    let ws2 = g / r;
+    let (mut worst_p, mut worst_a, mut max_p, mut max_a) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for e in equator_static_errors("[imu.gyro]\nbias_dph = [0, 0, 0.01]") {
+        let t = e.t;
+        let dl = eps / w
+            * (1.0 - (ws2 * (w * t).cos() - w * w * (ws2.sqrt() * t).cos()) / (ws2 - w * w));
+        let p = r * dl;
+        let a = -eps / w * (w * t).sin();
+        worst_p = worst_p.max((e.position[1] - p).abs());
+        worst_a = worst_a.max((e.misalignment[2] - a).abs());
+        max_p = max_p.max(p.abs());
+        max_a = max_a.max(a.abs());
+    }
+    println!(
+        "Up gyro bias: δp_N(2 h) up to {max_p:.1} m, heading error up to {max_a:.3e} rad; worst misfit \
+         {worst_p:.2e} m and {worst_a:.2e} rad"
+    );
+    assert!(max_p > 500.0);
+    assert!(worst_p < 1e-5 * max_p, "{worst_p} m of {max_p} m");
+    assert!(worst_a < 1e-5 * max_a, "{worst_a} rad of {max_a} rad");
+}

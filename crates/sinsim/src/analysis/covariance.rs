@@ -10,7 +10,7 @@
 //!
 //! ```text
 //! φ̇  = −ω_in × φ + δω_in − C^n_b δω^b
-//! δv̇ = f^n × φ + v × (2δω_ie + δω_en) − (2ω_ie + ω_en) × δv + C^n_b δf^b + [0, 0, 2g/R·δh]
+//! δv̇ = f^n × φ + v × (2δω_ie + δω_en) − (2ω_ie + ω_en) × δv + C^n_b δf^b + [0, 0, 2g/R·δh − ∂g/∂L·δL]
 //! δL̇ = δv_N/(R_M+h) − v_N δh/(R_M+h)²
 //! δλ̇ = δv_E sec L/(R_N+h) + v_E sec L tan L δL/(R_N+h) − v_E sec L δh/(R_N+h)²
 //! δḣ = δv_U
@@ -33,7 +33,7 @@
 //! x̄ ← Φ x̄ + (I + Fh/2) u.
 
 use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
-use crate::earth::{Local, OMEGA_IE};
+use crate::earth::{gravity, Local, OMEGA_IE};
 use crate::frames::Cnb;
 use crate::imu::units::ARCSEC;
 use crate::imu::TriadErrors;
@@ -165,7 +165,12 @@ fn dynamics(s: &StepInputs, gyro: &TriadErrors, accel: &TriadErrors, vertical: V
     set(&mut f, DV, PHI, &skew(&s.f_n));
     set(&mut f, DV, DV, &(vx * den_dv - skew(&(2.0 * w_ie + w_en))));
     set(&mut f, DV, DP, &(vx * (2.0 * die_dp + den_dp)));
+    // Normal gravity's change with height and latitude (the latter matters once δL reaches 1e-4 rad:
+    // ∂g/∂L ≈ 0.05 m/s² per rad at 45°).
     f[(DV + 2, DP + 2)] += 2.0 * g / r;
+    let d = 1e-5;
+    let dg_dlat = (gravity(s.lat + d, s.height) - gravity(s.lat - d, s.height)) / (2.0 * d);
+    f[(DV + 2, DP)] -= dg_dlat;
     set(
         &mut f,
         DP,
@@ -267,7 +272,10 @@ pub fn covariance(
     let t_update = n_sub as f64 / rate_hz;
     // Updates per step: as close to step_s as possible, dividing `every` so steps end at record times.
     let target = ((step_s / t_update).round() as u64).clamp(1, every);
-    let per_step = (1..=target).rev().find(|m| every.is_multiple_of(*m)).unwrap_or(1);
+    let per_step = (1..=target)
+        .rev()
+        .find(|m| every.is_multiple_of(*m))
+        .unwrap_or(1);
     let gen = TruthGenerator::new(plan, rate_hz);
     let t0 = gen.initial();
     let l0 = Local::new(t0.lat, t0.height);
