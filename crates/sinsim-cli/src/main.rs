@@ -14,6 +14,7 @@ mod allan;
 mod bench;
 mod check;
 mod coning;
+mod covariance;
 mod figures;
 mod imu;
 mod montecarlo;
@@ -100,6 +101,8 @@ enum Command {
     Coning(coning::ConingArgs),
     /// Monte Carlo over the sensor noise: N runs in parallel, per-time mean and σ of every error.
     Montecarlo(montecarlo::McArgs),
+    /// Linear covariance analysis: theoretical mean and σ of every error along the trajectory.
+    Covariance(covariance::CovArgs),
     /// The velocity algorithm under classical sculling motion: measured drift against theory.
     Sculling(coning::ScullingArgs),
     /// Overlapping Allan deviation of the six channels of an increment file, with fitted noise terms.
@@ -202,6 +205,7 @@ fn main() -> ExitCode {
         Command::Nav(args) => nav::nav(args),
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),
+        Command::Covariance(args) => covariance::run(&args),
         Command::Sculling(args) => coning::sculling(&args),
         Command::Check { scenario } => check::check(&scenario),
         Command::Example { name } => example(name.as_deref()),

@@ -1077,3 +1077,62 @@ fn an_hour_at_200_hz_runs_in_bounded_memory() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sinsim covariance`: the columns of `cov_stats.csv`, the Monte Carlo beside it, and bad flags. Its
+/// numbers are checked against the Monte Carlo and the nonlinear simulation in the library's tests
+/// (`crates/sinsim/tests/covariance.rs`); here the turn-on accelerometer bias alone must give the
+/// closed form σ_vN(t) = σ_b·t for t ≪ the Schuler period (North accelerometer, level, heading north).
+#[test]
+fn covariance_command_writes_sigma_and_compares_with_monte_carlo() {
+    let dir = tmp("cov");
+    let text = "[initial]\nlat_deg = 30.0\nlon_deg = 10.0\n[imu]\nrate_hz = 50.0\n\
+                [imu.accel]\nturn_on_bias_ug = [0, 100, 0]\n[nav]\nvertical = \"damped\"\n\
+                [[segment]]\nkind = \"static\"\nduration_s = 20\n";
+    let path = write(&dir, text);
+    let out = dir.join("cov");
+    let o = sinsim(&[
+        "covariance",
+        &path,
+        "--runs",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Monte Carlo σ / covariance σ"));
+    assert!(out.join("cov.png").exists() && out.join("cov.svg").exists());
+    let csv = fs::read_to_string(out.join("cov_stats.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..3],
+        ["t_s", "att_pitch_deg_mean", "att_pitch_deg_std"]
+    );
+    assert!(header.contains(&"pos_horizontal_rms_m") && header.contains(&"mc_pos_N_m_std"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 21);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let sigma_b = 100e-6 * 9.80665;
+    let last = rows.last().unwrap();
+    assert!((last[0] - 20.0).abs() < 1e-9);
+    let ratio = last[col("vel_N_mps_std")] / (sigma_b * 20.0);
+    assert!((ratio - 1.0).abs() < 1e-3, "σ_vN ratio {ratio}");
+    // Position: σ_b·t²/2.
+    let ratio = last[col("pos_N_m_std")] / (sigma_b * 200.0);
+    assert!((ratio - 1.0).abs() < 2e-3, "σ_pN ratio {ratio}");
+    assert!(last[col("mc_vel_N_mps_std")] > 0.5 * sigma_b * 20.0);
+    for bad in [
+        vec!["--runs", "1"],
+        vec!["--step-s", "0"],
+        vec!["--stat-rate-hz", "0"],
+    ] {
+        let mut args = vec!["covariance", &path];
+        args.extend(bad.iter());
+        let o = sinsim(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(bad[0]));
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
