@@ -345,102 +345,6 @@ fn an_hour_at_200_hz_runs_in_bounded_memory() {
     );
 }
 
-/// The errors, every 10 s over 2 h, of a static run on the equator (damped vertical channel, 50 Hz) with
-/// the given extra `[imu.*]` keys.
-fn equator_static_errors(imu_keys: &str) -> Vec<NavError> {
-    let text = format!(
-        "[initial]\nlat_deg = 0.0\nlon_deg = 30.0\nheight_m = 0.0\n[imu]\nrate_hz = 50.0\n{imu_keys}\n\
-         [nav]\nvertical = \"damped\"\n[[segment]]\nkind = \"static\"\nduration_s = 7200\n"
-    );
-    let s = Scenario::from_toml_str(&text, "equator").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
-    Pipeline::new(&s, &plan, 50.0, s.seed)
-        .filter_map(|step| step.unwrap().update)
-        .filter(|u| ((u.nav.t * 25.0).round() as u64).is_multiple_of(250))
-        .map(|u| u.error())
-        .collect()
-}
-
-/// Schuler oscillation (issue 5's first closed form): at rest on the equator (no Foucault modulation) with
-/// a North accelerometer bias b only, δv_N(t) = (b/ω_s)·sin ω_s t and δp_N(t) = (b/ω_s²)·(1 − cos ω_s t),
-/// ω_s = √(g/(R_M + h)) (period 84.3 min). North, because an East velocity error couples into the
-/// vertical channel through 2ω_ie × δv at the equator, a North one does not. Checked over 2 h: the misfit
-/// is 1.7e-8 m/s on an amplitude of 0.79 m/s (the closed form is the linearized error model, exact to
-/// first order in the errors); asserted to 1e-5 of the amplitudes. The vertical channel is damped so that
-/// its divergence does not couple in.
-#[test]
-fn accelerometer_bias_gives_the_schuler_oscillation() {
-    let b = 100e-6 * sinsim::imu::units::G0;
-    let g = sinsim::earth::gravity(0.0, 0.0);
-    let r = sinsim::earth::meridian_radius(0.0);
-    let ws = (g / r).sqrt();
-    let (mut worst_v, mut worst_p, mut checked) = (0.0f64, 0.0f64, 0);
-    for e in equator_static_errors("[imu.accel]\nbias_ug = [0, 100, 0]") {
-        let t = e.t;
-        let v = b / ws * (ws * t).sin();
-        let p = b / (ws * ws) * (1.0 - (ws * t).cos());
-        worst_v = worst_v.max((e.velocity[1] - v).abs());
-        worst_p = worst_p.max((e.position[1] - p).abs());
-        checked += 1;
-    }
-    println!(
-        "Schuler: period {:.2} min, amplitudes {:.4} m/s and {:.2} m, worst misfit {:.2e} m/s and {:.3} m",
-        std::f64::consts::TAU / ws / 60.0,
-        b / ws,
-        2.0 * b / (ws * ws),
-        worst_v,
-        worst_p
-    );
-    assert!(checked >= 700);
-    assert!(worst_v < 1e-5 * b / ws, "{worst_v}");
-    assert!(worst_p < 1e-5 * 2.0 * b / (ws * ws), "{worst_p}");
-}
-
-/// The free vertical channel diverges: at rest with a vertical accelerometer bias b, δḧ = k²·δh + b with
-/// k² = −∂g/∂h (≈ 2g/R; here from the gravity model itself), so δh(t) = (b/k²)(cosh kt − 1) and
-/// δv_U(t) = (b/k) sinh kt. Checked over 1000 s (kt ≈ 1.75) to 1e-4. At 89.5° latitude, so that the
-/// Coriolis coupling of δv_U into the horizontal channels (∝ 2ω_ie cos φ) does not feed back.
-#[test]
-fn free_vertical_channel_diverges_as_cosh() {
-    let text = r#"
-[initial]
-lat_deg = 89.5
-lon_deg = 30.0
-height_m = 0.0
-[imu]
-rate_hz = 50.0
-[imu.accel]
-bias_ug = [0, 0, 100]
-[[segment]]
-kind = "static"
-duration_s = 1000
-"#;
-    let s = Scenario::from_toml_str(text, "vertical").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
-    let b = 100e-6 * sinsim::imu::units::G0;
-    let dh = 1.0;
-    let lat = 89.5f64.to_radians();
-    let k2 = (sinsim::earth::gravity(lat, -dh) - sinsim::earth::gravity(lat, dh)) / (2.0 * dh);
-    let k = k2.sqrt();
-    let mut worst = 0.0f64;
-    let mut last = 0.0;
-    for step in Pipeline::new(&s, &plan, 50.0, s.seed) {
-        if let Some(u) = step.unwrap().update {
-            let t = u.nav.t;
-            let want = b / k2 * ((k * t).cosh() - 1.0);
-            worst = worst.max((u.error().position[2] - want).abs());
-            let want_v = b / k * (k * t).sinh();
-            assert!(
-                (u.error().velocity[2] - want_v).abs() < 1e-4 * want_v.abs().max(1e-3),
-                "t = {t}"
-            );
-            last = want;
-        }
-    }
-    println!("vertical: k = {k:.4e} 1/s (2g/R = {:.4e}), δh(1000 s) = {last:.2} m, worst misfit {worst:.2e} m", (2.0 * 9.78 / 6.378e6f64).sqrt());
-    assert!(worst < 1e-4 * last, "{worst} vs {last}");
-}
-
 /// Monte Carlo against a closed form: at rest with velocity random walk N only, each horizontal velocity
 /// error is a random walk with σ(t) = N·√t for t ≪ the Schuler period. With 200 runs the sample σ has a
 /// relative standard error of 1/√398 = 5 %; the tolerance is 15 %. The statistics do not depend on the
@@ -489,69 +393,76 @@ duration_s = 60
     }
 }
 
-/// Gyro bias: at rest on the equator with a North gyro bias ε only (parallel to the Earth rate, so no
-/// Earth-rate coupling), the error model φ̇_N = δv_E/R − ε, δv̇_E = −g·φ_N gives
-/// φ_N(t) = −(ε/ω_s)·sin ω_s t, δv_E(t) = R·ε·(1 − cos ω_s t), ω_s = √(g/(R_N + h)). Measured over 2 h:
-/// 0.6 % of the velocity amplitude and 1.2 % of the tilt amplitude, the remainder being the East velocity
-/// error's coupling into the damped vertical channel through 2ω_ie × δv at the equator, which the
-/// single-channel closed form leaves out; asserted to 1 % and 2 %.
-#[test]
-fn gyro_bias_gives_the_schuler_oscillation() {
-    let eps = 0.01 * sinsim::imu::units::DEG_PER_HOUR;
-    let g = sinsim::earth::gravity(0.0, 0.0);
-    let r = sinsim::earth::prime_vertical_radius(0.0);
-    let ws = (g / r).sqrt();
-    let (mut worst_v, mut worst_a, mut checked) = (0.0f64, 0.0f64, 0);
-    for e in equator_static_errors("[imu.gyro]\nbias_dph = [0, 0.01, 0]") {
-        let t = e.t;
-        worst_v = worst_v.max((e.velocity[0] - r * eps * (1.0 - (ws * t).cos())).abs());
-        worst_a = worst_a.max((e.misalignment[1] + eps / ws * (ws * t).sin()).abs());
-        checked += 1;
-    }
+/// Checks one closed-form series (`sinsim::validation::inertial`, where each formula is derived) to
+/// `tol` of its amplitude, printing the misfit.
+fn assert_closed_form(c: &sinsim::validation::inertial::SeriesCheck, tol: f64) {
     println!(
-        "gyro Schuler: amplitudes {:.4} m/s and {:.3e} rad; worst misfit {:.2e} m/s and {:.2e} rad",
-        2.0 * r * eps,
-        eps / ws,
-        worst_v,
-        worst_a
+        "{}: amplitude {:.4e} {}, worst misfit {:.3e} ({:.2e} of the amplitude)",
+        c.name,
+        c.amplitude(),
+        c.unit,
+        c.worst_misfit(),
+        c.relative_misfit()
     );
-    assert!(checked >= 700);
-    assert!(worst_v < 0.01 * 2.0 * r * eps, "{worst_v}");
-    assert!(worst_a < 0.02 * eps / ws, "{worst_a}");
+    assert!(c.t.len() >= 100, "{}: {} points", c.name, c.t.len());
+    assert!(
+        c.relative_misfit() < tol,
+        "{}: {:.3e} of the amplitude",
+        c.name,
+        c.relative_misfit()
+    );
 }
 
-/// Gyro bias with Earth-rate coupling: at rest on the equator with an Up gyro bias ε only, the heading
-/// error couples through the Earth rate Ω into the East tilt and the North channel. The linear error
-/// model reduces to z̈₁ = −(Ω² + ω_s²)z₁ − Ω²δL + Ωε, δL̈ = ω_s² z₁ (z₁ = φ_E), whose modes are Ω and
-/// ω_s ((λ² + Ω²)(λ² + ω_s²) = 0); from rest,
-///   δL(t) = (ε/Ω)·[1 − (ω_s² cos Ωt − Ω² cos ω_s t)/(ω_s² − Ω²)],   φ_U(t) = −(ε/Ω)·sin Ωt,
-/// so δp_N = (R_M+h)·δL grows as R·ε·Ω·t²/2 (584 m after 2 h for 0.01 °/h) and the heading error as −ε·t,
-/// bounded by the 24 h Earth-rate oscillation. Measured over 2 h: 542 m and 3.3e-4 rad at most, misfits
-/// 4.3e-6 m and 5e-13 rad (second order in the errors); asserted to 1e-5 of the amplitudes.
+/// Schuler oscillation under a North accelerometer bias at the equator, over 2 h:
+/// δv_N = (b/ω_s)·sin ω_s t, δp_N = (b/ω_s²)·(1 − cos ω_s t). Measured 2e-8 and 7e-9 of the amplitudes
+/// (the closed form is the linearized error model, exact to first order in the errors); asserted to 1e-5.
+#[test]
+fn accelerometer_bias_gives_the_schuler_oscillation() {
+    for c in sinsim::validation::inertial::schuler_accelerometer_bias() {
+        assert_closed_form(&c, 1e-5);
+    }
+}
+
+/// Schuler oscillation under a North gyro bias at the equator, over 2 h: δv_E = R·ε·(1 − cos ω_s t),
+/// φ_N = −(ε/ω_s)·sin ω_s t. Measured 0.6 % and 1.2 % of the amplitudes, the remainder being the East
+/// velocity error's coupling into the damped vertical channel through 2Ω × δv, which the single-channel
+/// form leaves out; asserted to 1 % and 2 %.
+#[test]
+fn gyro_bias_gives_the_schuler_oscillation() {
+    let c = sinsim::validation::inertial::schuler_gyro_bias();
+    assert_closed_form(&c[0], 0.01);
+    assert_closed_form(&c[1], 0.02);
+}
+
+/// Gyro bias with Earth-rate coupling (Up gyro at the equator, 2 h):
+/// δL = (ε/Ω)·[1 − (ω_s² cos Ωt − Ω² cos ω_s t)/(ω_s² − Ω²)], φ_U = −(ε/Ω)·sin Ωt. Measured 542 m and
+/// 3.3e-4 rad at most, misfits 8e-9 and 2e-9 of them (second order in the errors); asserted to 1e-5.
 #[test]
 fn up_gyro_bias_couples_through_the_earth_rate() {
-    let eps = 0.01 * sinsim::imu::units::DEG_PER_HOUR;
-    let w = sinsim::earth::OMEGA_IE;
-    let g = sinsim::earth::gravity(0.0, 0.0);
-    let r = sinsim::earth::meridian_radius(0.0);
-    let ws2 = g / r;
-    let (mut worst_p, mut worst_a, mut max_p, mut max_a) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for e in equator_static_errors("[imu.gyro]\nbias_dph = [0, 0, 0.01]") {
-        let t = e.t;
-        let dl = eps / w
-            * (1.0 - (ws2 * (w * t).cos() - w * w * (ws2.sqrt() * t).cos()) / (ws2 - w * w));
-        let p = r * dl;
-        let a = -eps / w * (w * t).sin();
-        worst_p = worst_p.max((e.position[1] - p).abs());
-        worst_a = worst_a.max((e.misalignment[2] - a).abs());
-        max_p = max_p.max(p.abs());
-        max_a = max_a.max(a.abs());
+    let c = sinsim::validation::inertial::earth_rate_gyro_bias();
+    assert!(c[0].amplitude() > 500.0);
+    for c in &c {
+        assert_closed_form(c, 1e-5);
     }
-    println!(
-        "Up gyro bias: δp_N(2 h) up to {max_p:.1} m, heading error up to {max_a:.3e} rad; worst misfit \
-         {worst_p:.2e} m and {worst_a:.2e} rad"
-    );
-    assert!(max_p > 500.0);
-    assert!(worst_p < 1e-5 * max_p, "{worst_p} m of {max_p} m");
-    assert!(worst_a < 1e-5 * max_a, "{worst_a} rad of {max_a} rad");
+}
+
+/// The free vertical channel diverges: δh = (b/k²)(cosh kt − 1), δv_U = (b/k)·sinh kt, k² = −∂g/∂h of
+/// the gravity model, at 89.5° latitude over 1000 s (630 m). Asserted to 1e-4 of the amplitudes.
+#[test]
+fn free_vertical_channel_diverges_as_cosh() {
+    let c = sinsim::validation::inertial::free_vertical_channel();
+    assert!(c[0].amplitude() > 600.0);
+    for c in &c {
+        assert_closed_form(c, 1e-4);
+    }
+}
+
+/// The damped vertical channel is critically damped: δh = b·τ²·[1 − (1 + t/τ)·e^(−t/τ)], which settles at
+/// b·τ² = 9.81 m instead of diverging. Measured 7e-4 of b·τ² (the loop is applied once per update, an
+/// Euler step of 40 ms on τ = 100 s); asserted to 2e-3.
+#[test]
+fn damped_vertical_channel_follows_its_closed_form() {
+    for c in sinsim::validation::inertial::damped_vertical_channel() {
+        assert_closed_form(&c, 2e-3);
+    }
 }

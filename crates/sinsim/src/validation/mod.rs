@@ -2,4 +2,5 @@
 //! attitude are known in closed form, so the navigation algorithm's own error can be measured.
 
 pub mod coning;
+pub mod inertial;
 pub mod sculling;
