@@ -33,7 +33,7 @@ use std::process::ExitCode;
 pub const PAPER_TOML: &str = include_str!("../../../examples/paper.toml");
 
 /// Built-in examples: (name, text).
-pub const EXAMPLES: [(&str, &str); 5] = [
+pub const EXAMPLES: [(&str, &str); 6] = [
     ("paper", PAPER_TOML),
     ("car", include_str!("../../../examples/car.toml")),
     ("ship", include_str!("../../../examples/ship.toml")),
@@ -41,6 +41,10 @@ pub const EXAMPLES: [(&str, &str); 5] = [
     (
         "aerobatic",
         include_str!("../../../examples/aerobatic.toml"),
+    ),
+    (
+        "tactical",
+        include_str!("../../../examples/tactical-flight.toml"),
     ),
 ];
 

@@ -11,55 +11,7 @@ use sinsim::scenario::Scenario;
 /// Six minutes: level flight, a 90° banked turn, a climb, an acceleration, a turn the other way. The
 /// tactical preset (STIM300: turn-on bias, bias instability, ARW/VRW, g-sensitivity) plus random walks
 /// and scale-factor and misalignment errors, so that every term of the linear model is exercised.
-pub const TACTICAL_FLIGHT: &str = r#"
-name = "tactical-6min"
-seed = 11
-[initial]
-lat_deg = 45.0
-lon_deg = 7.0
-height_m = 1000.0
-speed_mps = 80.0
-yaw_deg = 30.0
-[imu]
-rate_hz = 100.0
-preset = "tactical"
-[imu.gyro]
-rrw_dphpsh = 2.0
-scale_ppm = [300, -200, 150]
-misalign_arcsec = [20, -10, 15, 5, -25, 10]
-[imu.accel]
-rrw_ug_psqrts = 2.0
-scale_ppm = [500, 300, -400]
-[nav]
-subsamples = 2
-[[segment]]
-kind = "uniform"
-duration_s = 40
-[[segment]]
-kind = "turn"
-direction = "right"
-angle_deg = 90
-duration_s = 30
-roll_s = 4
-[[segment]]
-kind = "climb"
-angle_deg = 5
-pitch_s = 5
-duration_s = 40
-[[segment]]
-kind = "accelerate"
-accel_mps2 = 1.0
-to_speed_mps = 120
-[[segment]]
-kind = "turn"
-direction = "left"
-angle_deg = 180
-duration_s = 60
-roll_s = 5
-[[segment]]
-kind = "uniform"
-duration_s = 122
-"#;
+const TACTICAL_FLIGHT: &str = include_str!("../../../examples/tactical-flight.toml");
 
 #[test]
 fn monte_carlo_sigma_agrees_with_the_linear_covariance() {

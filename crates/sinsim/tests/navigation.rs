@@ -110,6 +110,13 @@ fn every_example_closes_on_ideal_data() {
             1e-5,
             1e-3,
         ),
+        (
+            "tactical-flight",
+            include_str!("../../../examples/tactical-flight.toml"),
+            1e-3,
+            1e-5,
+            1e-3,
+        ),
     ] {
         let c = closure(text, true, None, None);
         println!(
