@@ -2,53 +2,21 @@
 //! and the paper's experiment with the Table 1 errors.
 
 use sinsim::analysis::errors::NavError;
-use sinsim::imu::ImuErrorModel;
 use sinsim::motion::MotionPlan;
 use sinsim::nav::{NavConfig, VelocityRotation};
 use sinsim::pipeline::Pipeline;
 use sinsim::scenario::Scenario;
 
-/// Largest errors over the run: (horizontal position [m], |velocity| [m/s], |misalignment| [arcsec],
-/// |vertical| [m]) and the final error.
-struct Closure {
-    horizontal: f64,
-    velocity: f64,
-    attitude_arcsec: f64,
-    vertical: f64,
-    last: NavError,
-}
+use sinsim::validation::closure::Closure;
 
 fn closure(text: &str, ideal: bool, rate: Option<f64>, config: Option<NavConfig>) -> Closure {
     let mut s = Scenario::from_toml_str(text, "example").unwrap();
-    if ideal {
-        s.imu.errors = ImuErrorModel::default();
-    }
     if let Some(c) = config {
         s.nav.config = c;
     }
     let plan = MotionPlan::new(&s).unwrap();
-    let p = Pipeline::new(&s, &plan, rate.unwrap_or(s.imu.rate_hz), s.seed);
-    let mut c = Closure {
-        horizontal: 0.0,
-        velocity: 0.0,
-        attitude_arcsec: 0.0,
-        vertical: 0.0,
-        last: NavError::new(&p.initial_nav(), &p.initial_truth()),
-    };
-    for step in p {
-        if let Some(u) = step.unwrap().update {
-            let e = u.error();
-            c.horizontal = c.horizontal.max(e.horizontal);
-            c.vertical = c.vertical.max(e.position[2].abs());
-            c.velocity = c.velocity.max(
-                (e.velocity[0].powi(2) + e.velocity[1].powi(2) + e.velocity[2].powi(2)).sqrt(),
-            );
-            let phi = e.misalignment.iter().map(|x| x.abs()).fold(0.0, f64::max);
-            c.attitude_arcsec = c.attitude_arcsec.max(phi.to_degrees() * 3600.0);
-            c.last = e;
-        }
-    }
-    c
+    let rate = rate.unwrap_or(s.imu.rate_hz);
+    sinsim::validation::closure::closure(&s, &plan, rate, ideal).unwrap()
 }
 
 const PAPER: &str = include_str!("../../../examples/paper.toml");

@@ -1,6 +1,7 @@
 //! Algorithm benchmarks with analytic truth (issue 5): motions whose exact IMU increments and exact
 //! attitude are known in closed form, so the navigation algorithm's own error can be measured.
 
+pub mod closure;
 pub mod coning;
 pub mod inertial;
 pub mod sculling;

@@ -1,0 +1,63 @@
+//! Closure on exact data: a scenario navigated from its own ideal increments, so that every difference from
+//! the truth is the navigation algorithm's own error.
+
+use crate::analysis::errors::NavError;
+use crate::imu::ImuErrorModel;
+use crate::motion::MotionPlan;
+use crate::pipeline::Pipeline;
+use crate::scenario::Scenario;
+use crate::trajectory::TrajectoryError;
+
+/// The largest errors over a run and the final error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Closure {
+    /// Largest horizontal position error [m].
+    pub horizontal: f64,
+    /// Largest |vertical| position error [m].
+    pub vertical: f64,
+    /// Largest |δv| [m/s].
+    pub velocity: f64,
+    /// Largest misalignment component |φ| [arcsec].
+    pub attitude_arcsec: f64,
+    /// The error at the last update.
+    pub last: NavError,
+    /// Duration [s].
+    pub duration_s: f64,
+}
+
+/// Runs `scenario` (planned as `plan`) at `rate_hz` — with its sensor errors, or with an ideal IMU when
+/// `ideal` — and returns the largest errors.
+pub fn closure(
+    scenario: &Scenario,
+    plan: &MotionPlan,
+    rate_hz: f64,
+    ideal: bool,
+) -> Result<Closure, TrajectoryError> {
+    let mut s = scenario.clone();
+    if ideal {
+        s.imu.errors = ImuErrorModel::default();
+    }
+    let p = Pipeline::new(&s, plan, rate_hz, s.seed);
+    let mut c = Closure {
+        horizontal: 0.0,
+        velocity: 0.0,
+        attitude_arcsec: 0.0,
+        vertical: 0.0,
+        last: NavError::new(&p.initial_nav(), &p.initial_truth()),
+        duration_s: plan.duration(),
+    };
+    for step in p {
+        if let Some(u) = step?.update {
+            let e = u.error();
+            c.horizontal = c.horizontal.max(e.horizontal);
+            c.vertical = c.vertical.max(e.position[2].abs());
+            c.velocity = c.velocity.max(
+                (e.velocity[0].powi(2) + e.velocity[1].powi(2) + e.velocity[2].powi(2)).sqrt(),
+            );
+            let phi = e.misalignment.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            c.attitude_arcsec = c.attitude_arcsec.max(phi.to_degrees() * 3600.0);
+            c.last = e;
+        }
+    }
+    Ok(c)
+}
