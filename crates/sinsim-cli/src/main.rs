@@ -23,6 +23,7 @@ mod output;
 mod plot;
 mod resources;
 mod run;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use sinsim::scenario::Scenario;
@@ -107,6 +108,8 @@ enum Command {
     Montecarlo(montecarlo::McArgs),
     /// Linear covariance analysis: theoretical mean and σ of every error along the trajectory.
     Covariance(covariance::CovArgs),
+    /// Run every check against closed-form theory and write the validation report (validation.md).
+    Validate(validate::ValidateArgs),
     /// The velocity algorithm under classical sculling motion: measured drift against theory.
     Sculling(coning::ScullingArgs),
     /// Overlapping Allan deviation of the six channels of an increment file, with fitted noise terms.
@@ -210,6 +213,7 @@ fn main() -> ExitCode {
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),
         Command::Covariance(args) => covariance::run(&args),
+        Command::Validate(args) => validate::validate(&args),
         Command::Sculling(args) => coning::sculling(&args),
         Command::Check { scenario } => check::check(&scenario),
         Command::Example { name } => example(name.as_deref()),

@@ -1136,3 +1136,52 @@ fn covariance_command_writes_sigma_and_compares_with_monte_carlo() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sinsim validate`: the report and its figures are written, every section is there, the closed-form
+/// checks pass in the report's own table (relative misfits small), and bad flags are refused.
+#[test]
+fn validate_writes_the_report() {
+    let dir = tmp("validate");
+    let out = dir.join("v");
+    let o = sinsim(&[
+        "validate",
+        "--quick",
+        "--runs",
+        "16",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = fs::read_to_string(out.join("validation.md")).unwrap();
+    for section in [
+        "## 1. The navigation solution on exact data",
+        "## 2. The attitude algorithm under classical coning",
+        "## 3. The velocity algorithm under classical sculling",
+        "## 4. Inertial error dynamics with closed forms",
+        "## 5. Monte Carlo against the linear covariance analysis",
+        "| `tactical` |",
+        "Earth-rate coupling, Up gyro bias",
+    ] {
+        assert!(md.contains(section), "missing {section}");
+    }
+    assert!(!md.contains("NaN") && !md.contains("inf"));
+    for f in ["closed_forms.png", "closed_forms.svg", "covariance.png"] {
+        assert!(out.join("validation").join(f).exists(), "{f}");
+    }
+    // The Earth-rate row: relative misfit in the last column, below 1e-5.
+    let row = md
+        .lines()
+        .find(|l| l.contains("Up gyro bias 0.01 °/h: δp_N"))
+        .unwrap();
+    let rel: f64 = row
+        .trim_end_matches(" |")
+        .rsplit("| ")
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(rel < 1e-5, "{row}");
+    let o = sinsim(&["validate", "--runs", "1", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -238,7 +238,7 @@ pub fn damped_vertical_channel() -> Vec<SeriesCheck> {
         "[imu.accel]\nbias_ug = [0, 0, 100]\n[nav]\nvertical = \"damped\"\nvertical_time_constant_s = 100",
     );
     vec![check(
-        "Damped vertical channel (τ = 100 s), Up accelerometer bias 100 µg: δh",
+        "Damped vertical (τ = 100 s), Up accelerometer bias 100 µg: δh",
         "δh = b·τ²·[1 − (1 + t/τ)·e^(−t/τ)]",
         "m",
         &e,
