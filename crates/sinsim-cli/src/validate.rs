@@ -78,6 +78,9 @@ fn panel(title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>) -> Panel 
     }
 }
 
+/// A figure of the report: file stem, panels, title, rows of panels, size in pixels.
+type Figure = (String, Vec<Panel>, String, usize, (u32, u32));
+
 /// `sinsim validate`.
 pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     if a.runs < 2 {
@@ -88,7 +91,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     }
     let started = Instant::now();
     let mut md = String::new();
-    let mut figs: Vec<(String, Vec<Panel>, String, usize, (u32, u32))> = Vec::new();
+    let mut figs: Vec<Figure> = Vec::new();
     let paper = load_scenario(None)?;
     let exact = paper.nav.config;
     let second = NavConfig {
@@ -109,6 +112,18 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     say!("validate: closure on exact data");
     let p_exact = run_closure(&paper, 200.0, Some(exact))?;
     let p_second = run_closure(&paper, 200.0, Some(second))?;
+    let (h_exact, h_second) = (
+        format!("{} mm", num(p_exact.horizontal * 1e3)),
+        format!("{} mm", num(p_second.horizontal * 1e3)),
+    );
+    let (v_exact, v_second) = (
+        format!("{} m/s", num(p_exact.velocity)),
+        format!("{} m/s", num(p_second.velocity)),
+    );
+    let (a_exact, a_second) = (
+        format!("{}″", num(p_exact.attitude_arcsec)),
+        format!("{}″", num(p_second.attitude_arcsec)),
+    );
     let _ = writeln!(
         md,
         "## 1. The navigation solution on exact data\n\n\
@@ -132,12 +147,12 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          term, and the exact navigation-frame rotation removes −(1/12)·ζ×(ζ×f)·T; what remains is the \
          position quadrature and the mid-point approximations. (The peers' figures are from \
          `shared/reference/conventions.md`.)\n",
-        format!("{} mm", num(p_exact.horizontal * 1e3)),
-        format!("{} mm", num(p_second.horizontal * 1e3)),
-        format!("{} m/s", num(p_exact.velocity)),
-        format!("{} m/s", num(p_second.velocity)),
-        format!("{}″", num(p_exact.attitude_arcsec)),
-        format!("{}″", num(p_second.attitude_arcsec)),
+        h_exact,
+        h_second,
+        v_exact,
+        v_second,
+        a_exact,
+        a_second,
     );
 
     let _ = writeln!(
