@@ -6,6 +6,7 @@ use crate::{load_scenario, Failure};
 use anyhow::Context;
 use serde::Serialize;
 use sinsim::analysis::errors::NavError;
+use sinsim::analysis::table::{ErrorTable, ROWS};
 use sinsim::attitude::wrap_pi;
 use sinsim::imu::units::{DEG_PER_HOUR, MILLI_G};
 use sinsim::motion::MotionPlan;
@@ -334,16 +335,10 @@ pub fn run(
     let mut max_speed = initial.vel.norm();
     let mut hrange = [initial.height, initial.height];
     let times = &scenario.output.times_s;
-    let mut at_times: Vec<NavError> = Vec::with_capacity(times.len());
-    let mut final_error = NavError::new(&nav0, &initial);
+    let mut table = ErrorTable::new(times, NavError::new(&nav0, &initial));
     let mut last_update = None;
     let mut recorder =
         plots.then(|| Recorder::new(n, n / scenario.nav.config.subsamples as u64, &initial));
-    if let Some(t) = times.first() {
-        if *t <= 1e-9 {
-            at_times.push(final_error);
-        }
-    }
     for step in pipeline.by_ref() {
         let step = step.map_err(|e| Failure::Input(format!("{}: {e}", scenario.origin)))?;
         let s = &step.sample;
@@ -383,8 +378,8 @@ pub fn run(
                     w.row(&error_row(&err()))?;
                 }
             }
-            while at_times.len() < times.len() && u.nav.t >= times[at_times.len()] - 1e-9 {
-                at_times.push(err());
+            if table.due(u.nav.t) {
+                table.record(u.nav.t, err());
             }
             last_update = Some(*u);
         }
@@ -393,8 +388,9 @@ pub fn run(
         last = s.truth;
     }
     if let Some(u) = last_update {
-        final_error = u.error();
+        table.last = u.error();
     }
+    let (at_times, final_error) = (&table.at, table.last);
     for w in [truth_csv, imu_csv, err_csv, nav_csv, errors_csv]
         .into_iter()
         .flatten()
@@ -492,7 +488,7 @@ pub fn run(
         last.vel.norm(),
         fin[9]
     );
-    print_table2(&scenario, &at_times, &final_error)?;
+    print_table2(&scenario, at_times, &final_error)?;
     say!(
         "  IMU errors: preset {}{}, seed {seed}",
         scenario.imu.preset.name(),
@@ -510,9 +506,6 @@ pub fn run(
     );
     Ok(())
 }
-
-/// Reads one quantity off a navigation error.
-type ErrorGetter = fn(&NavError) -> f64;
 
 /// Prints the navigation errors at the output times (the paper's Table 2) and at the end.
 fn print_table2(scenario: &Scenario, at: &[NavError], last: &NavError) -> Result<(), Failure> {
@@ -535,16 +528,7 @@ fn print_table2(scenario: &Scenario, at: &[NavError], last: &NavError) -> Result
         }
     );
     say!("  {:<24}{}", "time", head.join(""));
-    let rows: [(&str, ErrorGetter); 7] = [
-        ("horizontal position [m]", |e| e.horizontal),
-        ("velocity E [m/s]", |e| e.velocity[0]),
-        ("velocity N [m/s]", |e| e.velocity[1]),
-        ("velocity U [m/s]", |e| e.velocity[2]),
-        ("pitch [°]", |e| e.attitude[0].to_degrees()),
-        ("roll [°]", |e| e.attitude[1].to_degrees()),
-        ("heading [°]", |e| -e.attitude[2].to_degrees()),
-    ];
-    for (label, f) in rows {
+    for (label, f) in ROWS {
         let cells: Vec<String> = cols
             .iter()
             .enumerate()

@@ -4,3 +4,4 @@ pub mod allan;
 pub mod covariance;
 pub mod errors;
 pub mod montecarlo;
+pub mod table;

@@ -1,0 +1,9 @@
+//! `sinsim-gui`: design a trajectory by hand, run it, and see the truth, the IMU outputs and the
+//! navigation errors. The GUI only edits scenarios and calls the library; every rule and number comes
+//! from `sinsim`.
+
+pub mod app;
+pub mod draft;
+pub mod sim;
+
+pub use app::SinsimApp;

@@ -1,0 +1,224 @@
+//! Simulation in the background: a scenario runs through the library's streaming pipeline on a worker
+//! thread, which keeps a few thousand points of every plotted series and the Table 2 errors, reports its
+//! progress and stops when cancelled. The window never waits for it.
+
+use sinsim::analysis::errors::NavError;
+use sinsim::analysis::table::ErrorTable;
+use sinsim::earth::Local;
+use sinsim::motion::MotionPlan;
+use sinsim::pipeline::Pipeline;
+use sinsim::scenario::Scenario;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+/// Points kept per series (the plots need no more).
+pub const POINTS: u64 = 4000;
+
+/// A plotted series: (x, y) points.
+pub type Series = Vec<[f64; 2]>;
+
+/// What a finished run shows.
+#[derive(Debug, Clone, Default)]
+pub struct SimResult {
+    /// East–north track [m] from the start, one polyline per segment, with the segment's kind.
+    pub track: Vec<(&'static str, Series)>,
+    /// Segment starts on the map [m].
+    pub boundaries: Series,
+    /// Segment start times [s].
+    pub boundary_times: Vec<f64>,
+    /// Height [m] over time.
+    pub height: Series,
+    /// Pitch, roll, yaw [°] over time.
+    pub attitude: [Series; 3],
+    /// Velocity E, N, U [m/s] over time.
+    pub velocity: [Series; 3],
+    /// Ideal gyro rates x, y, z [°/s] (increment / interval).
+    pub gyro_ideal: [Series; 3],
+    /// Gyro rates with errors [°/s].
+    pub gyro_measured: [Series; 3],
+    /// Ideal specific force x, y, z [m/s²].
+    pub accel_ideal: [Series; 3],
+    /// Specific force with errors [m/s²].
+    pub accel_measured: [Series; 3],
+    /// Attitude errors pitch, roll, yaw [°].
+    pub err_attitude: [Series; 3],
+    /// Velocity errors E, N, U [m/s].
+    pub err_velocity: [Series; 3],
+    /// Position errors E, N, U [m].
+    pub err_position: [Series; 3],
+    /// Horizontal position error [m].
+    pub err_horizontal: Series,
+    /// Errors at the output times and at the end (the Table 2 view).
+    pub table: Option<ErrorTable>,
+    /// IMU samples simulated.
+    pub samples: u64,
+    /// Duration [s].
+    pub duration_s: f64,
+}
+
+/// A run on a worker thread.
+pub struct SimJob {
+    handle: Option<JoinHandle<Result<SimResult, String>>>,
+    cancel: Arc<AtomicBool>,
+    done: Arc<AtomicU64>,
+    total: u64,
+}
+
+fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
+    for (series, x) in s.iter_mut().zip(v) {
+        series.push([t, x]);
+    }
+}
+
+/// Runs `scenario` to the end (or until `cancel`), counting samples in `done`.
+pub fn simulate(
+    scenario: &Scenario,
+    cancel: &AtomicBool,
+    done: &AtomicU64,
+) -> Result<SimResult, String> {
+    let plan = MotionPlan::new(scenario).map_err(|e| e.to_string())?;
+    let rate = scenario.imu.rate_hz;
+    let pipeline = Pipeline::new(scenario, &plan, rate, scenario.seed);
+    let n = pipeline.sample_count();
+    let every = (n / POINTS).max(1);
+    let updates_every = (every / scenario.nav.config.subsamples as u64).max(1);
+    let t0 = pipeline.initial_truth();
+    let l0 = Local::new(t0.lat, t0.height);
+    let (re, rn) = ((l0.rn + t0.height) * l0.cos_lat, l0.rm + t0.height);
+    let en = |lat: f64, lon: f64| [(lon - t0.lon) * re, (lat - t0.lat) * rn];
+    let mut r = SimResult {
+        samples: n,
+        duration_s: plan.duration(),
+        ..SimResult::default()
+    };
+    let mut table = ErrorTable::new(
+        &scenario.output.times_s,
+        NavError::new(&pipeline.initial_nav(), &t0),
+    );
+    let mut seg = 0usize;
+    let segs = &plan.segments;
+    let kind_of = |i: usize| segs.get(i).map_or("static", |s| s.kind);
+    r.track.push((kind_of(0), vec![en(t0.lat, t0.lon)]));
+    r.boundaries.push(en(t0.lat, t0.lon));
+    r.boundary_times.push(0.0);
+    let (mut k, mut u) = (0u64, 0u64);
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut last_update = None;
+    for step in pipeline {
+        let step = step.map_err(|e| e.to_string())?;
+        k += 1;
+        let s = &step.sample;
+        let t = s.truth.t;
+        let p = en(s.truth.lat, s.truth.lon);
+        while seg + 1 < segs.len() && t > segs[seg].t_end + 1e-9 {
+            seg += 1;
+            r.track.push((kind_of(seg), vec![p]));
+            r.boundaries.push(p);
+            r.boundary_times.push(segs[seg].t_start);
+        }
+        if k % every == 0 || k == n {
+            r.track.last_mut().expect("one polyline").1.push(p);
+            r.height.push([t, s.truth.height]);
+            let a = s.truth.attitude;
+            push3(
+                &mut r.attitude,
+                t,
+                [a.pitch * deg, a.roll * deg, a.yaw * deg],
+            );
+            push3(&mut r.velocity, t, s.truth.vel.to_array());
+            let dt = s.imu.dt;
+            let rate = |v: [f64; 3], f: f64| v.map(|x| x / dt * f);
+            push3(&mut r.gyro_ideal, t, rate(s.imu.dtheta.to_array(), deg));
+            push3(
+                &mut r.gyro_measured,
+                t,
+                rate(step.measured.dtheta.to_array(), deg),
+            );
+            push3(&mut r.accel_ideal, t, rate(s.imu.dvel.to_array(), 1.0));
+            push3(
+                &mut r.accel_measured,
+                t,
+                rate(step.measured.dvel.to_array(), 1.0),
+            );
+            done.store(k, Ordering::Relaxed);
+            if cancel.load(Ordering::Relaxed) {
+                return Err("cancelled".into());
+            }
+        }
+        if let Some(up) = &step.update {
+            u += 1;
+            let plotted = u % updates_every == 0;
+            if plotted || table.due(up.nav.t) {
+                let e = up.error();
+                table.record(up.nav.t, e);
+                if plotted {
+                    push3(&mut r.err_attitude, t, e.attitude.map(|x| x * deg));
+                    push3(&mut r.err_velocity, t, e.velocity);
+                    push3(&mut r.err_position, t, e.position);
+                    r.err_horizontal.push([t, e.horizontal]);
+                }
+            }
+            last_update = Some(*up);
+        }
+    }
+    if let Some(up) = last_update {
+        table.last = up.error();
+    }
+    done.store(n, Ordering::Relaxed);
+    r.table = Some(table);
+    Ok(r)
+}
+
+impl SimJob {
+    /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
+    pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let done = Arc::new(AtomicU64::new(0));
+        let total = (scenario.imu.rate_hz
+            * MotionPlan::new(&scenario).map_or(0.0, |p| p.duration()))
+        .floor() as u64;
+        let (c, d) = (cancel.clone(), done.clone());
+        let handle = std::thread::spawn(move || {
+            let r = simulate(&scenario, &c, &d);
+            repaint();
+            r
+        });
+        Self {
+            handle: Some(handle),
+            cancel,
+            done,
+            total: total.max(1),
+        }
+    }
+
+    /// Fraction done, 0 … 1.
+    pub fn progress(&self) -> f32 {
+        (self.done.load(Ordering::Relaxed) as f64 / self.total as f64).min(1.0) as f32
+    }
+
+    /// Asks the worker to stop.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the worker has finished.
+    pub fn is_finished(&self) -> bool {
+        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
+    }
+
+    /// Waits for the worker and returns its result.
+    pub fn join(mut self) -> Result<SimResult, String> {
+        match self.handle.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err("the simulation thread panicked".into()),
+            None => Err("already joined".into()),
+        }
+    }
+}
+
+impl Drop for SimJob {
+    fn drop(&mut self) {
+        self.cancel();
+    }
+}

@@ -1,0 +1,256 @@
+//! The window driven headless through its accessibility tree (egui_kittest): what a user clicks and types,
+//! and what the window then shows.
+
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use sinsim::analysis::errors::NavError;
+use sinsim::analysis::table::{ErrorTable, ROWS};
+use sinsim::motion::MotionPlan;
+use sinsim::pipeline::Pipeline;
+use sinsim::scenario::Scenario;
+use sinsim_gui::app::cell;
+use sinsim_gui::draft::{Draft, KINDS};
+use sinsim_gui::SinsimApp;
+
+fn harness(app: SinsimApp) -> Harness<'static, SinsimApp> {
+    Harness::builder()
+        .with_size([1400.0, 1000.0])
+        .build_ui_state(|ui, app: &mut SinsimApp| app.ui(ui), app)
+}
+
+/// Lets the debounce pass and the background run finish.
+fn settle(h: &mut Harness<'static, SinsimApp>) {
+    h.run_steps(3);
+    h.state_mut().wait_for_simulation();
+    h.run_steps(2);
+}
+
+/// Replaces the text of the field labelled `label` by `text`, as a user would: click, select all, type.
+fn retype(h: &mut Harness<'static, SinsimApp>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    h.run_steps(1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run_steps(1);
+    if text.is_empty() {
+        h.key_press(Key::Backspace);
+    } else {
+        h.get_by_label(label).type_text(text);
+    }
+    h.run_steps(1);
+}
+
+/// Every kind from the "Add segment" menu, in a flyable order: decelerate to rest (its end changed from
+/// a duration to a final speed in the editor), static, accelerate, then the others.
+#[test]
+fn adding_one_segment_of_each_kind_through_the_menu() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let before = h.state().draft.segments.len();
+    let order = [
+        "Decelerate",
+        "Static",
+        "Accelerate",
+        "Uniform",
+        "Turn",
+        "Climb",
+        "Dive",
+        "Custom",
+    ];
+    for label in order {
+        h.get_by_label("Add segment").click();
+        h.run_steps(2);
+        h.get_by_label(label).click();
+        h.run_steps(2);
+        if label == "Decelerate" {
+            retype(&mut h, "Duration (or)", "");
+            retype(&mut h, "To speed (or)", "0");
+            h.key_press(Key::Enter);
+            h.run_steps(2);
+        }
+    }
+    let app = h.state_mut();
+    let kinds: Vec<&str> = app.draft.segments[before..]
+        .iter()
+        .map(|s| s.kind.as_str())
+        .collect();
+    let want: Vec<&str> = order
+        .iter()
+        .map(|l| KINDS.iter().find(|(_, m)| m == l).unwrap().0)
+        .collect();
+    assert_eq!(kinds, want);
+    assert_eq!(want.len(), KINDS.len());
+    assert!(app.validate(), "{:?}", app.error);
+    let s = app.scenario.as_ref().unwrap();
+    assert_eq!(s.segments.len(), before + KINDS.len());
+    // The scenario the library made of them plans and has the expected kinds in order.
+    let plan = MotionPlan::new(s).unwrap();
+    let planned: Vec<&str> = plan.segments[before..].iter().map(|s| s.kind).collect();
+    assert_eq!(planned, want);
+    // The decelerate segment ends at rest, as typed.
+    assert_eq!(plan.segments[before].speed.1, 0.0);
+}
+
+#[test]
+fn editing_a_parameter_changes_the_plotted_trajectory() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let end_before = *h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .track
+        .last()
+        .unwrap()
+        .1
+        .last()
+        .unwrap();
+    let yaw_before = h.state().result.as_ref().unwrap().attitude[2]
+        .last()
+        .unwrap()[1];
+    h.get_by_label("2. turn left 90°, 30 s").click();
+    h.run_steps(1);
+    retype(&mut h, "Heading change", "180");
+    assert_eq!(h.state().draft.segments[1].values["angle_deg"], "180");
+    settle(&mut h);
+    let r = h.state().result.as_ref().unwrap();
+    let end_after = *r.track.last().unwrap().1.last().unwrap();
+    let yaw_after = r.attitude[2].last().unwrap()[1];
+    // A left turn of 180° instead of 90°: the final yaw (counter-clockwise) grows by 90°.
+    assert!(
+        (yaw_after - yaw_before - 90.0).abs() < 1e-6,
+        "{yaw_before} → {yaw_after}"
+    );
+    let moved =
+        ((end_after[0] - end_before[0]).powi(2) + (end_after[1] - end_before[1]).powi(2)).sqrt();
+    assert!(moved > 100.0, "the track's end moved {moved} m");
+}
+
+#[test]
+fn an_invalid_value_shows_its_message_and_does_not_run() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let samples = h.state().result.as_ref().unwrap().samples;
+    h.get_by_label("2. turn left 90°, 30 s").click();
+    h.run_steps(1);
+    retype(&mut h, "Heading change", "ninety");
+    h.run_steps(3);
+    assert!(!h.state().running());
+    let msg = "segment 2: `angle_deg` = \"ninety\" is not a number";
+    // Shown above the editor (with the segment number) and under the segment's fields.
+    assert_eq!(h.query_all_by_label_contains(msg).count(), 1);
+    assert_eq!(
+        h.query_all_by_label_contains("`angle_deg` = \"ninety\" is not a number")
+            .count(),
+        2
+    );
+    // A value the number parser accepts but the scenario rules refuse: the library's message.
+    retype(&mut h, "Heading change", "-10");
+    h.run_steps(3);
+    assert!(!h.state().running());
+    let e = h.state().error.clone().expect("an error");
+    assert_eq!(e.segment(), Some(2));
+    assert!(
+        h.query_all_by_label_contains(&e.message()).count() >= 1,
+        "{e}"
+    );
+    // The last result stays on screen.
+    assert_eq!(h.state().result.as_ref().unwrap().samples, samples);
+}
+
+/// The Table 2 view shows what `sinsim run` prints for the same scenario: the errors at the first update
+/// at or after each output time and at the end, formatted `{:.3e}`, computed here independently with the
+/// library's pipeline.
+#[test]
+fn table_2_view_shows_the_numbers_of_sinsim_run() {
+    let text = include_str!("../../../examples/car.toml");
+    let mut h = harness(SinsimApp::new(Draft::from_toml(text, "car.toml").unwrap()));
+    settle(&mut h);
+    h.get_by_label("Table 2").click();
+    h.run_steps(2);
+
+    let s = Scenario::from_toml_str(text, "car.toml").unwrap();
+    let plan = MotionPlan::new(&s).unwrap();
+    let p = Pipeline::new(&s, &plan, s.imu.rate_hz, s.seed);
+    let mut table = ErrorTable::new(
+        &s.output.times_s,
+        NavError::new(&p.initial_nav(), &p.initial_truth()),
+    );
+    let mut last = None;
+    for step in p {
+        if let Some(u) = step.unwrap().update {
+            if table.due(u.nav.t) {
+                table.record(u.nav.t, u.error());
+            }
+            last = Some(u);
+        }
+    }
+    table.last = last.unwrap().error();
+    assert!(table.at.len() >= 5);
+    for (label, f) in ROWS {
+        assert!(h.query_by_label(label).is_some(), "{label}");
+        for e in table.at.iter().chain([&table.last]) {
+            let c = cell(f(e));
+            assert!(
+                !h.query_all_by_label(&c).collect::<Vec<_>>().is_empty(),
+                "{label} at {} s: {c} not shown",
+                e.t
+            );
+        }
+    }
+    assert_eq!(
+        h.state().result.as_ref().unwrap().table.as_ref(),
+        Some(&table)
+    );
+}
+
+#[test]
+fn save_and_open_round_trip_and_the_file_runs_in_the_cli_format() {
+    let dir = std::env::temp_dir().join(format!("sinsim-gui-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("saved.toml");
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("3. uniform 10 s").click();
+    h.run_steps(1);
+    retype(&mut h, "Duration", "42.5");
+    retype(&mut h, "File", path.to_str().unwrap());
+    h.get_by_label("Save").click();
+    h.run_steps(1);
+    assert!(
+        h.state().status.starts_with("saved"),
+        "{}",
+        h.state().status
+    );
+    let saved = h.state().draft.clone();
+    // The saved file is a scenario the CLI's parser reads, equal to what the editor holds.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let from_file = Scenario::from_toml_str(&text, "saved.toml").unwrap();
+    let mut in_editor = saved.scenario().unwrap();
+    in_editor.origin = from_file.origin.clone();
+    for s in in_editor.segments.iter_mut() {
+        s.line = None;
+    }
+    let mut f = from_file.clone();
+    for s in f.segments.iter_mut() {
+        s.line = None;
+    }
+    assert_eq!(f.segments, in_editor.segments);
+    assert_eq!(f.segments[2].motion, in_editor.segments[2].motion);
+    // Change something, then open the file again: the saved draft comes back (numbers as the file
+    // writes them: "34.0" reads back as "34", the same scenario).
+    retype(&mut h, "Name", "changed");
+    assert_eq!(h.state().draft.name, "changed");
+    h.get_by_label("Open").click();
+    h.run_steps(1);
+    assert!(
+        h.state().status.starts_with("opened"),
+        "{}",
+        h.state().status
+    );
+    assert_eq!(h.state().draft.name, "gui-scenario");
+    assert_eq!(h.state().draft.to_toml(), saved.to_toml());
+    assert_eq!(h.state().draft.segments[2].values["duration_s"], "42.5");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
