@@ -373,6 +373,29 @@ impl SinsimApp {
                 }
             });
         });
+        // The selected segment's parameters, above the list so that they stay in view.
+        if let Some(i) = self.selected.filter(|i| *i < self.draft.segments.len()) {
+            let seg = &mut self.draft.segments[i];
+            ui.label(RichText::new(format!("Segment {}: {}", i + 1, seg.kind)).strong());
+            changed |= field(ui, "Label", "", &mut seg.label);
+            for p in params(&seg.kind) {
+                let text = seg.values.entry(p.key.to_string()).or_default();
+                if p.key == "direction" {
+                    ui.horizontal(|ui| {
+                        ui.add_sized([150.0, 18.0], egui::Label::new(p.label));
+                        for d in ["left", "right"] {
+                            changed |= ui.selectable_value(text, d.to_string(), d).changed();
+                        }
+                    });
+                } else {
+                    changed |= field(ui, p.label, p.unit, text);
+                }
+            }
+            if let Some(e) = self.error.as_ref().filter(|e| e.segment() == Some(i + 1)) {
+                ui.colored_label(Color32::from_rgb(220, 50, 50), e.message());
+            }
+        }
+        ui.separator();
         let bad = self.error.as_ref().and_then(DraftError::segment);
         let mut action: Option<(usize, &str)> = None;
         for (i, s) in self.draft.segments.iter().enumerate() {
@@ -421,28 +444,6 @@ impl SinsimApp {
                     self.selected = None;
                 }
                 _ => changed = false,
-            }
-        }
-        if let Some(i) = self.selected.filter(|i| *i < self.draft.segments.len()) {
-            ui.separator();
-            let seg = &mut self.draft.segments[i];
-            ui.label(RichText::new(format!("Segment {}: {}", i + 1, seg.kind)).strong());
-            changed |= field(ui, "Label", "", &mut seg.label);
-            for p in params(&seg.kind) {
-                let text = seg.values.entry(p.key.to_string()).or_default();
-                if p.key == "direction" {
-                    ui.horizontal(|ui| {
-                        ui.add_sized([150.0, 18.0], egui::Label::new(p.label));
-                        for d in ["left", "right"] {
-                            changed |= ui.selectable_value(text, d.to_string(), d).changed();
-                        }
-                    });
-                } else {
-                    changed |= field(ui, p.label, p.unit, text);
-                }
-            }
-            if let Some(e) = self.error.as_ref().filter(|e| e.segment() == Some(i + 1)) {
-                ui.colored_label(Color32::from_rgb(220, 50, 50), e.message());
             }
         }
         changed
@@ -507,8 +508,8 @@ impl SinsimApp {
                         }
                         p.points(
                             Points::new("segment starts", PlotPoints::from(r.boundaries.clone()))
-                                .radius(3.0)
-                                .color(Color32::BLACK),
+                                .radius(2.0)
+                                .color(Color32::from_gray(200)),
                         );
                     });
                 Plot::new("height")
@@ -518,7 +519,7 @@ impl SinsimApp {
                     .show(ui, |p| {
                         p.line(Line::new("height", PlotPoints::from(r.height.clone())));
                         for t in &r.boundary_times {
-                            p.vline(VLine::new("", *t).color(Color32::from_gray(170)));
+                            p.vline(VLine::new("", *t).color(Color32::from_gray(70)));
                         }
                     });
             }

@@ -110,7 +110,7 @@ fn editing_a_parameter_changes_the_plotted_trajectory() {
         .last()
         .unwrap()[1];
     h.get_by_label("2. turn left 90°, 30 s").click();
-    h.run_steps(1);
+    h.run_steps(2);
     retype(&mut h, "Heading change", "180");
     assert_eq!(h.state().draft.segments[1].values["angle_deg"], "180");
     settle(&mut h);
@@ -133,7 +133,7 @@ fn an_invalid_value_shows_its_message_and_does_not_run() {
     settle(&mut h);
     let samples = h.state().result.as_ref().unwrap().samples;
     h.get_by_label("2. turn left 90°, 30 s").click();
-    h.run_steps(1);
+    h.run_steps(2);
     retype(&mut h, "Heading change", "ninety");
     h.run_steps(3);
     assert!(!h.state().running());
@@ -213,7 +213,7 @@ fn save_and_open_round_trip_and_the_file_runs_in_the_cli_format() {
     let mut h = harness(SinsimApp::default());
     settle(&mut h);
     h.get_by_label("3. uniform 10 s").click();
-    h.run_steps(1);
+    h.run_steps(2);
     retype(&mut h, "Duration", "42.5");
     retype(&mut h, "File", path.to_str().unwrap());
     h.get_by_label("Save").click();
