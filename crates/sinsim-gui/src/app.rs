@@ -3,7 +3,8 @@
 //! it in the background.
 
 use crate::draft::{params, Draft, DraftError, SegmentDraft, INITIAL, KINDS, PRESETS, SENSOR};
-use crate::sim::{Series, SimJob, SimResult};
+use crate::live::{Live, COMMANDS};
+use crate::sim::{simulate, Series, SimJob, SimResult};
 use egui::{Color32, RichText};
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points, VLine};
 use sinsim::analysis::table::ROWS;
@@ -76,6 +77,8 @@ pub struct SinsimApp {
     pub status: String,
     /// Log-scale error plots.
     pub log_errors: bool,
+    /// The live session, when live mode is on.
+    pub live: Option<Live>,
     job: Option<SimJob>,
     edited_at: Option<f64>,
     repaint: Option<egui::Context>,
@@ -100,6 +103,7 @@ impl SinsimApp {
             path: "scenario.toml".into(),
             status: String::new(),
             log_errors: false,
+            live: None,
             job: None,
             edited_at: Some(f64::NEG_INFINITY),
             repaint: None,
@@ -233,17 +237,105 @@ impl SinsimApp {
                 .request_repaint_after(std::time::Duration::from_millis(50));
         }
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        if self.live.is_some() {
+            egui::Panel::top("live").show(ui, |ui| self.live_bar(ui));
+            self.live_step(ui);
+        }
         egui::Panel::left("editor")
             .resizable(true)
             .default_size(380.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    if self.editor(ui) {
+                    // In live mode the segments come from the flight: the editor is read-only.
+                    let enabled = self.live.is_none();
+                    let changed = ui.add_enabled_ui(enabled, |ui| self.editor(ui)).inner;
+                    if changed {
                         self.edited(now);
                     }
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
+    }
+
+    /// Starts live mode from the editor's initial state and settings.
+    pub fn start_live(&mut self) {
+        if let Some(j) = self.job.take() {
+            j.cancel();
+        }
+        self.edited_at = None;
+        self.live = Some(Live::new());
+        self.status = "live: fly with the buttons or the keys".into();
+    }
+
+    /// Ends live mode: the recorded segments replace the editor's.
+    pub fn stop_live(&mut self) {
+        if let Some(l) = self.live.take() {
+            let segs = l.finish();
+            self.status = format!("live: recorded {} segments", segs.len());
+            self.draft.segments = segs;
+            self.selected = None;
+            self.edited_at = Some(f64::NEG_INFINITY);
+            self.validate();
+        }
+    }
+
+    fn live_bar(&mut self, ui: &mut egui::Ui) {
+        let Some(live) = self.live.as_mut() else {
+            return;
+        };
+        let mut stop = false;
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(format!("LIVE  t = {:.1} s", live.t)).strong());
+            for (label, key) in COMMANDS {
+                let active = live.command == label;
+                let pressed = ui.input(|i| i.key_pressed(key));
+                if ui
+                    .selectable_label(active, format!("{label} ({key:?})"))
+                    .clicked()
+                    || pressed
+                {
+                    live.command(label);
+                }
+            }
+            ui.separator();
+            let l = ui.label("Speed-up");
+            ui.add(egui::Slider::new(&mut live.speedup, 0.25..=20.0).logarithmic(true))
+                .labelled_by(l.id);
+            stop = ui.button("Stop live").clicked();
+        });
+        if stop {
+            self.stop_live();
+        }
+    }
+
+    /// Advances the live vehicle by the frame's time and re-simulates the flight so far.
+    fn live_step(&mut self, ui: &mut egui::Ui) {
+        let dt = ui.input(|i| i.stable_dt).clamp(0.0, 0.1) as f64;
+        let Some(live) = self.live.as_mut() else {
+            return;
+        };
+        live.t += dt * live.speedup;
+        let draft = live.draft(&self.draft);
+        match draft.scenario() {
+            Ok(s) => {
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                let done = std::sync::atomic::AtomicU64::new(0);
+                match simulate(&s, &stop, &done) {
+                    Ok(r) => self.result = Some(r),
+                    Err(e) => self.status = format!("live: {e}"),
+                }
+                self.error = None;
+            }
+            // A command the vehicle cannot fly any further (e.g. throttle down below standstill):
+            // record it up to now and cruise on.
+            Err(e) => {
+                self.status = format!("live: {e}; cruising");
+                let l = self.live.as_mut().expect("checked");
+                l.t -= dt * l.speedup;
+                l.command("Cruise");
+            }
+        }
+        ui.ctx().request_repaint();
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui) {
@@ -272,6 +364,9 @@ impl SinsimApp {
                 }
             } else if ui.button("Run").clicked() {
                 self.start_run();
+            }
+            if self.live.is_none() && ui.button("Live").clicked() {
+                self.start_live();
             }
             ui.label(&self.status);
         });

@@ -254,3 +254,72 @@ fn save_and_open_round_trip_and_the_file_runs_in_the_cli_format() {
     assert_eq!(h.state().draft.segments[2].values["duration_s"], "42.5");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Steps the window until the live vehicle's clock has advanced by `seconds`.
+fn fly(h: &mut Harness<'static, SinsimApp>, seconds: f64) {
+    let until = h.state().live.as_ref().unwrap().t + seconds;
+    for _ in 0..10_000 {
+        if h.state().live.as_ref().unwrap().t >= until {
+            return;
+        }
+        h.step();
+    }
+    panic!("the live clock did not advance");
+}
+
+/// Live mode: a few simulated seconds of cruise, a left turn from its button, a right turn from the
+/// arrow key, cruise again; stopping puts the flight into the editor as segments, which make a valid
+/// scenario whose final heading is the sum of the turns.
+#[test]
+fn live_mode_records_the_turns_flown_as_segments() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("Live").click();
+    h.run_steps(1);
+    assert!(h.state().live.is_some());
+    fly(&mut h, 2.0);
+    h.get_by_label("Turn left (ArrowLeft)").click();
+    h.step();
+    fly(&mut h, 8.0);
+    h.key_press(Key::ArrowRight);
+    h.step();
+    fly(&mut h, 4.0);
+    h.get_by_label("Cruise (Space)").click();
+    h.step();
+    fly(&mut h, 2.0);
+    // The errors are on screen while flying.
+    assert!(h.state().result.as_ref().unwrap().err_horizontal.len() > 10);
+    h.get_by_label("Stop live").click();
+    h.run_steps(1);
+    let app = h.state_mut();
+    assert!(app.live.is_none());
+    let segs = app.draft.segments.clone();
+    let kinds: Vec<(&str, &str)> = segs
+        .iter()
+        .map(|s| {
+            (
+                s.kind.as_str(),
+                s.values.get("direction").map_or("", String::as_str),
+            )
+        })
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            ("uniform", ""),
+            ("turn", "left"),
+            ("turn", "right"),
+            ("uniform", "")
+        ]
+    );
+    assert!(app.validate(), "{:?}", app.error);
+    let s = app.scenario.as_ref().unwrap();
+    let plan = MotionPlan::new(s).unwrap();
+    let (l, r): (f64, f64) = (
+        segs[1].values["angle_deg"].parse().unwrap(),
+        segs[2].values["angle_deg"].parse().unwrap(),
+    );
+    assert!(l > 30.0 && r > 5.0, "{l} {r}");
+    let yaw_end = plan.segments.last().unwrap().yaw_deg.1;
+    assert!((yaw_end - (l - r)).abs() < 1e-6, "{yaw_end} vs {l} − {r}");
+}
