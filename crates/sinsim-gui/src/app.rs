@@ -315,7 +315,11 @@ impl SinsimApp {
             return;
         };
         live.t += dt * live.speedup;
+        ui.ctx().request_repaint();
         let draft = live.draft(&self.draft);
+        if draft.segments.is_empty() {
+            return; // the first 50 ms: nothing to fly yet
+        }
         match draft.scenario() {
             Ok(s) => {
                 let stop = std::sync::atomic::AtomicBool::new(false);
@@ -324,7 +328,6 @@ impl SinsimApp {
                     Ok(r) => self.result = Some(r),
                     Err(e) => self.status = format!("live: {e}"),
                 }
-                self.error = None;
             }
             // A command the vehicle cannot fly any further (e.g. throttle down below standstill):
             // record it up to now and cruise on.
@@ -335,7 +338,6 @@ impl SinsimApp {
                 l.command("Cruise");
             }
         }
-        ui.ctx().request_repaint();
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui) {
