@@ -4,9 +4,10 @@
 
 use crate::draft::{params, Draft, DraftError, SegmentDraft, INITIAL, KINDS, PRESETS, SENSOR};
 use crate::live::{Live, COMMANDS};
-use crate::sim::{simulate, Series, SimJob, SimResult};
+use crate::sim::{simulate, McJob, Series, SimJob, SimResult};
 use egui::{Color32, RichText};
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points, VLine};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+use sinsim::analysis::montecarlo::McStats;
 use sinsim::analysis::table::ROWS;
 use sinsim::scenario::Scenario;
 use std::path::PathBuf;
@@ -79,6 +80,11 @@ pub struct SinsimApp {
     pub log_errors: bool,
     /// The live session, when live mode is on.
     pub live: Option<Live>,
+    /// Runs of the Monte Carlo asked for (text of its field).
+    pub mc_runs: String,
+    /// The Monte Carlo statistics of the current scenario, once run.
+    pub mc: Option<McStats>,
+    mc_job: Option<McJob>,
     job: Option<SimJob>,
     edited_at: Option<f64>,
     repaint: Option<egui::Context>,
@@ -104,6 +110,9 @@ impl SinsimApp {
             status: String::new(),
             log_errors: false,
             live: None,
+            mc_runs: "50".into(),
+            mc: None,
+            mc_job: None,
             job: None,
             edited_at: Some(f64::NEG_INFINITY),
             repaint: None,
@@ -123,6 +132,7 @@ impl SinsimApp {
     /// Marks the draft edited: validation and a new run follow after [`DEBOUNCE_S`].
     pub fn edited(&mut self, now: f64) {
         self.edited_at = Some(now);
+        self.mc = None; // the statistics were of the scenario before the edit
         self.validate();
     }
 
@@ -157,6 +167,41 @@ impl SinsimApp {
                 c.request_repaint();
             }
         }));
+    }
+
+    /// Starts a Monte Carlo of the current scenario with `self.mc_runs` runs.
+    pub fn start_monte_carlo(&mut self) {
+        let runs = match self.mc_runs.trim().parse::<u64>() {
+            Ok(n) if n >= 2 => n,
+            _ => {
+                self.status = format!(
+                    "Monte Carlo runs \"{}\": allowed an integer >= 2",
+                    self.mc_runs
+                );
+                return;
+            }
+        };
+        if !self.validate() {
+            return;
+        }
+        let scenario = self.scenario.clone().expect("validated");
+        let ctx = self.repaint.clone();
+        self.mc = None;
+        self.mc_job = Some(McJob::start(scenario, runs, move || {
+            if let Some(c) = &ctx {
+                c.request_repaint();
+            }
+        }));
+    }
+
+    /// Blocks until a running Monte Carlo finishes and takes its statistics.
+    pub fn wait_for_monte_carlo(&mut self) {
+        if let Some(j) = self.mc_job.take() {
+            match j.join() {
+                Ok(s) => self.mc = Some(s),
+                Err(e) => self.status = format!("Monte Carlo failed: {e}"),
+            }
+        }
     }
 
     /// Whether a run is in progress.
@@ -220,6 +265,13 @@ impl SinsimApp {
             self.repaint = Some(ui.ctx().clone());
         }
         let now = ui.input(|i| i.time);
+        if self.mc_job.as_ref().is_some_and(McJob::is_finished) {
+            self.wait_for_monte_carlo();
+        }
+        if self.mc_job.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
+        }
         if self.job.as_ref().is_some_and(SimJob::is_finished) {
             let j = self.job.take().expect("checked");
             self.finish(j);
@@ -554,6 +606,27 @@ impl SinsimApp {
             if self.tab == Tab::Errors {
                 ui.separator();
                 ui.checkbox(&mut self.log_errors, "log scale");
+                ui.separator();
+                let l = ui.label("Runs");
+                ui.add(egui::TextEdit::singleline(&mut self.mc_runs).desired_width(50.0))
+                    .labelled_by(l.id);
+                match &self.mc_job {
+                    Some(j) => {
+                        ui.add(
+                            egui::ProgressBar::new(j.progress())
+                                .desired_width(120.0)
+                                .show_percentage(),
+                        );
+                    }
+                    None => {
+                        if ui.button("Monte Carlo").clicked() {
+                            self.start_monte_carlo();
+                        }
+                    }
+                }
+                if let Some(m) = &self.mc {
+                    ui.label(format!("σ envelopes of {} runs (dashed)", m.runs));
+                }
             }
         });
         ui.separator();
@@ -668,6 +741,29 @@ impl SinsimApp {
             }
             Tab::Errors => {
                 let log = self.log_errors;
+                let mc = self.mc.as_ref();
+                // Mean ± σ of the Monte Carlo for components c0..c0+3, scaled, dashed in the axis colours.
+                let envelopes = |p: &mut egui_plot::PlotUi, c0: usize, scale: f64| {
+                    let Some(m) = mc else { return };
+                    for (k, colour) in AXES.iter().enumerate() {
+                        for sign in [1.0, -1.0] {
+                            let pts: PlotPoints = m
+                                .times
+                                .iter()
+                                .zip(m.mean.iter().zip(&m.std))
+                                .map(|(t, (mean, sd))| {
+                                    let y = (mean[c0 + k] + sign * sd[c0 + k]) * scale;
+                                    [*t, if log { y.abs().max(1e-12).log10() } else { y }]
+                                })
+                                .collect();
+                            p.line(
+                                Line::new("", pts)
+                                    .color(colour.gamma_multiply(0.7))
+                                    .style(LineStyle::dashed_loose()),
+                            );
+                        }
+                    }
+                };
                 let third = (ui.available_height() / 3.0 - 8.0).max(100.0);
                 let unit = |u: &str| {
                     if log {
@@ -681,14 +777,16 @@ impl SinsimApp {
                     .legend(Legend::default())
                     .y_axis_label(unit("°"))
                     .show(ui, |p| {
-                        lines(p, ["pitch", "roll", "yaw"], &r.err_attitude, log)
+                        lines(p, ["pitch", "roll", "yaw"], &r.err_attitude, log);
+                        envelopes(p, 0, 180.0 / std::f64::consts::PI);
                     });
                 Plot::new("err_vel")
                     .height(third)
                     .legend(Legend::default())
                     .y_axis_label(unit("m/s"))
                     .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.err_velocity, log)
+                        lines(p, ["east", "north", "up"], &r.err_velocity, log);
+                        envelopes(p, 3, 1.0);
                     });
                 Plot::new("err_pos")
                     .height(third)
@@ -696,7 +794,8 @@ impl SinsimApp {
                     .x_axis_label("time [s]")
                     .y_axis_label(unit("m"))
                     .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.err_position, log)
+                        lines(p, ["east", "north", "up"], &r.err_position, log);
+                        envelopes(p, 6, 1.0);
                     });
             }
             Tab::Table => self.table(ui),

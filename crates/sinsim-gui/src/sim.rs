@@ -3,6 +3,7 @@
 //! progress and stops when cancelled. The window never waits for it.
 
 use sinsim::analysis::errors::NavError;
+use sinsim::analysis::montecarlo::{monte_carlo, McStats};
 use sinsim::analysis::table::ErrorTable;
 use sinsim::earth::Local;
 use sinsim::motion::MotionPlan;
@@ -220,5 +221,57 @@ impl SimJob {
 impl Drop for SimJob {
     fn drop(&mut self) {
         self.cancel();
+    }
+}
+
+/// A Monte Carlo over the sensor noise on a worker thread (the library's `monte_carlo`, all cores).
+pub struct McJob {
+    handle: Option<JoinHandle<Result<McStats, String>>>,
+    done: Arc<AtomicU64>,
+    /// Runs asked for.
+    pub runs: u64,
+}
+
+impl McJob {
+    /// Starts `runs` noise draws of `scenario`, with statistics at about [`POINTS`] / 8 times.
+    pub fn start(scenario: Scenario, runs: u64, repaint: impl Fn() + Send + 'static) -> Self {
+        let done = Arc::new(AtomicU64::new(0));
+        let d = done.clone();
+        let handle = std::thread::spawn(move || {
+            let plan = MotionPlan::new(&scenario).map_err(|e| e.to_string())?;
+            let rate = scenario.imu.rate_hz;
+            let updates = (plan.duration() * rate) as u64 / scenario.nav.config.subsamples as u64;
+            let every = (updates / (POINTS / 8)).max(1);
+            let r = monte_carlo(&scenario, &plan, rate, runs, every, &|| {
+                d.fetch_add(1, Ordering::Relaxed);
+            })
+            .map_err(|e| e.to_string());
+            repaint();
+            r
+        });
+        Self {
+            handle: Some(handle),
+            done,
+            runs,
+        }
+    }
+
+    /// Fraction done, 0 … 1.
+    pub fn progress(&self) -> f32 {
+        self.done.load(Ordering::Relaxed) as f32 / self.runs.max(1) as f32
+    }
+
+    /// Whether the worker has finished.
+    pub fn is_finished(&self) -> bool {
+        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
+    }
+
+    /// Waits for the worker and returns its statistics.
+    pub fn join(mut self) -> Result<McStats, String> {
+        match self.handle.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err("the Monte Carlo thread panicked".into()),
+            None => Err("already joined".into()),
+        }
     }
 }

@@ -323,3 +323,38 @@ fn live_mode_records_the_turns_flown_as_segments() {
     let yaw_end = plan.segments.last().unwrap().yaw_deg.1;
     assert!((yaw_end - (l - r)).abs() < 1e-6, "{yaw_end} vs {l} − {r}");
 }
+
+/// Monte Carlo from the Errors tab: the runs typed, the statistics those of the library's `monte_carlo`
+/// for the same scenario (bit for bit: the runs' seeds are fixed), shown as σ envelopes; an edit clears
+/// them.
+#[test]
+fn monte_carlo_envelopes_from_the_errors_tab() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("Errors").click();
+    h.run_steps(1);
+    retype(&mut h, "Runs", "6");
+    h.get_by_label("Monte Carlo").click();
+    h.run_steps(1);
+    h.state_mut().wait_for_monte_carlo();
+    h.run_steps(1);
+    assert!(h.query_by_label("σ envelopes of 6 runs (dashed)").is_some());
+    let s = h.state().scenario.clone().unwrap();
+    let got = h.state().mc.clone().unwrap();
+    let plan = MotionPlan::new(&s).unwrap();
+    let updates = (plan.duration() * s.imu.rate_hz) as u64 / s.nav.config.subsamples as u64;
+    let every = (updates / (sinsim_gui::sim::POINTS / 8)).max(1);
+    let want =
+        sinsim::analysis::montecarlo::monte_carlo(&s, &plan, s.imu.rate_hz, 6, every, &|| {})
+            .unwrap();
+    assert_eq!(got, want);
+    assert!(got.std.last().unwrap()[6] > 0.0);
+    // Bad run counts are refused with a message.
+    retype(&mut h, "Runs", "1");
+    h.get_by_label("Monte Carlo").click();
+    h.run_steps(1);
+    assert!(h.state().status.contains("allowed an integer >= 2"));
+    // Editing the scenario clears the statistics of the old one.
+    retype(&mut h, "Seed", "2");
+    assert!(h.state().mc.is_none());
+}
