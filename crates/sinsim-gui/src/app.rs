@@ -80,6 +80,9 @@ pub struct SinsimApp {
     pub log_errors: bool,
     /// The live session, when live mode is on.
     pub live: Option<Live>,
+    /// Directory for *Export* (the CLI's output files).
+    pub export_dir: String,
+    export_job: Option<std::thread::JoinHandle<Result<String, String>>>,
     /// Runs of the Monte Carlo asked for (text of its field).
     pub mc_runs: String,
     /// The Monte Carlo statistics of the current scenario, once run.
@@ -110,6 +113,8 @@ impl SinsimApp {
             status: String::new(),
             log_errors: false,
             live: None,
+            export_dir: "out".into(),
+            export_job: None,
             mc_runs: "50".into(),
             mc: None,
             mc_job: None,
@@ -194,6 +199,70 @@ impl SinsimApp {
         }));
     }
 
+    /// Exports the results as `sinsim run` writes them (truth, IMU, navigation and error CSV files,
+    /// `summary.json`, the figures) into `self.export_dir`, with the scenario saved beside them as
+    /// `scenario.toml`: the `sinsim` command next to this program (or on the PATH) runs the saved file, so
+    /// the files are exactly the CLI's.
+    pub fn export(&mut self) {
+        let text = match self.draft.to_toml() {
+            Ok(t) => t,
+            Err(e) => {
+                self.status = format!("not exported: {e}");
+                return;
+            }
+        };
+        if !self.validate() {
+            self.status = "not exported: the scenario is not valid".into();
+            return;
+        }
+        let Some(cli) = find_cli() else {
+            self.status =
+                "export needs the `sinsim` command: `cargo build --release -p sinsim-cli` \
+                           (next to sinsim-gui) or `cargo install --path crates/sinsim-cli`"
+                    .into();
+            return;
+        };
+        let dir = PathBuf::from(&self.export_dir);
+        if let Err(e) = std::fs::create_dir_all(&dir) {
+            self.status = format!("cannot create {}: {e}", dir.display());
+            return;
+        }
+        let toml_path = dir.join("scenario.toml");
+        if let Err(e) = std::fs::write(&toml_path, text) {
+            self.status = format!("cannot write {}: {e}", toml_path.display());
+            return;
+        }
+        self.status = format!("exporting to {} …", dir.display());
+        let ctx = self.repaint.clone();
+        self.export_job = Some(std::thread::spawn(move || {
+            let out = std::process::Command::new(&cli)
+                .arg("run")
+                .arg(&toml_path)
+                .arg("--out")
+                .arg(&dir)
+                .output();
+            if let Some(c) = &ctx {
+                c.request_repaint();
+            }
+            match out {
+                Err(e) => Err(format!("cannot start {}: {e}", cli.display())),
+                Ok(o) if o.status.success() => Ok(format!("exported to {}", dir.display())),
+                Ok(o) => Err(String::from_utf8_lossy(&o.stderr).trim().to_string()),
+            }
+        }));
+    }
+
+    /// Blocks until a running export finishes (for tests and scripted use).
+    pub fn wait_for_export(&mut self) {
+        if let Some(j) = self.export_job.take() {
+            self.status = match j.join() {
+                Ok(Ok(m)) => m,
+                Ok(Err(e)) => format!("export failed: {e}"),
+                Err(_) => "export failed: the export thread panicked".into(),
+            };
+        }
+    }
+
     /// Blocks until a running Monte Carlo finishes and takes its statistics.
     pub fn wait_for_monte_carlo(&mut self) {
         if let Some(j) = self.mc_job.take() {
@@ -265,6 +334,13 @@ impl SinsimApp {
             self.repaint = Some(ui.ctx().clone());
         }
         let now = ui.input(|i| i.time);
+        if self
+            .export_job
+            .as_ref()
+            .is_some_and(std::thread::JoinHandle::is_finished)
+        {
+            self.wait_for_export();
+        }
         if self.mc_job.as_ref().is_some_and(McJob::is_finished) {
             self.wait_for_monte_carlo();
         }
@@ -402,6 +478,13 @@ impl SinsimApp {
             }
             if ui.button("Save").clicked() {
                 self.save();
+            }
+            ui.separator();
+            let l = ui.label("Export to");
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0))
+                .labelled_by(l.id);
+            if self.export_job.is_none() && ui.button("Export").clicked() {
+                self.export();
             }
             ui.separator();
             if let Some(j) = &self.job {
@@ -824,6 +907,26 @@ impl SinsimApp {
             }
         });
     }
+}
+
+/// The `sinsim` command: next to this executable (a cargo build puts both in `target/<profile>/`), or
+/// on the PATH.
+pub fn find_cli() -> Option<PathBuf> {
+    let name = format!("sinsim{}", std::env::consts::EXE_SUFFIX);
+    let beside = std::env::current_exe().ok().and_then(|e| {
+        // Test binaries live one level down, in target/<profile>/deps/.
+        let dir = e.parent()?.to_path_buf();
+        [dir.join(&name), dir.parent()?.join(&name)]
+            .into_iter()
+            .find(|p| p.is_file())
+    });
+    beside.or_else(|| {
+        std::env::var_os("PATH").and_then(|paths| {
+            std::env::split_paths(&paths)
+                .map(|d| d.join(&name))
+                .find(|p| p.is_file())
+        })
+    })
 }
 
 /// A Table 2 cell, formatted as `sinsim run` prints it.

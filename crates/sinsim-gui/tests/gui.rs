@@ -358,3 +358,56 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     retype(&mut h, "Seed", "2");
     assert!(h.state().mc.is_none());
 }
+
+/// Export: the CLI's files for the scenario in the editor, written by the `sinsim` command itself (built
+/// beside this test by `cargo test --workspace`), whose final error is the one the Table 2 view shows.
+/// Without the command the window says how to get it.
+#[test]
+fn export_writes_the_cli_files() {
+    let dir = std::env::temp_dir().join(format!("sinsim-gui-export-{}", std::process::id()));
+    let text = include_str!("../../../examples/car.toml");
+    let mut h = harness(SinsimApp::new(Draft::from_toml(text, "car.toml").unwrap()));
+    settle(&mut h);
+    retype(&mut h, "Export to", dir.to_str().unwrap());
+    h.get_by_label("Export").click();
+    h.run_steps(1);
+    h.state_mut().wait_for_export();
+    let status = h.state().status.clone();
+    if sinsim_gui::app::find_cli().is_none() {
+        assert!(
+            status.contains("export needs the `sinsim` command"),
+            "{status}"
+        );
+        eprintln!("no `sinsim` binary built beside the tests: checked the message only");
+        return;
+    }
+    assert!(status.starts_with("exported"), "{status}");
+    for f in [
+        "scenario.toml",
+        "truth.csv",
+        "imu_ideal.csv",
+        "imu.csv",
+        "nav.csv",
+        "errors.csv",
+        "summary.json",
+        "trajectory.png",
+        "errors.svg",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let cli_final = summary["final"]["pos_horizontal_m"].as_f64().unwrap();
+    let gui_final = h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .table
+        .as_ref()
+        .unwrap()
+        .last
+        .horizontal;
+    assert_eq!(cli_final, gui_final);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
