@@ -532,6 +532,7 @@ impl SinsimApp {
             .show(ui, |ui| {
                 changed |= field(ui, "Name", "", &mut self.draft.name);
                 changed |= field(ui, "Seed", "", &mut self.draft.seed);
+                changed |= field(ui, "Table 2 times", "s", &mut self.draft.times);
             });
         egui::CollapsingHeader::new("Initial state")
             .default_open(true)

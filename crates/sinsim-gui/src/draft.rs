@@ -207,6 +207,8 @@ pub struct Draft {
     pub subsamples: String,
     /// `[nav] vertical`: "free" or "damped".
     pub vertical: String,
+    /// `[output] times_s` as comma-separated seconds (empty: the paper's Table 2 times).
+    pub times: String,
     /// The segments.
     pub segments: Vec<SegmentDraft>,
     /// Everything of a loaded file the editor does not show (`description`, `[output]`,
@@ -328,6 +330,7 @@ impl Default for Draft {
                 .collect(),
             subsamples: "2".into(),
             vertical: "damped".into(),
+            times: String::new(),
             segments: vec![
                 SegmentDraft::new("uniform"),
                 SegmentDraft::new("turn"),
@@ -404,6 +407,29 @@ impl Draft {
                 nav.insert("subsamples".into(), v);
             }
             nav.insert("vertical".into(), Value::String(self.vertical.clone()));
+        }
+        {
+            let out = sub_table(&mut root, "output");
+            out.remove("times_s");
+            if !self.times.trim().is_empty() {
+                let mut arr = Vec::new();
+                for part in self.times.split(',') {
+                    arr.push(number(part, "times_s", None)?.ok_or_else(|| {
+                        DraftError::Field(FieldError {
+                            segment: None,
+                            key: "times_s".into(),
+                            message: format!(
+                                "Table 2 times \"{}\": give seconds separated by commas",
+                                self.times
+                            ),
+                        })
+                    })?);
+                }
+                out.insert("times_s".into(), Value::Array(arr));
+            }
+            if out.is_empty() {
+                root.remove("output");
+            }
         }
         let mut segs = Vec::new();
         for (i, s) in self.segments.iter().enumerate() {
@@ -498,6 +524,9 @@ impl Draft {
             d.subsamples = take(nav, "subsamples").unwrap_or_else(|| "2".into());
             d.vertical = take(nav, "vertical").unwrap_or_else(|| "free".into());
         }
+        if let Some(Value::Table(out)) = root.get_mut("output") {
+            d.times = take(out, "times_s").unwrap_or_default();
+        }
         if let Some(Value::Array(segs)) = root.remove("segment") {
             for s in segs {
                 let Value::Table(mut t) = s else { continue };
@@ -518,7 +547,7 @@ impl Draft {
             }
         }
         // Drop tables left empty by the fields taken out.
-        for key in ["initial", "imu", "nav"] {
+        for key in ["initial", "imu", "nav", "output"] {
             if let Some(Value::Table(t)) = root.get_mut(key) {
                 t.retain(|_, v| !v.as_table().is_some_and(Table::is_empty));
                 if t.is_empty() {

@@ -411,3 +411,37 @@ fn export_writes_the_cli_files() {
     assert_eq!(cli_final, gui_final);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The Table 2 view at times the user chooses: typed in the Scenario section, written as
+/// `[output] times_s`, and shown as the table's columns.
+#[test]
+fn table_2_at_chosen_times() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    retype(&mut h, "Table 2 times", "3, 12.5, 40");
+    settle(&mut h);
+    let s = h.state().scenario.clone().unwrap();
+    assert_eq!(s.output.times_s, [3.0, 12.5, 40.0]);
+    h.get_by_label("Table 2").click();
+    h.run_steps(2);
+    let t = h.state().result.as_ref().unwrap().table.clone().unwrap();
+    assert_eq!(t.at.len(), 3);
+    for (e, want) in t.at.iter().zip([3.0, 12.5, 40.0]) {
+        // The first update at or after each time (updates every 20 ms here).
+        assert!(
+            e.t >= want - 1e-9 && e.t < want + 0.02 + 1e-9,
+            "{} for {want}",
+            e.t
+        );
+        assert!(h.query_by_label(&format!("{} s", e.t)).is_some());
+    }
+    retype(&mut h, "Table 2 times", "3, soon");
+    h.run_steps(2);
+    assert!(h
+        .state()
+        .error
+        .as_ref()
+        .unwrap()
+        .message()
+        .contains("`times_s` = \"soon\" is not a number"));
+}
