@@ -128,18 +128,8 @@ pub fn sigma_panels(a: &Analysis) -> Vec<Panel> {
 
 /// `sinsim covariance`.
 pub fn run(a: &CovArgs) -> Result<(), Failure> {
-    if !(a.stat_rate_hz.is_finite() && a.stat_rate_hz > 0.0) {
-        return Err(Failure::Input(format!(
-            "--stat-rate-hz {}: allowed > 0",
-            a.stat_rate_hz
-        )));
-    }
-    if !(a.step_s.is_finite() && a.step_s > 0.0) {
-        return Err(Failure::Input(format!(
-            "--step-s {}: allowed > 0",
-            a.step_s
-        )));
-    }
+    crate::montecarlo::positive("stat-rate-hz", a.stat_rate_hz)?;
+    crate::montecarlo::positive("step-s", a.step_s)?;
     if a.runs == 1 {
         return Err(Failure::Input(
             "--runs 1: allowed 0 (no Monte Carlo) or at least 2".into(),

@@ -43,6 +43,15 @@ pub struct McArgs {
     pub no_plots: bool,
 }
 
+/// Checks a flag that must be a finite number > 0 (`--stat-rate-hz`, `--step-s`).
+pub fn positive(flag: &str, v: f64) -> Result<(), Failure> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Failure::Input(format!("--{flag} {v}: allowed > 0")))
+    }
+}
+
 pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     if a.runs < 2 {
         return Err(Failure::Input(format!(
@@ -50,12 +59,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             a.runs
         )));
     }
-    if !(a.stat_rate_hz.is_finite() && a.stat_rate_hz > 0.0) {
-        return Err(Failure::Input(format!(
-            "--stat-rate-hz {}: allowed > 0",
-            a.stat_rate_hz
-        )));
-    }
+    positive("stat-rate-hz", a.stat_rate_hz)?;
     let scenario = load_scenario(a.scenario.as_deref())?;
     let plan = MotionPlan::new(&scenario)?;
     let rate = scenario.imu.rate_hz;

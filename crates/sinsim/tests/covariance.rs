@@ -106,19 +106,9 @@ duration_s = 7200
         }
     }
     assert_eq!(sim.len() + 1, cov.times.len());
-    let value = |e: &sinsim::analysis::errors::NavError| {
-        [
-            e.attitude[0],
-            e.attitude[1],
-            e.attitude[2],
-            e.velocity[0],
-            e.velocity[1],
-            e.velocity[2],
-            e.position[0],
-            e.position[1],
-            e.position[2],
-        ]
-    };
+    // The nine linear components (the Monte Carlo's first nine).
+    let value =
+        |e: &sinsim::analysis::errors::NavError| sinsim::analysis::montecarlo::components(e);
     let mut largest = [0.0f64; 9];
     let mut misfit = [0.0f64; 9];
     for (e, m) in sim.iter().zip(&cov.mean[1..]) {

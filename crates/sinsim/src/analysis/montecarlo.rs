@@ -27,7 +27,8 @@ pub fn run_seed(seed: u64, index: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn components(e: &NavError) -> [f64; COMPONENTS] {
+/// The tracked components of an error, in the order of [`COMPONENTS`].
+pub fn components(e: &NavError) -> [f64; COMPONENTS] {
     [
         e.attitude[0],
         e.attitude[1],
