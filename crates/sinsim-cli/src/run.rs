@@ -1,4 +1,5 @@
-//! `sinsim run`: stream the truth and the ideal IMU into CSV files and write a JSON summary.
+//! `sinsim run`: stream the truth, the IMU increments, the navigation solution and its errors into CSV or
+//! Parquet files and write a JSON summary.
 
 use crate::figures::Recorder;
 use crate::output::{StagedDir, TableWriter};
