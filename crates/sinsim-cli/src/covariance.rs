@@ -2,6 +2,7 @@
 //! from the linear SINS error model along the scenario's trajectory (`cov_stats.csv`, a figure), and with
 //! `--runs N` the same from an N-run Monte Carlo beside it.
 
+use crate::montecarlo::{mean_std_columns, push_mean_std};
 use crate::output::{CsvWriter, StagedDir};
 use crate::plot::{figure, Panel};
 use crate::{load_scenario, Failure};
@@ -11,18 +12,11 @@ use sinsim::motion::MotionPlan;
 
 const DEG: f64 = 57.295_779_513_082_32;
 
-/// Names of the linear components with the factor to their unit (the Monte Carlo's names).
-pub const NAMES: [(&str, f64); LINEAR_COMPONENTS] = [
-    ("att_pitch_deg", DEG),
-    ("att_roll_deg", DEG),
-    ("att_yaw_deg", DEG),
-    ("vel_E_mps", 1.0),
-    ("vel_N_mps", 1.0),
-    ("vel_U_mps", 1.0),
-    ("pos_E_m", 1.0),
-    ("pos_N_m", 1.0),
-    ("pos_U_m", 1.0),
-];
+/// Names of the linear components with the factor to their unit: the Monte Carlo's first nine (all but
+/// the horizontal error, which is not linear in the state).
+pub fn names() -> &'static [(&'static str, f64)] {
+    &crate::montecarlo::NAMES[..LINEAR_COMPONENTS]
+}
 
 /// The options of `sinsim covariance`.
 #[derive(clap::Args)]
@@ -54,7 +48,8 @@ pub struct Analysis {
     pub mc: Option<McStats>,
 }
 
-/// Runs the analysis of `scenario` (already loaded) with statistics every `every` updates.
+/// Runs the analysis of `scenario` (already loaded) with statistics at about `stat_rate_hz`, the model
+/// propagated in steps of about `step_s`, and a Monte Carlo of `runs` runs beside it when `runs` ≥ 2.
 pub fn analyse(
     scenario: &sinsim::scenario::Scenario,
     stat_rate_hz: f64,
@@ -77,6 +72,19 @@ pub fn analyse(
     Ok(Analysis { cov, mc })
 }
 
+impl Analysis {
+    /// The largest |σ_MC/σ_cov − 1| of component `c` over the records from `from_s` on (0 without a
+    /// Monte Carlo; records where the covariance σ is zero are left out).
+    pub fn sigma_departure(&self, c: usize, from_s: f64) -> f64 {
+        let Some(mc) = &self.mc else { return 0.0 };
+        let cov = &self.cov;
+        (0..cov.times.len())
+            .filter(|&k| cov.times[k] >= from_s && cov.std[k][c] > 0.0)
+            .map(|k| (mc.std[k][c] / cov.std[k][c] - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The σ figure: covariance σ (and the Monte Carlo σ) of the nine components.
 pub fn sigma_panels(a: &Analysis) -> Vec<Panel> {
     let titles = [
@@ -93,7 +101,7 @@ pub fn sigma_panels(a: &Analysis) -> Vec<Panel> {
     titles
         .iter()
         .map(|(title, y, c)| {
-            let f = NAMES[*c].1;
+            let f = names()[*c].1;
             let mut series = vec![(
                 "covariance σ".to_string(),
                 a.cov
@@ -142,17 +150,13 @@ pub fn run(a: &CovArgs) -> Result<(), Failure> {
     let cov = &an.cov;
 
     let mut dir = StagedDir::create(&a.out)?;
-    let mut cols = vec!["t_s".to_string()];
-    for (n, _) in NAMES {
-        cols.push(format!("{n}_mean"));
-        cols.push(format!("{n}_std"));
-    }
+    let mut cols = mean_std_columns(names());
     cols.push("pos_horizontal_rms_m".into());
     for ax in ["E", "N", "U"] {
         cols.push(format!("phi_{ax}_std_arcsec"));
     }
     if let Some(mc) = &an.mc {
-        for (n, _) in NAMES {
+        for (n, _) in names() {
             cols.push(format!("mc_{n}_std"));
         }
         assert_eq!(mc.times.len(), cov.times.len());
@@ -161,14 +165,11 @@ pub fn run(a: &CovArgs) -> Result<(), Failure> {
     let mut csv = CsvWriter::new(dir.file("cov_stats.csv")?, &col_refs)?;
     for (k, t) in cov.times.iter().enumerate() {
         let mut row = vec![*t];
-        for (c, (_, f)) in NAMES.iter().enumerate() {
-            row.push(cov.mean[k][c] * f);
-            row.push(cov.std[k][c] * f);
-        }
+        push_mean_std(&mut row, names(), &cov.mean[k], &cov.std[k]);
         row.push(cov.horizontal_rms[k]);
         row.extend(cov.misalignment_std[k].map(|x| x * DEG * 3600.0));
         if let Some(mc) = &an.mc {
-            for (c, (_, f)) in NAMES.iter().enumerate() {
+            for (c, (_, f)) in names().iter().enumerate() {
                 row.push(mc.std[k][c] * f);
             }
         }
@@ -216,12 +217,7 @@ pub fn run(a: &CovArgs) -> Result<(), Failure> {
     );
     if let Some(mc) = &an.mc {
         let worst = (0..LINEAR_COMPONENTS)
-            .map(|c| {
-                (1..cov.times.len())
-                    .filter(|&k| cov.std[k][c] > 0.0)
-                    .map(|k| (mc.std[k][c] / cov.std[k][c] - 1.0).abs())
-                    .fold(0.0, f64::max)
-            })
+            .map(|c| an.sigma_departure(c, 0.0))
             .fold(0.0, f64::max);
         say!(
             "  Monte Carlo σ / covariance σ − 1: at most {:.1} % over all components and times (sampling \

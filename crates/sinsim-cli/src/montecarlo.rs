@@ -11,7 +11,7 @@ use sinsim::motion::MotionPlan;
 use std::io::Write;
 
 /// Names of the statistics' components, with the factor to their unit.
-const NAMES: [(&str, f64); COMPONENTS] = [
+pub const NAMES: [(&str, f64); COMPONENTS] = [
     ("att_pitch_deg", 57.295_779_513_082_32),
     ("att_roll_deg", 57.295_779_513_082_32),
     ("att_yaw_deg", 57.295_779_513_082_32),
@@ -41,6 +41,24 @@ pub struct McArgs {
     /// Do not draw the figure.
     #[arg(long)]
     pub no_plots: bool,
+}
+
+/// The columns `t_s`, then `<name>_mean` and `<name>_std` for each of `names`.
+pub fn mean_std_columns(names: &[(&str, f64)]) -> Vec<String> {
+    let mut cols = vec!["t_s".to_string()];
+    for (n, _) in names {
+        cols.push(format!("{n}_mean"));
+        cols.push(format!("{n}_std"));
+    }
+    cols
+}
+
+/// Appends mean and σ of each of `names`, in its unit, to `row`.
+pub fn push_mean_std(row: &mut Vec<f64>, names: &[(&str, f64)], mean: &[f64], std: &[f64]) {
+    for (c, (_, f)) in names.iter().enumerate() {
+        row.push(mean[c] * f);
+        row.push(std[c] * f);
+    }
 }
 
 /// Checks a flag that must be a finite number > 0 (`--stat-rate-hz`, `--step-s`).
@@ -80,19 +98,12 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     let secs = started.elapsed().as_secs_f64();
 
     let mut dir = StagedDir::create(&a.out)?;
-    let mut cols = vec!["t_s".to_string()];
-    for (n, _) in NAMES {
-        cols.push(format!("{n}_mean"));
-        cols.push(format!("{n}_std"));
-    }
+    let cols = mean_std_columns(&NAMES);
     let col_refs: Vec<&str> = cols.iter().map(String::as_str).collect();
     let mut csv = CsvWriter::new(dir.file("mc_stats.csv")?, &col_refs)?;
     for (k, t) in stats.times.iter().enumerate() {
         let mut row = vec![*t];
-        for (c, (_, f)) in NAMES.iter().enumerate() {
-            row.push(stats.mean[k][c] * f);
-            row.push(stats.std[k][c] * f);
-        }
+        push_mean_std(&mut row, &NAMES, &stats.mean[k], &stats.std[k]);
         csv.row(&row)?;
     }
     csv.finish()?;

@@ -2,7 +2,7 @@
 //! theory or an independent computation and writes the report `DIR/validation.md` with its figures in
 //! `DIR/validation/`. `sinsim validate --out docs` regenerates the committed `docs/validation.md`.
 
-use crate::covariance::{analyse, sigma_panels, NAMES};
+use crate::covariance::{analyse, names, sigma_panels};
 use crate::output::StagedDir;
 use crate::plot::{figure, Panel};
 use crate::{load_scenario, Failure, EXAMPLES};
@@ -315,13 +315,8 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         };
         let (c, c2) = (run(r), run(2.0 * r));
         let order = if prev { 16.0 } else { 4f64.powi(n as i32) };
-        let theory = if prev {
-            // The one-plus-previous variant is of fourth order: (1/60)·α²·Ω·(Ωh)⁴.
-            let om = std::f64::consts::TAU * f;
-            f64::to_radians(alpha).powi(2) * om * (om / r).powi(4) / 60.0
-        } else {
-            c.theory_drift_radps
-        };
+        // For one-plus-previous the library's theory is its fourth-order (1/60)·α²·Ω·(Ωh)⁴.
+        let theory = c.theory_drift_radps;
         let _ = writeln!(
             md,
             "| {}{} | {alpha}°, {f} Hz, {r} Hz | {} rad/s | {} rad/s{} | {} | ÷{} ({}) |",
@@ -497,32 +492,24 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
             .position(|x| (x - t).abs() < 1e-6)
             .expect("a record every second")
     };
-    for (c, (name, f)) in NAMES.iter().enumerate() {
+    let worst: Vec<f64> = (0..names().len())
+        .map(|c| an.sigma_departure(c, 30.0))
+        .collect();
+    for (c, (name, f)) in names().iter().enumerate() {
         let cell = |t: f64| {
             let k = at(t);
             format!("{} / {}", num(an.cov.std[k][c] * f), num(mc.std[k][c] * f))
         };
-        let worst = (0..an.cov.times.len())
-            .filter(|&k| an.cov.times[k] >= 30.0)
-            .map(|k| (mc.std[k][c] / an.cov.std[k][c] - 1.0).abs())
-            .fold(0.0, f64::max);
         let _ = writeln!(
             md,
             "| `{name}` | {} | {} | {} | {:.1} % |",
             cell(120.0),
             cell(240.0),
             cell(360.0),
-            100.0 * worst
+            100.0 * worst[c]
         );
     }
-    let worst_all = (0..NAMES.len())
-        .flat_map(|c| {
-            let (cov, mc) = (&an.cov, mc);
-            (0..cov.times.len())
-                .filter(move |&k| cov.times[k] >= 30.0)
-                .map(move |k| (mc.std[k][c] / cov.std[k][c] - 1.0).abs())
-        })
-        .fold(0.0, f64::max);
+    let worst_all = worst.iter().copied().fold(0.0, f64::max);
     let verdict = if worst_all < 4.0 * se {
         format!(
             "The largest departure, {:.1} %, is {:.1} sampling standard errors: the linear model is a \
