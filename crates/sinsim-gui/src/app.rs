@@ -856,31 +856,33 @@ impl SinsimApp {
                         format!("error [{u}]")
                     }
                 };
-                Plot::new("err_att")
-                    .height(third)
-                    .legend(Legend::default())
-                    .y_axis_label(unit("°"))
-                    .show(ui, |p| {
-                        lines(p, ["pitch", "roll", "yaw"], &r.err_attitude, log);
-                        envelopes(p, 0, 180.0 / std::f64::consts::PI);
+                let enu = ["east", "north", "up"];
+                // (plot id, unit, series names, series, first Monte Carlo component, its scale)
+                let panels = [
+                    (
+                        "err_att",
+                        "°",
+                        ["pitch", "roll", "yaw"],
+                        &r.err_attitude,
+                        0,
+                        180.0 / std::f64::consts::PI,
+                    ),
+                    ("err_vel", "m/s", enu, &r.err_velocity, 3, 1.0),
+                    ("err_pos", "m", enu, &r.err_position, 6, 1.0),
+                ];
+                for (i, (id, u, names, series, c0, scale)) in panels.into_iter().enumerate() {
+                    let mut plot = Plot::new(id)
+                        .height(third)
+                        .legend(Legend::default())
+                        .y_axis_label(unit(u));
+                    if i + 1 == panels.len() {
+                        plot = plot.x_axis_label("time [s]");
+                    }
+                    plot.show(ui, |p| {
+                        lines(p, names, series, log);
+                        envelopes(p, c0, scale);
                     });
-                Plot::new("err_vel")
-                    .height(third)
-                    .legend(Legend::default())
-                    .y_axis_label(unit("m/s"))
-                    .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.err_velocity, log);
-                        envelopes(p, 3, 1.0);
-                    });
-                Plot::new("err_pos")
-                    .height(third)
-                    .legend(Legend::default())
-                    .x_axis_label("time [s]")
-                    .y_axis_label(unit("m"))
-                    .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.err_position, log);
-                        envelopes(p, 6, 1.0);
-                    });
+                }
             }
             Tab::Table => self.table(ui),
         }

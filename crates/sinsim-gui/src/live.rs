@@ -6,7 +6,7 @@
 
 use crate::draft::{Draft, SegmentDraft};
 
-/// The commands: button label, key, and what segment they record.
+/// The commands: button label and key ([`segment_for`] says what segment each records).
 pub const COMMANDS: [(&str, egui::Key); 7] = [
     ("Cruise", egui::Key::Space),
     ("Turn left", egui::Key::ArrowLeft),
@@ -17,7 +17,7 @@ pub const COMMANDS: [(&str, egui::Key); 7] = [
     ("Throttle down", egui::Key::S),
 ];
 
-/// Turn rate of a live turn [°/s], flight-path angle of a climb or dive [°], throttle [m/s²].
+/// Turn rate of a live turn [°/s].
 pub const TURN_RATE_DPS: f64 = 6.0;
 /// Flight-path angle of a live climb or dive [°].
 pub const CLIMB_DEG: f64 = 5.0;

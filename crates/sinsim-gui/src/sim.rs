@@ -63,8 +63,10 @@ pub struct SimJob {
     handle: Option<JoinHandle<Result<SimResult, String>>>,
     cancel: Arc<AtomicBool>,
     done: Arc<AtomicU64>,
-    total: u64,
 }
+
+/// Units of the progress counter of [`simulate`]: parts per million of the run.
+pub const PROGRESS_FULL: u64 = 1_000_000;
 
 fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
     for (series, x) in s.iter_mut().zip(v) {
@@ -72,7 +74,8 @@ fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
     }
 }
 
-/// Runs `scenario` to the end (or until `cancel`), counting samples in `done`.
+/// Runs `scenario` to the end (or until `cancel`), reporting the fraction done in `done` (in units of
+/// [`PROGRESS_FULL`]).
 pub fn simulate(
     scenario: &Scenario,
     cancel: &AtomicBool,
@@ -142,7 +145,7 @@ pub fn simulate(
                 t,
                 rate(step.measured.dvel.to_array(), 1.0),
             );
-            done.store(k, Ordering::Relaxed);
+            done.store(k * PROGRESS_FULL / n, Ordering::Relaxed);
             if cancel.load(Ordering::Relaxed) {
                 return Err("cancelled".into());
             }
@@ -166,7 +169,7 @@ pub fn simulate(
     if let Some(up) = last_update {
         table.last = up.error();
     }
-    done.store(n, Ordering::Relaxed);
+    done.store(PROGRESS_FULL, Ordering::Relaxed);
     r.table = Some(table);
     Ok(r)
 }
@@ -176,9 +179,6 @@ impl SimJob {
     pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
         let cancel = Arc::new(AtomicBool::new(false));
         let done = Arc::new(AtomicU64::new(0));
-        let total = (scenario.imu.rate_hz
-            * MotionPlan::new(&scenario).map_or(0.0, |p| p.duration()))
-        .floor() as u64;
         let (c, d) = (cancel.clone(), done.clone());
         let handle = std::thread::spawn(move || {
             let r = simulate(&scenario, &c, &d);
@@ -189,13 +189,12 @@ impl SimJob {
             handle: Some(handle),
             cancel,
             done,
-            total: total.max(1),
         }
     }
 
     /// Fraction done, 0 … 1.
     pub fn progress(&self) -> f32 {
-        (self.done.load(Ordering::Relaxed) as f64 / self.total as f64).min(1.0) as f32
+        (self.done.load(Ordering::Relaxed) as f64 / PROGRESS_FULL as f64).min(1.0) as f32
     }
 
     /// Asks the worker to stop.
