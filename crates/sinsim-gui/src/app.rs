@@ -4,7 +4,7 @@
 
 use crate::draft::{params, Draft, DraftError, SegmentDraft, INITIAL, KINDS, PRESETS, SENSOR};
 use crate::live::{Live, COMMANDS};
-use crate::sim::{simulate, McJob, Series, SimJob, SimResult};
+use crate::sim::{join_worker, simulate, McJob, Series, SimJob, SimResult};
 use egui::{Color32, RichText};
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 use sinsim::analysis::montecarlo::McStats;
@@ -255,10 +255,9 @@ impl SinsimApp {
     /// Blocks until a running export finishes (for tests and scripted use).
     pub fn wait_for_export(&mut self) {
         if let Some(j) = self.export_job.take() {
-            self.status = match j.join() {
-                Ok(Ok(m)) => m,
-                Ok(Err(e)) => format!("export failed: {e}"),
-                Err(_) => "export failed: the export thread panicked".into(),
+            self.status = match join_worker(Some(j), "export") {
+                Ok(m) => m,
+                Err(e) => format!("export failed: {e}"),
             };
         }
     }

@@ -68,6 +68,19 @@ pub struct SimJob {
 /// Units of the progress counter of [`simulate`]: parts per million of the run.
 pub const PROGRESS_FULL: u64 = 1_000_000;
 
+/// Waits for a worker thread and returns its result; a panic in it, or no thread, becomes an error
+/// naming `what` the worker did.
+pub fn join_worker<T>(
+    handle: Option<JoinHandle<Result<T, String>>>,
+    what: &str,
+) -> Result<T, String> {
+    match handle.map(JoinHandle::join) {
+        Some(Ok(r)) => r,
+        Some(Err(_)) => Err(format!("the {what} thread panicked")),
+        None => Err(format!("the {what} was already collected")),
+    }
+}
+
 fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
     for (series, x) in s.iter_mut().zip(v) {
         series.push([t, x]);
@@ -209,11 +222,7 @@ impl SimJob {
 
     /// Waits for the worker and returns its result.
     pub fn join(mut self) -> Result<SimResult, String> {
-        match self.handle.take().map(JoinHandle::join) {
-            Some(Ok(r)) => r,
-            Some(Err(_)) => Err("the simulation thread panicked".into()),
-            None => Err("already joined".into()),
-        }
+        join_worker(self.handle.take(), "simulation")
     }
 }
 
@@ -267,10 +276,6 @@ impl McJob {
 
     /// Waits for the worker and returns its statistics.
     pub fn join(mut self) -> Result<McStats, String> {
-        match self.handle.take().map(JoinHandle::join) {
-            Some(Ok(r)) => r,
-            Some(Err(_)) => Err("the Monte Carlo thread panicked".into()),
-            None => Err("already joined".into()),
-        }
+        join_worker(self.handle.take(), "Monte Carlo")
     }
 }

@@ -249,7 +249,13 @@ impl OutputFormat {
             .iter()
             .find(|(k, _)| *k == name)
             .map(|(_, f)| *f)
-            .ok_or_else(|| format!("format `{name}` is unknown; allowed: csv, parquet"))
+            .ok_or_else(|| {
+                let allowed: Vec<&str> = Self::ALL.iter().map(|(k, _)| *k).collect();
+                format!(
+                    "format `{name}` is unknown; allowed: {}",
+                    allowed.join(", ")
+                )
+            })
     }
 
     /// The name (`csv`, `parquet`), which is also the file extension.
