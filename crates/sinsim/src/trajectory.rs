@@ -9,50 +9,11 @@
 //! Every sample interval is split at phase boundaries, so each quadrature sees a smooth integrand: an
 //! interval that straddles a boundary is as exact as any other. `docs/truth.md` gives the residuals.
 
-use crate::attitude::Euler;
 use crate::earth::Local;
-use crate::frames::{BodyVec, NavVec};
+use crate::frames::BodyVec;
 use crate::motion::{MotionPlan, MotionState, Phase};
+use crate::records::{ImuIncrement, Sample, TruthState};
 use std::fmt;
-
-/// The true navigation state at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TruthState {
-    /// Time [s].
-    pub t: f64,
-    /// Geodetic latitude [rad].
-    pub lat: f64,
-    /// Longitude [rad] (not wrapped; wrap for display).
-    pub lon: f64,
-    /// Ellipsoidal height [m].
-    pub height: f64,
-    /// Velocity in ENU [m/s].
-    pub vel: NavVec,
-    /// Attitude (Euler angles, not wrapped).
-    pub attitude: Euler,
-}
-
-/// The ideal IMU output over one sample interval (t − dt, t].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImuIncrement {
-    /// End of the interval [s].
-    pub t: f64,
-    /// Length of the interval [s].
-    pub dt: f64,
-    /// Angle increment ∫ω^b_ib dt [rad], body frame.
-    pub dtheta: BodyVec,
-    /// Velocity increment ∫f^b dt [m/s], body frame.
-    pub dvel: BodyVec,
-}
-
-/// One output sample: the truth at the end of an interval and the increments over it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// The truth at `imu.t`.
-    pub truth: TruthState,
-    /// The ideal increments over the interval ending at `truth.t`.
-    pub imu: ImuIncrement,
-}
 
 /// Why generation stopped early.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,7 +5,6 @@
 //! truncation error of the integrators would show as a rate dependence; the bounds below are the measured
 //! residuals reported in docs/truth.md, with margin.
 
-use sinsim::motion::MotionPlan;
 use sinsim::scenario::Scenario;
 use sinsim::trajectory::TruthGenerator;
 
@@ -13,7 +12,7 @@ use sinsim::trajectory::TruthGenerator;
 fn paper_truth_and_increments_do_not_depend_on_rate() {
     let text = include_str!("../../../examples/paper.toml");
     let s = Scenario::from_toml_str(text, "paper.toml").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
+    let plan = s.plan().unwrap();
     let coarse: Vec<_> = TruthGenerator::new(&plan, 200.0)
         .map(Result::unwrap)
         .collect();

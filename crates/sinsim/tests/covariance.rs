@@ -5,7 +5,6 @@
 
 use sinsim::analysis::covariance::covariance;
 use sinsim::analysis::montecarlo::monte_carlo;
-use sinsim::motion::MotionPlan;
 use sinsim::scenario::Scenario;
 
 /// Six minutes: level flight, a 90° banked turn, a climb, an acceleration, a turn the other way. The
@@ -16,14 +15,14 @@ const TACTICAL_FLIGHT: &str = include_str!("../../../examples/tactical-flight.to
 #[test]
 fn monte_carlo_sigma_agrees_with_the_linear_covariance() {
     let s = Scenario::from_toml_str(TACTICAL_FLIGHT, "tactical-6min").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
+    let plan = s.plan().unwrap();
     let rate = s.imu.rate_hz;
     assert!((plan.duration() - 360.0).abs() < 1.0, "{}", plan.duration());
     // Statistics every 10 s (every 500th update at 50 Hz).
     let every = 500;
     let runs = 200;
-    let mc = monte_carlo(&s, &plan, rate, runs, every, &|| {}).unwrap();
-    let cov = covariance(&s, &plan, rate, every, 0.05).unwrap();
+    let mc = monte_carlo(&s, rate, runs, every, &|| {}).unwrap();
+    let cov = covariance(&s, rate, every, 0.05).unwrap();
     assert_eq!(mc.times.len(), cov.times.len());
     // σ from N runs has a relative standard error 1/√(2(N−1)) = 5 % for N = 200 (Gaussian errors):
     // 4 standard errors.
@@ -71,7 +70,7 @@ fn monte_carlo_sigma_agrees_with_the_linear_covariance() {
 /// first order in the errors and drops the radii's change with latitude. Asserted to 1 % and 2 %.
 #[test]
 fn covariance_mean_follows_the_nonlinear_simulation_at_rest() {
-    use sinsim::pipeline::Pipeline;
+    use sinsim::sim::Simulation;
     let text = r#"
 [initial]
 lat_deg = 45.0
@@ -92,12 +91,11 @@ kind = "static"
 duration_s = 7200
 "#;
     let s = Scenario::from_toml_str(text, "static45").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
     let every = 100; // 10 s at 10 Hz updates
-    let cov = covariance(&s, &plan, 20.0, every, 1.0).unwrap();
+    let cov = covariance(&s, 20.0, every, 1.0).unwrap();
     let mut sim = Vec::new();
     let mut k = 0u64;
-    for step in Pipeline::new(&s, &plan, 20.0, s.seed) {
+    for step in Simulation::new(&s).rate_hz(20.0).run().unwrap() {
         if let Some(u) = step.unwrap().update {
             k += 1;
             if k.is_multiple_of(every) {
@@ -108,7 +106,7 @@ duration_s = 7200
     assert_eq!(sim.len() + 1, cov.times.len());
     // The nine linear components (the Monte Carlo's first nine).
     let value =
-        |e: &sinsim::analysis::errors::NavError| sinsim::analysis::montecarlo::components(e);
+        |e: &sinsim::records::NavError| sinsim::analysis::montecarlo::components(e);
     let mut largest = [0.0f64; 9];
     let mut misfit = [0.0f64; 9];
     for (e, m) in sim.iter().zip(&cov.mean[1..]) {

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use sinsim::frames::BodyVec;
 use sinsim::imu::units::*;
 use sinsim::imu::{ErrorInjector, ImuErrorModel};
-use sinsim::trajectory::ImuIncrement;
+use sinsim::records::ImuIncrement;
 
 fn zero_increment(k: usize, dt: f64) -> ImuIncrement {
     ImuIncrement {

@@ -12,7 +12,8 @@ mod common;
 
 use nalgebra::{Matrix3, Vector3};
 use sinsim::earth::{self, Local, OMEGA_IE};
-use sinsim::trajectory::{sensed, TruthState};
+use sinsim::records::TruthState;
+use sinsim::trajectory::sensed;
 
 fn ecef(s: &TruthState) -> Vector3<f64> {
     let rn = earth::prime_vertical_radius(s.lat);

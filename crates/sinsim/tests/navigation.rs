@@ -1,10 +1,9 @@
 //! The strapdown navigator on ideal IMU data (closure against the exact truth), its convergence order,
 //! and the paper's experiment with the Table 1 errors.
 
-use sinsim::analysis::errors::NavError;
-use sinsim::motion::MotionPlan;
+use sinsim::records::NavError;
 use sinsim::nav::{NavConfig, VelocityRotation};
-use sinsim::pipeline::Pipeline;
+use sinsim::sim::Simulation;
 use sinsim::scenario::Scenario;
 
 use sinsim::validation::closure::Closure;
@@ -14,9 +13,8 @@ fn closure(text: &str, ideal: bool, rate: Option<f64>, config: Option<NavConfig>
     if let Some(c) = config {
         s.nav.config = c;
     }
-    let plan = MotionPlan::new(&s).unwrap();
     let rate = rate.unwrap_or(s.imu.rate_hz);
-    sinsim::validation::closure::closure(&s, &plan, rate, ideal).unwrap()
+    sinsim::validation::closure::closure(&s, rate, ideal).unwrap()
 }
 
 const PAPER: &str = include_str!("../../../examples/paper.toml");
@@ -40,10 +38,10 @@ fn paper_ideal_closure_meets_the_targets() {
 /// The attitude quaternion stays normalized (Newton-step renormalization) over a day of updates.
 #[test]
 fn quaternion_norm_stays_one() {
-    use sinsim::nav::{NavState, Strapdown};
+    use sinsim::nav::Strapdown;
+    use sinsim::records::NavState;
     let s = Scenario::from_toml_str(include_str!("../../../examples/ship.toml"), "ship").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
-    let g = sinsim::trajectory::TruthGenerator::new(&plan, 50.0);
+    let g = sinsim::trajectory::TruthGenerator::new(&s.plan().unwrap(), 50.0);
     let mut nav = Strapdown::new(NavState::from_truth(&g.initial()), NavConfig::default());
     let imu: Vec<_> = g.map(|x| x.unwrap().imu).collect();
     for c in imu.chunks_exact(2) {
@@ -178,10 +176,9 @@ fn aggressive_manoeuvres_need_the_exact_rotation_term() {
 fn paper_preset_errors_are_of_the_papers_order() {
     let mut s = Scenario::from_toml_str(PAPER, "paper").unwrap();
     s.output.times_s = vec![5.0, 10.0, 20.0, 50.0, 100.0, 300.0, 500.0];
-    let plan = MotionPlan::new(&s).unwrap();
     let paper = [0.101, 0.524, 2.270, 14.105, 52.583, 405.051, 883.645];
     let mut k = 0;
-    for step in Pipeline::new(&s, &plan, 200.0, s.seed) {
+    for step in Simulation::new(&s).rate_hz(200.0).run().unwrap() {
         if let Some(u) = step.unwrap().update {
             if k < paper.len() && u.nav.t >= s.output.times_s[k] - 1e-9 {
                 let r = u.error().horizontal / paper[k];
@@ -206,8 +203,7 @@ fn initial_errors_are_applied_exactly() {
         "{PAPER}\n[nav.initial_error]\nattitude_arcsec = [10, -20, 30]\nvelocity_mps = [0.1, -0.2, 0.05]\nposition_m = [5, -3, 2]\n"
     );
     let s = Scenario::from_toml_str(&text, "paper+errors").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
-    let p = Pipeline::new(&s, &plan, 200.0, s.seed);
+    let p = Simulation::new(&s).rate_hz(200.0).run().unwrap();
     let e = NavError::new(&p.initial_nav(), &p.initial_truth());
     let arcsec = |x: f64| x.to_degrees() * 3600.0;
     for (got, want) in e.misalignment.iter().zip([10.0, -20.0, 30.0]) {
@@ -305,9 +301,8 @@ fn an_hour_at_200_hz_runs_in_bounded_memory() {
     let text = include_str!("../../../examples/static.toml")
         .replace("rate_hz = 100.0", "rate_hz = 200.0\npreset = \"tactical\"");
     let s = Scenario::from_toml_str(&text, "hour").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
     let mut count = 0u64;
-    for step in Pipeline::new(&s, &plan, 200.0, s.seed) {
+    for step in Simulation::new(&s).rate_hz(200.0).run().unwrap() {
         let step = step.unwrap();
         count += step.update.is_some() as u64;
     }
@@ -343,13 +338,12 @@ kind = "static"
 duration_s = 60
 "#;
     let s = Scenario::from_toml_str(text, "mc").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| monte_carlo(&s, &plan, 20.0, 200, 10, &|| {}).unwrap())
+            .install(|| monte_carlo(&s, 20.0, 200, 10, &|| {}).unwrap())
     };
     let a = run(1);
     let b = run(2);

@@ -3,15 +3,15 @@
 //! streaming is an implementation choice and never changes a result.
 
 use sinsim::imu::ErrorInjector;
-use sinsim::motion::MotionPlan;
-use sinsim::nav::{NavState, Strapdown, Vertical};
-use sinsim::pipeline::Pipeline;
+use sinsim::nav::{Strapdown, Vertical};
+use sinsim::sim::Simulation;
 use sinsim::scenario::Scenario;
-use sinsim::trajectory::{ImuIncrement, Sample, TruthGenerator};
+use sinsim::records::{ImuIncrement, Sample};
+use sinsim::trajectory::TruthGenerator;
 
 fn batch_equals_stream(text: &str, name: &str) {
     let s = Scenario::from_toml_str(text, name).unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
+    let plan = s.plan().unwrap();
     let rate = s.imu.rate_hz;
 
     // Batch: truth for the whole run, then the errors over all of it, then navigation over all of it.
@@ -22,7 +22,7 @@ fn batch_equals_stream(text: &str, name: &str) {
     let measured: Vec<ImuIncrement> = truth.iter().map(|t| injector.apply(&t.imu)).collect();
     let t0 = TruthGenerator::new(&plan, rate).initial();
     let mut nav = Strapdown::new(
-        NavState::from_truth_with_error(&t0, &s.nav.initial_error),
+        s.nav.initial_error.apply(&t0),
         s.nav.config,
     );
     let n_sub = s.nav.config.subsamples;
@@ -39,7 +39,7 @@ fn batch_equals_stream(text: &str, name: &str) {
     // Stream.
     let mut k_sample = 0;
     let mut k_update = 0;
-    for step in Pipeline::new(&s, &plan, rate, s.seed) {
+    for step in Simulation::new(&s).rate_hz(rate).run().unwrap() {
         let step = step.unwrap();
         let b = &truth[k_sample];
         assert_eq!(

@@ -37,10 +37,11 @@ use crate::earth::{gravity, Local, OMEGA_IE};
 use crate::frames::Cnb;
 use crate::imu::units::ARCSEC;
 use crate::imu::TriadErrors;
-use crate::motion::MotionPlan;
 use crate::nav::Vertical;
 use crate::scenario::Scenario;
-use crate::trajectory::{TrajectoryError, TruthGenerator, TruthState};
+use crate::records::TruthState;
+use crate::sim::SimError;
+use crate::trajectory::TruthGenerator;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Number of states.
@@ -243,14 +244,14 @@ fn euler_jacobian(att: &Euler) -> Matrix3<f64> {
 
 /// The output map from the state to the nine linear components at `truth`.
 fn output(truth: &TruthState) -> SMatrix<f64, LINEAR_COMPONENTS, STATES> {
-    let l = Local::new(truth.lat, truth.height);
+    let (east, north) = truth.position().metres_per_radian();
     let mut h = SMatrix::<f64, LINEAR_COMPONENTS, STATES>::zeros();
     h.fixed_view_mut::<3, 3>(0, PHI)
         .copy_from(&euler_jacobian(&truth.attitude));
     h.fixed_view_mut::<3, 3>(3, DV)
         .copy_from(&Matrix3::identity());
-    h[(6, DP + 1)] = (l.rn + truth.height) * l.cos_lat;
-    h[(7, DP)] = l.rm + truth.height;
+    h[(6, DP + 1)] = east;
+    h[(7, DP)] = north;
     h[(8, DP + 2)] = 1.0;
     h
 }
@@ -260,11 +261,10 @@ fn output(truth: &TruthState) -> SMatrix<f64, LINEAR_COMPONENTS, STATES> {
 /// advanced in steps of about `step_s` (whole navigation updates; at most `every` updates).
 pub fn covariance(
     scenario: &Scenario,
-    plan: &MotionPlan,
     rate_hz: f64,
     every: u64,
     step_s: f64,
-) -> Result<CovStats, TrajectoryError> {
+) -> Result<CovStats, SimError> {
     assert!(every >= 1 && step_s > 0.0);
     let model = &scenario.imu.errors;
     let (gyro, accel) = (&model.gyro, &model.accel);
@@ -276,9 +276,9 @@ pub fn covariance(
         .rev()
         .find(|m| every.is_multiple_of(*m))
         .unwrap_or(1);
-    let gen = TruthGenerator::new(plan, rate_hz);
+    let plan = scenario.plan()?;
+    let gen = TruthGenerator::new(&plan, rate_hz);
     let t0 = gen.initial();
-    let l0 = Local::new(t0.lat, t0.height);
 
     // Initial mean: the scenario's initial errors; initial covariance: the random constants and the
     // stationary Gauss–Markov biases.
@@ -288,9 +288,10 @@ pub fn covariance(
         x[PHI + k] = ie.attitude_arcsec[k] * ARCSEC;
         x[DV + k] = ie.velocity_mps[k];
     }
-    x[DP] = ie.position_m[1] / (l0.rm + t0.height);
-    x[DP + 1] = ie.position_m[0] / ((l0.rn + t0.height) * l0.cos_lat);
-    x[DP + 2] = ie.position_m[2];
+    let [dlat, dlon, dh] = t0.position().enu_to_delta(ie.position_m);
+    x[DP] = dlat;
+    x[DP + 1] = dlon;
+    x[DP + 2] = dh;
     let mut p = Mat::zeros();
     for (base, t) in [(GYRO, gyro), (ACCEL, accel)] {
         for k in 0..3 {
@@ -339,7 +340,10 @@ pub fn covariance(
     let mut updates = 0u64;
     let mut updates_in_step = 0u64;
     for sample in gen {
-        let sample = sample?;
+        let sample = sample.map_err(|error| SimError::Trajectory {
+            origin: scenario.origin.clone(),
+            error,
+        })?;
         let (imu, truth) = (&sample.imu, &sample.truth);
         let dt = imu.dt;
         let c = *truth.attitude.to_dcm().matrix();

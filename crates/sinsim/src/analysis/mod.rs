@@ -2,6 +2,4 @@
 
 pub mod allan;
 pub mod covariance;
-pub mod errors;
 pub mod montecarlo;
-pub mod table;

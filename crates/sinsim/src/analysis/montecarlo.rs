@@ -6,11 +6,9 @@
 //! accumulated in index order and the blocks are merged in index order, so the result is bit-identical
 //! whatever the number of threads.
 
-use crate::analysis::errors::NavError;
-use crate::motion::MotionPlan;
-use crate::pipeline::Pipeline;
+use crate::records::NavError;
 use crate::scenario::Scenario;
-use crate::trajectory::TrajectoryError;
+use crate::sim::{Recorder, SimError, Simulation};
 use rayon::prelude::*;
 
 /// Error components tracked: attitude (3, rad), velocity (3, m/s), position (3, m), horizontal (m).
@@ -29,18 +27,7 @@ pub fn run_seed(seed: u64, index: u64) -> u64 {
 
 /// The tracked components of an error, in the order of [`COMPONENTS`].
 pub fn components(e: &NavError) -> [f64; COMPONENTS] {
-    [
-        e.attitude[0],
-        e.attitude[1],
-        e.attitude[2],
-        e.velocity[0],
-        e.velocity[1],
-        e.velocity[2],
-        e.position[0],
-        e.position[1],
-        e.position[2],
-        e.horizontal,
-    ]
+    e.components()
 }
 
 /// Sums for mean and variance at each recorded time (Σx and Σx² relative to the first run's value would be
@@ -97,25 +84,21 @@ pub struct McStats {
 /// One run's error series at every `every`-th update (and t = 0).
 fn one_run(
     scenario: &Scenario,
-    plan: &MotionPlan,
     rate_hz: f64,
     seed: u64,
     every: u64,
-) -> Result<(Vec<f64>, Vec<[f64; COMPONENTS]>), TrajectoryError> {
-    let p = Pipeline::new(scenario, plan, rate_hz, seed);
+) -> Result<(Vec<f64>, Vec<[f64; COMPONENTS]>), SimError> {
+    let run = Simulation::new(scenario).rate_hz(rate_hz).seed(seed).run()?;
     let mut times = vec![0.0];
-    let mut series = vec![components(&NavError::new(
-        &p.initial_nav(),
-        &p.initial_truth(),
-    ))];
-    let mut k = 0u64;
-    for step in p {
-        if let Some(u) = step?.update {
-            k += 1;
-            if k.is_multiple_of(every) {
-                times.push(u.nav.t);
-                series.push(components(&u.error()));
-            }
+    let mut series = vec![run.initial_error().components()];
+    let mut rec = Recorder::new(&run, &[])
+        .samples_every(u64::MAX)
+        .updates_every(every)
+        .errors_at_rows(true);
+    for step in run {
+        if let Some(e) = rec.record(&step?).error {
+            times.push(e.t);
+            series.push(e.components());
         }
     }
     Ok((times, series))
@@ -126,23 +109,22 @@ fn one_run(
 #[allow(clippy::needless_range_loop)]
 pub fn monte_carlo(
     scenario: &Scenario,
-    plan: &MotionPlan,
     rate_hz: f64,
     runs: u64,
     every: u64,
     progress: &(dyn Fn() + Sync),
-) -> Result<McStats, TrajectoryError> {
+) -> Result<McStats, SimError> {
     assert!(runs >= 2 && every >= 1);
     let blocks: Vec<u64> = (0..runs.div_ceil(BLOCK as u64)).collect();
     let mut times = Vec::new();
-    let partial: Vec<Result<(Vec<f64>, Sums), TrajectoryError>> = blocks
+    let partial: Vec<Result<(Vec<f64>, Sums), SimError>> = blocks
         .par_iter()
         .map(|&b| {
             let mut sums: Option<Sums> = None;
             let mut t = Vec::new();
             for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
                 let (ti, series) =
-                    one_run(scenario, plan, rate_hz, run_seed(scenario.seed, i), every)?;
+                    one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
                 let s = sums.get_or_insert_with(|| Sums::new(series.len()));
                 s.add_run(&series);
                 t = ti;

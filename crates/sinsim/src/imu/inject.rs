@@ -16,7 +16,7 @@
 use super::model::{ImuErrorModel, TriadErrors};
 use super::noise::{NoiseStream, Term, Triad};
 use crate::frames::BodyVec;
-use crate::trajectory::ImuIncrement;
+use crate::records::ImuIncrement;
 use nalgebra::{Matrix3, Vector3};
 
 /// The per-axis state of the random processes.

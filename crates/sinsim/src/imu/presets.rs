@@ -8,6 +8,7 @@
 
 use super::model::ImuErrorModel;
 use super::units::*;
+use crate::names::Named;
 use nalgebra::Matrix3;
 
 /// A named sensor grade.
@@ -27,35 +28,23 @@ pub enum Preset {
     Paper,
 }
 
-/// All presets with their names, in the order the docs list them.
-pub const PRESETS: [(&str, Preset); 6] = [
-    ("ideal", Preset::Ideal),
-    ("consumer", Preset::Consumer),
-    ("industrial", Preset::Industrial),
-    ("tactical", Preset::Tactical),
-    ("navigation", Preset::Navigation),
-    ("paper", Preset::Paper),
-];
+/// The presets by name, in the order the docs list them.
+impl Named for Preset {
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("ideal", Preset::Ideal),
+        ("consumer", Preset::Consumer),
+        ("industrial", Preset::Industrial),
+        ("tactical", Preset::Tactical),
+        ("navigation", Preset::Navigation),
+        ("paper", Preset::Paper),
+    ];
+}
 
 fn all(v: f64) -> [f64; 3] {
     [v; 3]
 }
 
 impl Preset {
-    /// The preset called `name`, if any.
-    pub fn from_name(name: &str) -> Option<Self> {
-        PRESETS.iter().find(|(n, _)| *n == name).map(|(_, p)| *p)
-    }
-
-    /// The preset's name as written in scenario files.
-    pub fn name(&self) -> &'static str {
-        PRESETS
-            .iter()
-            .find(|(_, p)| p == self)
-            .map(|(n, _)| *n)
-            .unwrap_or("ideal")
-    }
-
     /// The sensor the numbers come from.
     pub fn source(&self) -> &'static str {
         match self {

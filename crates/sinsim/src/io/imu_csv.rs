@@ -5,7 +5,7 @@
 
 use super::ReadError;
 use crate::frames::BodyVec;
-use crate::trajectory::ImuIncrement;
+use crate::records::ImuIncrement;
 
 /// The required columns, in the order written by `sinsim run`.
 pub const COLUMNS: [&str; 7] = [

@@ -7,7 +7,7 @@
 use super::ReadError;
 use crate::frames::BodyVec;
 use crate::imu::units::ARCSEC;
-use crate::trajectory::ImuIncrement;
+use crate::records::ImuIncrement;
 
 /// PSINS's g₀ (`glv.g0`), which its µg unit uses [m/s²].
 pub const PSINS_G0: f64 = 9.780_326_771_5;

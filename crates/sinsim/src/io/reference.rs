@@ -5,7 +5,7 @@
 use super::ReadError;
 use crate::attitude::Euler;
 use crate::frames::NavVec;
-use crate::trajectory::TruthState;
+use crate::records::TruthState;
 
 /// The columns of sinsim's `truth.csv`.
 pub const TRUTH_COLUMNS: [&str; 10] = [

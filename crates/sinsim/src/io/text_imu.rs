@@ -10,7 +10,7 @@
 
 use super::ReadError;
 use crate::frames::BodyVec;
-use crate::trajectory::ImuIncrement;
+use crate::records::ImuIncrement;
 
 /// The column layout of a text increment file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

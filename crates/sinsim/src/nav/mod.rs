@@ -6,4 +6,4 @@ pub mod settings;
 pub mod strapdown;
 
 pub use settings::{InitialError, NavSettings, Vertical};
-pub use strapdown::{NavConfig, NavState, Strapdown, VelocityRotation};
+pub use strapdown::{NavConfig, Strapdown, VelocityRotation};

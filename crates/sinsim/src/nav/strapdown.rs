@@ -16,10 +16,11 @@
 //! bias the Coriolis term.
 
 use super::coefficients;
-use crate::attitude::{quaternion_to_dcm, rotation_vector_to_quaternion, Euler};
+use crate::attitude::rotation_vector_to_quaternion;
 use crate::earth::{offset_sin_cos, Local};
-use crate::frames::{BodyVec, Cnb, NavVec};
-use crate::trajectory::{ImuIncrement, TruthState};
+use crate::frames::{BodyVec, NavVec};
+use crate::names::Named;
+use crate::records::{ImuIncrement, NavState};
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// The rotation term Δv_rot of the velocity update.
@@ -42,80 +43,19 @@ pub struct NavConfig {
     pub velocity_rotation: VelocityRotation,
 }
 
+impl Named for VelocityRotation {
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("exact", VelocityRotation::Exact),
+        ("second-order", VelocityRotation::SecondOrder),
+    ];
+}
+
 impl Default for NavConfig {
     fn default() -> Self {
         Self {
             subsamples: 2,
             one_plus_previous: false,
             velocity_rotation: VelocityRotation::Exact,
-        }
-    }
-}
-
-/// The navigation solution at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NavState {
-    /// Time [s].
-    pub t: f64,
-    /// Latitude [rad].
-    pub lat: f64,
-    /// Longitude [rad].
-    pub lon: f64,
-    /// Height [m].
-    pub height: f64,
-    /// Velocity in ENU [m/s].
-    pub vel: NavVec,
-    /// Attitude quaternion q^n_b.
-    pub q: UnitQuaternion<f64>,
-}
-
-impl NavState {
-    /// A navigation state equal to a truth state.
-    pub fn from_truth(s: &TruthState) -> Self {
-        Self {
-            t: s.t,
-            lat: s.lat,
-            lon: s.lon,
-            height: s.height,
-            vel: s.vel,
-            q: s.attitude.to_quaternion(),
-        }
-    }
-
-    /// A navigation state equal to a truth state plus initial errors (misalignment φ, velocity and
-    /// position errors in ENU).
-    pub fn from_truth_with_error(s: &TruthState, e: &crate::nav::InitialError) -> Self {
-        let mut n = Self::from_truth(s);
-        let phi = Vector3::from(e.attitude_arcsec) * crate::imu::units::ARCSEC;
-        // C^n_b(nav) = exp(−[φ×])·C^n_b(truth).
-        n.q = rotation_vector_to_quaternion(&(-phi)) * n.q;
-        n.vel += NavVec::from_array(e.velocity_mps);
-        let l = Local::new(s.lat, s.height);
-        n.lat += e.position_m[1] / (l.rm + s.height);
-        n.lon += e.position_m[0] / ((l.rn + s.height) * l.cos_lat);
-        n.height += e.position_m[2];
-        n
-    }
-
-    /// C^n_b.
-    pub fn cnb(&self) -> Cnb {
-        quaternion_to_dcm(&self.q)
-    }
-
-    /// Euler angles of the attitude.
-    pub fn euler(&self) -> Euler {
-        Euler::from_dcm(&self.cnb())
-    }
-
-    /// As a truth-shaped state (for output in the truth's columns).
-    pub fn as_truth(&self) -> TruthState {
-        TruthState {
-            t: self.t,
-            lat: self.lat,
-            lon: self.lon,
-            height: self.height,
-            vel: self.vel,
-            attitude: self.euler(),
         }
     }
 }

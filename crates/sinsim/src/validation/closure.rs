@@ -1,12 +1,9 @@
 //! Closure on exact data: a scenario navigated from its own ideal increments, so that every difference from
 //! the truth is the navigation algorithm's own error.
 
-use crate::analysis::errors::NavError;
-use crate::imu::ImuErrorModel;
-use crate::motion::MotionPlan;
-use crate::pipeline::Pipeline;
+use crate::records::NavError;
 use crate::scenario::Scenario;
-use crate::trajectory::TrajectoryError;
+use crate::sim::{Recorder, SimError, Simulation};
 
 /// The largest errors over a run and the final error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,30 +22,26 @@ pub struct Closure {
     pub duration_s: f64,
 }
 
-/// Runs `scenario` (planned as `plan`) at `rate_hz` — with its sensor errors, or with an ideal IMU when
-/// `ideal` — and returns the largest errors.
-pub fn closure(
-    scenario: &Scenario,
-    plan: &MotionPlan,
-    rate_hz: f64,
-    ideal: bool,
-) -> Result<Closure, TrajectoryError> {
-    let mut s = scenario.clone();
-    if ideal {
-        s.imu.errors = ImuErrorModel::default();
-    }
-    let p = Pipeline::new(&s, plan, rate_hz, s.seed);
+/// Runs `scenario` at `rate_hz` — with its sensor errors, or with an ideal IMU when `ideal` — and
+/// returns the largest errors.
+pub fn closure(scenario: &Scenario, rate_hz: f64, ideal: bool) -> Result<Closure, SimError> {
+    let run = Simulation::new(scenario)
+        .rate_hz(rate_hz)
+        .ideal_imu(ideal)
+        .run()?;
     let mut c = Closure {
         horizontal: 0.0,
         velocity: 0.0,
         attitude_arcsec: 0.0,
         vertical: 0.0,
-        last: NavError::new(&p.initial_nav(), &p.initial_truth()),
-        duration_s: plan.duration(),
+        last: run.initial_error(),
+        duration_s: run.plan().duration(),
     };
-    for step in p {
-        if let Some(u) = step?.update {
-            let e = u.error();
+    let mut rec = Recorder::new(&run, &[])
+        .samples_every(u64::MAX)
+        .errors_at_rows(true);
+    for step in run {
+        if let Some(e) = rec.record(&step?).error {
             c.horizontal = c.horizontal.max(e.horizontal);
             c.vertical = c.vertical.max(e.position[2].abs());
             c.velocity = c.velocity.max(

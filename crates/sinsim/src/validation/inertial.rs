@@ -6,12 +6,14 @@
 //! Notation: ω_s = √(g/R) the Schuler frequency, Ω = ω_ie the Earth rate, b an accelerometer bias, ε a gyro
 //! bias, τ the vertical damping loop's time constant.
 
-use crate::analysis::errors::NavError;
 use crate::earth::{gravity, meridian_radius, prime_vertical_radius, OMEGA_IE};
-use crate::imu::units::{DEG_PER_HOUR, G0};
-use crate::motion::MotionPlan;
-use crate::pipeline::Pipeline;
+use crate::imu::units::{DEG_PER_HOUR, G0, MICRO_G};
+use crate::imu::ImuErrorModel;
+use crate::motion::{InitialState, SegmentMotion};
+use crate::nav::{NavSettings, Vertical};
+use crate::records::NavError;
 use crate::scenario::Scenario;
+use crate::sim::{Recorder, Simulation};
 
 /// One measured series against its closed form.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,23 +53,52 @@ impl SeriesCheck {
     }
 }
 
-/// Errors every `every_s` seconds of a static run at `lat_deg`, 50 Hz, with extra scenario text.
-fn static_errors(lat_deg: f64, duration_s: f64, every_s: f64, extra: &str) -> Vec<NavError> {
-    let text = format!(
-        "[initial]\nlat_deg = {lat_deg}\nlon_deg = 30.0\nheight_m = 0.0\n[imu]\nrate_hz = 50.0\n{extra}\n\
-         [[segment]]\nkind = \"static\"\nduration_s = {duration_s}\n"
-    );
-    let s = Scenario::from_toml_str(&text, "closed-form check").expect("a valid scenario");
-    let plan = MotionPlan::new(&s).expect("a valid plan");
+/// The one deliberate sensor error of a check.
+#[derive(Clone, Copy)]
+enum Bias {
+    /// Gyro bias [°/h] per axis.
+    Gyro([f64; 3]),
+    /// Accelerometer bias [µg] per axis.
+    Accel([f64; 3]),
+}
+
+/// Errors every `every_s` seconds of a static run at `lat_deg`, 50 Hz, with one sensor bias and the
+/// vertical channel damped with time constant `damped_s` (free when `None`).
+fn static_errors(
+    lat_deg: f64,
+    duration_s: f64,
+    every_s: f64,
+    bias: Bias,
+    damped_s: Option<f64>,
+) -> Vec<NavError> {
+    let mut errors = ImuErrorModel::default();
+    match bias {
+        Bias::Gyro(b) => errors.gyro.bias = b.map(|x| x * DEG_PER_HOUR),
+        Bias::Accel(b) => errors.accel.bias = b.map(|x| x * MICRO_G),
+    }
+    let nav = NavSettings {
+        vertical: damped_s.map_or(Vertical::Free, |time_constant_s| Vertical::Damped {
+            time_constant_s,
+        }),
+        ..NavSettings::default()
+    };
+    let s = Scenario::build(
+        "closed-form check",
+        InitialState::at(lat_deg, 30.0, 0.0),
+        [SegmentMotion::Static { duration_s }.into()],
+    )
+    .rate_hz(50.0)
+    .errors(errors)
+    .nav(nav)
+    .finish()
+    .expect("a valid scenario");
+    let run = Simulation::new(&s).run().expect("a valid run");
     let per = (every_s * 25.0).round() as u64; // updates at 25 Hz (2 sub-samples)
-    let mut k = 0u64;
-    Pipeline::new(&s, &plan, 50.0, s.seed)
-        .filter_map(|step| step.expect("static motion").update)
-        .filter(|_| {
-            k += 1;
-            k.is_multiple_of(per)
-        })
-        .map(|u| u.error())
+    let mut rec = Recorder::new(&run, &[])
+        .samples_every(u64::MAX)
+        .updates_every(per)
+        .errors_at_rows(true);
+    run.filter_map(|step| rec.record(&step.expect("static motion")).error)
         .collect()
 }
 
@@ -99,7 +130,8 @@ pub fn schuler_accelerometer_bias() -> Vec<SeriesCheck> {
         0.0,
         7200.0,
         10.0,
-        "[imu.accel]\nbias_ug = [0, 100, 0]\n[nav]\nvertical = \"damped\"",
+        Bias::Accel([0.0, 100.0, 0.0]),
+        Some(100.0),
     );
     vec![
         check(
@@ -133,7 +165,8 @@ pub fn schuler_gyro_bias() -> Vec<SeriesCheck> {
         0.0,
         7200.0,
         10.0,
-        "[imu.gyro]\nbias_dph = [0, 0.01, 0]\n[nav]\nvertical = \"damped\"",
+        Bias::Gyro([0.0, 0.01, 0.0]),
+        Some(100.0),
     );
     vec![
         check(
@@ -170,7 +203,8 @@ pub fn earth_rate_gyro_bias() -> Vec<SeriesCheck> {
         0.0,
         7200.0,
         10.0,
-        "[imu.gyro]\nbias_dph = [0, 0, 0.01]\n[nav]\nvertical = \"damped\"",
+        Bias::Gyro([0.0, 0.0, 0.01]),
+        Some(100.0),
     );
     vec![
         check(
@@ -204,7 +238,7 @@ pub fn free_vertical_channel() -> Vec<SeriesCheck> {
     let dh = 1.0;
     let k2 = (gravity(lat, -dh) - gravity(lat, dh)) / (2.0 * dh);
     let k = k2.sqrt();
-    let e = static_errors(89.5, 1000.0, 5.0, "[imu.accel]\nbias_ug = [0, 0, 100]");
+    let e = static_errors(89.5, 1000.0, 5.0, Bias::Accel([0.0, 0.0, 100.0]), None);
     vec![
         check(
             "Free vertical channel, Up accelerometer bias 100 µg: δh",
@@ -235,7 +269,8 @@ pub fn damped_vertical_channel() -> Vec<SeriesCheck> {
         89.5,
         1000.0,
         5.0,
-        "[imu.accel]\nbias_ug = [0, 0, 100]\n[nav]\nvertical = \"damped\"\nvertical_time_constant_s = 100",
+        Bias::Accel([0.0, 0.0, 100.0]),
+        Some(tau),
     );
     vec![check(
         "Damped vertical (τ = 100 s), Up accelerometer bias 100 µg: δh",

@@ -1,9 +1,10 @@
 #![allow(dead_code)]
 //! Helpers shared by the integration tests.
 
-use sinsim::motion::MotionPlan;
 use sinsim::scenario::Scenario;
-use sinsim::trajectory::{Sample, TruthGenerator};
+use sinsim::motion::MotionPlan;
+use sinsim::records::Sample;
+use sinsim::trajectory::TruthGenerator;
 
 /// Parses a scenario written in a test.
 pub fn scenario(text: &str) -> Scenario {
@@ -13,7 +14,7 @@ pub fn scenario(text: &str) -> Scenario {
 /// Plans a scenario and generates all its samples.
 pub fn run(text: &str) -> (MotionPlan, Vec<Sample>) {
     let s = scenario(text);
-    let plan = MotionPlan::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    let plan = s.plan().unwrap_or_else(|e| panic!("{e}"));
     let samples = TruthGenerator::new(&plan, s.imu.rate_hz)
         .collect::<Result<Vec<_>, _>>()
         .unwrap();

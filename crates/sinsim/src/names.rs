@@ -1,0 +1,33 @@
+//! One name table per enum of the scenario and command-line vocabulary, so that a spelling lives in one
+//! place: the parser, the writer, the messages ("allowed: …"), the command line and the GUI's menus all
+//! read the same table.
+
+/// An enum whose values are spelled by fixed names in files and on the command line.
+pub trait Named: Sized + Copy + PartialEq + 'static {
+    /// Every value with its name, in the order menus and messages list them.
+    const ALL: &'static [(&'static str, Self)];
+
+    /// The name of this value.
+    fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map(|(n, _)| *n)
+            .expect("every value is in its name table")
+    }
+
+    /// The value named `name`, if any.
+    fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+
+    /// The names, in table order.
+    fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// The names joined for an "allowed: …" message.
+    fn allowed() -> String {
+        Self::names().join(", ")
+    }
+}

@@ -1,0 +1,214 @@
+//! The scenario file model: parsing a TOML scenario, validating every key, and writing it back.
+//!
+//! A [`Scenario`] mirrors the file in the file's own units (degrees, seconds, m/s), so a scenario read and
+//! written again is unchanged. Everything that can be checked without simulating is checked here: unknown
+//! or missing keys, wrong types, non-finite numbers, ranges. Checks that need the vehicle's state (speed at a
+//! segment start, bank angle of a coordinated turn) are made by [`MotionPlan::new`], with the
+//! same error type (a [`MotionError`] turned into a [`ScenarioError`]). Every error names the origin (file), the line, the segment number where there is one,
+//! and what is allowed. The keys are documented in `docs/scenario.md`.
+
+
+mod output;
+mod parse;
+mod raw;
+#[cfg(test)]
+mod tests;
+
+pub use output::{OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
+pub use parse::MAX_RATE_HZ;
+
+use crate::imu::presets::Preset;
+use crate::imu::ImuErrorModel;
+use crate::motion::{InitialState, MotionError, MotionPlan, Segment};
+use crate::names::Named;
+use crate::nav::NavSettings;
+use std::collections::BTreeMap;
+use std::fmt;
+use toml::Value;
+
+/// A scenario that failed to parse or validate: where, and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    /// Where the text came from (a file path, or a name such as `<built-in paper.toml>`).
+    pub origin: String,
+    /// 1-based line in the text, when known.
+    pub line: Option<usize>,
+    /// 1-based column, when known.
+    pub column: Option<usize>,
+    /// 1-based segment number, when the error belongs to a segment.
+    pub segment: Option<usize>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.origin)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+            if let Some(c) = self.column {
+                write!(f, ":{c}")?;
+            }
+        }
+        if let Some(s) = self.segment {
+            write!(f, ": segment {s}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl ScenarioError {
+    /// A planning error of a scenario from `origin`, with the segment's number and line.
+    pub fn from_motion(origin: &str, e: MotionError) -> Self {
+        Self {
+            origin: origin.to_string(),
+            line: e.line,
+            column: None,
+            segment: Some(e.segment),
+            message: format!("({}) {}", e.kind.name(), e.message),
+        }
+    }
+}
+
+/// A validated scenario, in the file's units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Scenario name (`name`; default "scenario").
+    pub name: String,
+    /// Free text (`description`), if any.
+    pub description: Option<String>,
+    /// Seed for the noise of later stages (`seed`; default 0).
+    pub seed: u64,
+    /// The initial state (`[initial]`).
+    pub initial: InitialState,
+    /// IMU settings (`[imu]`).
+    pub imu: ImuSettings,
+    /// Navigation settings (`[nav]`).
+    pub nav: NavSettings,
+    /// Output settings (`[output]`).
+    pub output: OutputSettings,
+    /// The motion segments in order (`[[segment]]`).
+    pub segments: Vec<Segment>,
+    /// Where the scenario came from, for messages.
+    pub origin: String,
+}
+
+impl Scenario {
+    /// A scenario of `segments` from `initial`, with an ideal IMU at the default rate, the default
+    /// navigator and outputs: the starting point of a scenario built in code rather than read from a file.
+    /// [`ScenarioBuilder::finish`] checks it by the same rules, with the same code, as a file.
+    pub fn build(
+        name: &str,
+        initial: InitialState,
+        segments: impl IntoIterator<Item = Segment>,
+    ) -> ScenarioBuilder {
+        ScenarioBuilder {
+            scenario: Scenario {
+                name: name.to_string(),
+                description: None,
+                seed: 0,
+                initial,
+                imu: ImuSettings::default(),
+                nav: NavSettings::default(),
+                output: OutputSettings::default(),
+                segments: segments.into_iter().collect(),
+                origin: format!("<scenario {name}>"),
+            },
+        }
+    }
+
+    /// The motion plan of the scenario (the phases the segments make). Fails, naming the segment and its
+    /// line, when a segment cannot be flown from the state the previous ones leave.
+    pub fn plan(&self) -> Result<MotionPlan, ScenarioError> {
+        MotionPlan::new(&self.initial, &self.segments)
+            .map_err(|e| ScenarioError::from_motion(&self.origin, e))
+    }
+}
+
+/// Builds a [`Scenario`] in code; see [`Scenario::build`].
+#[derive(Debug, Clone)]
+pub struct ScenarioBuilder {
+    scenario: Scenario,
+}
+
+impl ScenarioBuilder {
+    /// The seed of the sensor noise.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.scenario.seed = seed;
+        self
+    }
+
+    /// The IMU rate [Hz].
+    pub fn rate_hz(mut self, rate_hz: f64) -> Self {
+        self.scenario.imu.rate_hz = rate_hz;
+        self
+    }
+
+    /// The sensor errors of a preset.
+    pub fn preset(mut self, preset: Preset) -> Self {
+        self.scenario.imu.preset = preset;
+        self.scenario.imu.errors = preset.model();
+        self
+    }
+
+    /// An error model set term by term (it replaces the preset's numbers; the preset's name stays for
+    /// the summary). Unlike a file's keys, it can set every term of the model.
+    pub fn errors(mut self, errors: ImuErrorModel) -> Self {
+        self.scenario.imu.errors = errors;
+        self
+    }
+
+    /// The navigator's settings.
+    pub fn nav(mut self, nav: NavSettings) -> Self {
+        self.scenario.nav = nav;
+        self
+    }
+
+    /// The output settings.
+    pub fn output(mut self, output: OutputSettings) -> Self {
+        self.scenario.output = output;
+        self
+    }
+
+    /// The scenario, checked by the rules of a scenario file and by planning its motion.
+    pub fn finish(self) -> Result<Scenario, ScenarioError> {
+        let s = self.scenario;
+        let mut checked = Scenario::from_raw(s.to_raw(), "", &s.origin)?;
+        checked.imu.errors = s.imu.errors;
+        checked.plan()?;
+        Ok(checked)
+    }
+}
+
+/// IMU settings (`[imu]`, `[imu.gyro]`, `[imu.accel]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuSettings {
+    /// Output rate [Hz] (`rate_hz`; default 200).
+    pub rate_hz: f64,
+    /// The preset the error keys start from (`preset`; default `ideal`).
+    pub preset: Preset,
+    /// The `[imu.gyro]` keys as written (they override the preset).
+    pub gyro_keys: BTreeMap<String, Value>,
+    /// The `[imu.accel]` keys as written.
+    pub accel_keys: BTreeMap<String, Value>,
+    /// The resolved error model: the preset with the keys applied, in SI units.
+    pub errors: ImuErrorModel,
+}
+
+impl Default for ImuSettings {
+    fn default() -> Self {
+        Self {
+            rate_hz: DEFAULT_RATE_HZ,
+            preset: Preset::Ideal,
+            gyro_keys: BTreeMap::new(),
+            accel_keys: BTreeMap::new(),
+            errors: ImuErrorModel::default(),
+        }
+    }
+}
+
+/// Default IMU rate [Hz] when `[imu] rate_hz` is absent.
+pub const DEFAULT_RATE_HZ: f64 = 200.0;
+

@@ -1,0 +1,685 @@
+//! Parsing and validating a scenario's TOML text: every key, type, range and combination is checked,
+//! and every error names the origin, the line, the segment and what is allowed.
+
+use super::raw::{RawNav, RawScenario, RawSegment};
+use super::{
+    ImuSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError, Thinning,
+    DEFAULT_RATE_HZ, PAPER_TIMES_S,
+};
+use crate::imu::presets::Preset;
+use crate::imu::spec::{self, KeyTable, Sensor};
+use crate::motion::{
+    InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection, MAX_HEIGHT,
+    MAX_SPEED, MIN_HEIGHT,
+};
+use crate::names::Named;
+use crate::nav::coefficients::MAX_SUBSAMPLES;
+use crate::nav::{InitialError, NavSettings, VelocityRotation, Vertical};
+use std::collections::BTreeMap;
+
+/// Keys every segment may carry.
+const COMMON_KEYS: [&str; 2] = ["kind", "label"];
+
+/// Largest IMU rate [Hz] a scenario or `--rate-hz` may ask for.
+pub const MAX_RATE_HZ: f64 = 100_000.0;
+
+/// The 1-based line of the first header of table `name` (`[name]` or a sub-table `[name.x]`), if any.
+/// (Tables are not deserialized with spans: the toml crate cannot give spans of tables that exist only
+/// implicitly, like `[imu]` when the file has just `[imu.gyro]`.)
+pub(super) fn header_line(text: &str, name: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let t = l.trim_start();
+            t.strip_prefix('[')
+                .and_then(|r| r.trim_start().strip_prefix(name))
+                .is_some_and(|r| r.trim_start().starts_with(']') || r.starts_with('.'))
+        })
+        .map(|i| i + 1)
+}
+
+/// Converts a byte offset into a 1-based (line, column).
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
+    let col = before.rfind('\n').map_or(offset, |p| offset - p - 1) + 1;
+    (line, col)
+}
+
+struct Ctx<'a> {
+    origin: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, line: Option<usize>, segment: Option<usize>, message: String) -> ScenarioError {
+        ScenarioError {
+            origin: self.origin.to_string(),
+            line,
+            column: None,
+            segment,
+            message,
+        }
+    }
+}
+
+/// Checks that `v` is finite and satisfies `ok`; otherwise says what is allowed.
+fn check(
+    ctx: &Ctx,
+    line: Option<usize>,
+    segment: Option<usize>,
+    key: &str,
+    v: f64,
+    ok: bool,
+    allowed: &str,
+) -> Result<f64, ScenarioError> {
+    if !v.is_finite() {
+        return Err(ctx.err(
+            line,
+            segment,
+            format!("`{key}` = {v} is not a finite number; allowed: {allowed}"),
+        ));
+    }
+    if !ok {
+        return Err(ctx.err(
+            line,
+            segment,
+            format!("`{key}` = {v} is out of range; allowed: {allowed}"),
+        ));
+    }
+    Ok(v)
+}
+
+impl Scenario {
+    /// Parses and validates a scenario from TOML text. `origin` names the text in messages (usually the
+    /// file path).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = match e.span() {
+                Some(s) => {
+                    let (l, c) = line_col(text, s.start);
+                    (Some(l), Some(c))
+                }
+                None => (None, None),
+            };
+            ScenarioError {
+                origin: origin.to_string(),
+                line,
+                column,
+                segment: None,
+                message: e.message().trim().replace('\n', "; "),
+            }
+        })?;
+        Self::from_raw(raw, text, origin)
+    }
+
+    /// Validates the mirror of a file. `text` is the file's text, for line numbers ("" for a scenario
+    /// that was built in code and has no lines).
+    pub(super) fn from_raw(
+        raw: RawScenario,
+        text: &str,
+        origin: &str,
+    ) -> Result<Self, ScenarioError> {
+        let ctx = Ctx { origin };
+        let line_of = |start: usize| (!text.is_empty()).then(|| line_col(text, start).0);
+
+        let initial_sp = raw.initial.ok_or_else(|| {
+            ctx.err(
+                None,
+                None,
+                "missing table [initial]; it needs at least `lat_deg` and `lon_deg`".into(),
+            )
+        })?;
+        let iline = header_line(text, "initial");
+        let ri = initial_sp;
+        let need = |v: Option<f64>, key: &str, what: &str| {
+            v.ok_or_else(|| {
+                ctx.err(
+                    iline,
+                    None,
+                    format!("[initial] is missing `{key}` ({what})"),
+                )
+            })
+        };
+        let lat = need(
+            ri.lat_deg,
+            "lat_deg",
+            "geodetic latitude in degrees, -90 < lat < 90",
+        )?;
+        let lon = need(ri.lon_deg, "lon_deg", "longitude in degrees")?;
+        let initial = InitialState {
+            lat_deg: check(
+                &ctx,
+                iline,
+                None,
+                "lat_deg",
+                lat,
+                lat.abs() < 90.0,
+                "-90 < lat_deg < 90 (the poles are singular in the local-level frame)",
+            )?,
+            lon_deg: check(
+                &ctx,
+                iline,
+                None,
+                "lon_deg",
+                lon,
+                true,
+                "any finite longitude",
+            )?,
+            height_m: {
+                let h = ri.height_m.unwrap_or(0.0);
+                check(
+                    &ctx,
+                    iline,
+                    None,
+                    "height_m",
+                    h,
+                    (MIN_HEIGHT..=MAX_HEIGHT).contains(&h),
+                    &format!("{MIN_HEIGHT} <= height_m <= {MAX_HEIGHT} (normal gravity model range)"),
+                )?
+            },
+            speed_mps: {
+                let v = ri.speed_mps.unwrap_or(0.0);
+                check(
+                    &ctx,
+                    iline,
+                    None,
+                    "speed_mps",
+                    v,
+                    (0.0..=MAX_SPEED).contains(&v),
+                    &format!("0 <= speed_mps <= {MAX_SPEED}"),
+                )?
+            },
+            pitch_deg: {
+                let p = ri.pitch_deg.unwrap_or(0.0);
+                check(
+                    &ctx,
+                    iline,
+                    None,
+                    "pitch_deg",
+                    p,
+                    p.abs() < 90.0,
+                    "-90 < pitch_deg < 90",
+                )?
+            },
+            roll_deg: {
+                let r = ri.roll_deg.unwrap_or(0.0);
+                check(&ctx, iline, None, "roll_deg", r, true, "any finite angle")?
+            },
+            yaw_deg: {
+                let y = ri.yaw_deg.unwrap_or(0.0);
+                check(&ctx, iline, None, "yaw_deg", y, true, "any finite angle")?
+            },
+        };
+
+        let imu = match raw.imu {
+            None => ImuSettings::default(),
+            Some(ri) => {
+                let l = header_line(text, "imu");
+                let r = ri.rate_hz.unwrap_or(DEFAULT_RATE_HZ);
+                let rate_hz = check(
+                    &ctx,
+                    l,
+                    None,
+                    "rate_hz",
+                    r,
+                    r > 0.0 && r <= MAX_RATE_HZ,
+                    &format!("0 < rate_hz <= {MAX_RATE_HZ}"),
+                )?;
+                let preset = match &ri.preset {
+                    None => Preset::Ideal,
+                    Some(p) => Preset::from_name(p.get_ref()).ok_or_else(|| {
+                        ctx.err(
+                            line_of(p.span().start),
+                            None,
+                            format!(
+                                "unknown IMU preset `{}`; allowed: {}",
+                                p.get_ref(),
+                                Preset::allowed()
+                            ),
+                        )
+                    })?,
+                };
+                let mut errors = preset.model();
+                for (sensor, table) in [(Sensor::Gyro, &ri.gyro), (Sensor::Accel, &ri.accel)] {
+                    spec::apply(&mut errors, sensor, table)
+                        .map_err(|e| ctx.err(e.offset.and_then(line_of), None, e.message))?;
+                }
+                let plain = |t: &KeyTable| {
+                    t.iter()
+                        .map(|(k, v)| (k.clone(), v.get_ref().clone()))
+                        .collect::<BTreeMap<_, _>>()
+                };
+                ImuSettings {
+                    rate_hz,
+                    preset,
+                    gyro_keys: plain(&ri.gyro),
+                    accel_keys: plain(&ri.accel),
+                    errors,
+                }
+            }
+        };
+
+        if raw.segments.is_empty() {
+            return Err(ctx.err(
+                None,
+                None,
+                format!(
+                    "the scenario has no [[segment]]; add at least one (kinds: {})",
+                    SegmentKind::allowed()
+                ),
+            ));
+        }
+        let segments = raw
+            .segments
+            .into_iter()
+            .enumerate()
+            .map(|(i, sp)| {
+                let line = line_of(sp.span().start);
+                parse_segment(&ctx, i + 1, line, sp.into_inner())
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+
+        let nav = match raw.nav {
+            None => NavSettings::default(),
+            Some(r) => {
+                let l = header_line(text, "nav");
+                r.resolve().map_err(|m| ctx.err(l, None, m))?
+            }
+        };
+        let output = match raw.output {
+            None => OutputSettings::default(),
+            Some(ro) => {
+                let l = header_line(text, "output");
+                let mut times = ro.times_s.unwrap_or_else(|| PAPER_TIMES_S.to_vec());
+                if let Some(t) = times.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+                    return Err(ctx.err(
+                        l,
+                        None,
+                        format!("[output] `times_s` holds {t}; allowed: finite times >= 0 s"),
+                    ));
+                }
+                times.sort_by(f64::total_cmp);
+                times.dedup();
+                let thinning = match (ro.decimate, ro.rate_hz) {
+                    (Some(_), Some(_)) => {
+                        return Err(ctx.err(
+                            l,
+                            None,
+                            "[output] `decimate` and `rate_hz` both thin the stored series; use one of them"
+                                .into(),
+                        ))
+                    }
+                    (Some(n), None) if n >= 1 => Thinning::Every(n as u64),
+                    (Some(n), None) => {
+                        return Err(ctx.err(
+                            l,
+                            None,
+                            format!("[output] `decimate` = {n} is out of range; allowed: an integer >= 1"),
+                        ))
+                    }
+                    (None, Some(r)) if r.is_finite() && r > 0.0 => Thinning::Rate(r),
+                    (None, Some(r)) => {
+                        return Err(ctx.err(
+                            l,
+                            None,
+                            format!("[output] `rate_hz` = {r} is out of range; allowed: > 0"),
+                        ))
+                    }
+                    (None, None) => Thinning::Every(1),
+                };
+                let files = match ro.files {
+                    None => OutputSettings::default().files,
+                    Some(names) => names
+                        .iter()
+                        .map(|n| {
+                            OutputFile::from_name(n)
+                                .ok_or_else(|| {
+                                    ctx.err(
+                                        l,
+                                        None,
+                                        format!(
+                                            "[output] `files` names `{n}`; allowed: {}",
+                                            OutputFile::allowed()
+                                        ),
+                                    )
+                                })
+                        })
+                        .collect::<Result<Vec<_>, _>>()?,
+                };
+                let format = match ro.format {
+                    None => OutputFormat::Csv,
+                    Some(f) => OutputFormat::parse(&f)
+                        .map_err(|m| ctx.err(l, None, format!("[output] {m}")))?,
+                };
+                OutputSettings {
+                    times_s: times,
+                    thinning,
+                    files,
+                    format,
+                }
+            }
+        };
+
+        Ok(Scenario {
+            nav,
+            output,
+            name: raw.name.unwrap_or_else(|| "scenario".to_string()),
+            description: raw.description,
+            seed: raw.seed.unwrap_or(0),
+            initial,
+            imu,
+            segments,
+            origin: origin.to_string(),
+        })
+    }
+
+}
+
+fn parse_segment(
+    ctx: &Ctx,
+    n: usize,
+    line: Option<usize>,
+    r: RawSegment,
+) -> Result<Segment, ScenarioError> {
+    let seg = Some(n);
+    let kind = r.kind.clone().ok_or_else(|| {
+        ctx.err(
+            line,
+            seg,
+            format!(
+                "missing `kind`; allowed kinds: {}",
+                SegmentKind::allowed()
+            ),
+        )
+    })?;
+    let Some(kind_v) = SegmentKind::from_name(&kind) else {
+        return Err(ctx.err(
+            line,
+            seg,
+            format!(
+                "unknown kind `{kind}`; allowed kinds: {}",
+                SegmentKind::allowed()
+            ),
+        ));
+    };
+    let allowed: Vec<&str> = kind_v.params().iter().map(|p| p.key).collect();
+    let required: Vec<&str> = kind_v
+        .params()
+        .iter()
+        .filter(|p| p.required)
+        .map(|p| p.key)
+        .collect();
+    let present: Vec<(&str, bool)> = vec![
+        ("duration_s", r.duration_s.is_some()),
+        ("accel_mps2", r.accel_mps2.is_some()),
+        ("to_speed_mps", r.to_speed_mps.is_some()),
+        ("direction", r.direction.is_some()),
+        ("angle_deg", r.angle_deg.is_some()),
+        ("roll_s", r.roll_s.is_some()),
+        ("pitch_s", r.pitch_s.is_some()),
+        ("euler_rate_dps", r.euler_rate_dps.is_some()),
+    ];
+    let keys_list = || {
+        COMMON_KEYS
+            .iter()
+            .chain(allowed.iter())
+            .copied()
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for (key, is) in &present {
+        if *is && !allowed.contains(key) {
+            return Err(ctx.err(
+                line,
+                seg,
+                format!(
+                    "key `{key}` does not apply to a `{kind}` segment; its keys are: {}",
+                    keys_list()
+                ),
+            ));
+        }
+    }
+    for key in &required {
+        if !present.iter().any(|(k, is)| k == key && *is) {
+            return Err(ctx.err(
+                line,
+                seg,
+                format!(
+                    "a `{kind}` segment needs `{key}`; its keys are: {}",
+                    keys_list()
+                ),
+            ));
+        }
+    }
+    let ck = |key: &str, v: f64, ok: fn(f64) -> bool, allowed: &str| {
+        check(ctx, line, seg, key, v, ok(v), allowed)
+    };
+    let positive = |v: f64| v > 0.0;
+    let duration = |v: Option<f64>| {
+        ck(
+            "duration_s",
+            v.unwrap_or(f64::NAN),
+            positive,
+            "duration_s > 0",
+        )
+    };
+    let motion = match kind.as_str() {
+        "static" => SegmentMotion::Static {
+            duration_s: duration(r.duration_s)?,
+        },
+        "uniform" => SegmentMotion::Uniform {
+            duration_s: duration(r.duration_s)?,
+        },
+        "accelerate" | "decelerate" => {
+            let accel_mps2 = ck(
+                "accel_mps2",
+                r.accel_mps2.unwrap_or(f64::NAN),
+                positive,
+                "accel_mps2 > 0 (the direction is given by the kind)",
+            )?;
+            let end = match (r.duration_s, r.to_speed_mps) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return Err(ctx.err(
+                        line,
+                        seg,
+                        format!(
+                        "a `{kind}` segment needs exactly one of `duration_s` and `to_speed_mps`"
+                    ),
+                    ))
+                }
+                (Some(d), None) => SpeedChangeEnd::Duration(duration(Some(d))?),
+                (None, Some(v)) => SpeedChangeEnd::ToSpeed(ck(
+                    "to_speed_mps",
+                    v,
+                    |v| v >= 0.0,
+                    "to_speed_mps >= 0",
+                )?),
+            };
+            if kind == "accelerate" {
+                SegmentMotion::Accelerate { accel_mps2, end }
+            } else {
+                SegmentMotion::Decelerate { accel_mps2, end }
+            }
+        }
+        "turn" => {
+            let direction = match r.direction.as_deref().map(|d| (d, TurnDirection::from_name(d))) {
+                Some((_, Some(d))) => d,
+                Some((other, None)) => {
+                    return Err(ctx.err(
+                        line,
+                        seg,
+                        format!(
+                            "`direction` = \"{other}\" is not allowed; use \"left\" or \"right\""
+                        ),
+                    ))
+                }
+                None => unreachable!("checked as required"),
+            };
+            SegmentMotion::Turn {
+                direction,
+                angle_deg: ck(
+                    "angle_deg",
+                    r.angle_deg.unwrap_or(f64::NAN),
+                    positive,
+                    "angle_deg > 0 (heading change in degrees; the side is given by `direction`)",
+                )?,
+                duration_s: duration(r.duration_s)?,
+                roll_s: ck(
+                    "roll_s",
+                    r.roll_s.unwrap_or(0.0),
+                    |v| v >= 0.0,
+                    "roll_s >= 0 (0 = flat turn without bank)",
+                )?,
+            }
+        }
+        "climb" | "dive" => {
+            let angle_deg = ck(
+                "angle_deg",
+                r.angle_deg.unwrap_or(f64::NAN),
+                |v| v > 0.0 && v < 90.0,
+                "0 < angle_deg < 90 (flight-path angle; `dive` goes down)",
+            )?;
+            let pitch_s = ck(
+                "pitch_s",
+                r.pitch_s.unwrap_or(f64::NAN),
+                positive,
+                "pitch_s > 0 (pull-up time; the pitch cannot jump)",
+            )?;
+            let duration_s = ck(
+                "duration_s",
+                r.duration_s.unwrap_or(f64::NAN),
+                |v| v >= 0.0,
+                "duration_s >= 0 (time at the constant angle)",
+            )?;
+            if kind == "climb" {
+                SegmentMotion::Climb {
+                    angle_deg,
+                    pitch_s,
+                    duration_s,
+                }
+            } else {
+                SegmentMotion::Dive {
+                    angle_deg,
+                    pitch_s,
+                    duration_s,
+                }
+            }
+        }
+        "custom" => {
+            let rates = r.euler_rate_dps.unwrap_or([0.0; 3]);
+            for (name, v) in ["pitch", "roll", "yaw"].iter().zip(rates) {
+                if !v.is_finite() {
+                    return Err(ctx.err(
+                        line,
+                        seg,
+                        format!("`euler_rate_dps` {name} rate = {v} is not a finite number; allowed: finite deg/s"),
+                    ));
+                }
+            }
+            SegmentMotion::Custom {
+                duration_s: duration(r.duration_s)?,
+                euler_rate_dps: rates,
+                accel_mps2: ck(
+                    "accel_mps2",
+                    r.accel_mps2.unwrap_or(0.0),
+                    |_| true,
+                    "any finite along-track acceleration in m/s²",
+                )?,
+            }
+        }
+        _ => unreachable!("kind checked above"),
+    };
+    Ok(Segment {
+        motion,
+        label: r.label,
+        line,
+    })
+}
+
+
+impl RawNav {
+    /// Validates the keys into settings; the error says which key and what is allowed.
+    pub fn resolve(&self) -> Result<NavSettings, String> {
+        let mut s = NavSettings::default();
+        if let Some(n) = self.subsamples {
+            if !(1..=MAX_SUBSAMPLES as i64).contains(&n) {
+                return Err(format!(
+                    "[nav] `subsamples` = {n} is out of range; allowed: 1 to {MAX_SUBSAMPLES}"
+                ));
+            }
+            s.config.subsamples = n as usize;
+        }
+        match self.variant.as_deref() {
+            None | Some("multi") => {}
+            Some("one-plus-previous") => {
+                if s.config.subsamples != 1 {
+                    return Err(format!(
+                        "[nav] `variant` = \"one-plus-previous\" needs `subsamples` = 1 (it is {})",
+                        s.config.subsamples
+                    ));
+                }
+                s.config.one_plus_previous = true;
+            }
+            Some(v) => {
+                return Err(format!(
+                "[nav] `variant` = \"{v}\" is not allowed; use \"multi\" or \"one-plus-previous\""
+            ))
+            }
+        }
+        match self.velocity_rotation.as_deref() {
+            None | Some("exact") => s.config.velocity_rotation = VelocityRotation::Exact,
+            Some("second-order") => s.config.velocity_rotation = VelocityRotation::SecondOrder,
+            Some(v) => {
+                return Err(format!(
+                    "[nav] `velocity_rotation` = \"{v}\" is not allowed; use \"exact\" or \"second-order\""
+                ))
+            }
+        }
+        let tau = self.vertical_time_constant_s.unwrap_or(100.0);
+        match self.vertical.as_deref() {
+            None | Some("free") => {
+                if self.vertical_time_constant_s.is_some() {
+                    return Err(
+                        "[nav] `vertical_time_constant_s` needs `vertical` = \"damped\"".into(),
+                    );
+                }
+            }
+            Some("damped") => {
+                if !(tau.is_finite() && tau > 0.0) {
+                    return Err(format!(
+                        "[nav] `vertical_time_constant_s` = {tau} is out of range; allowed: > 0 seconds"
+                    ));
+                }
+                s.vertical = Vertical::Damped {
+                    time_constant_s: tau,
+                };
+            }
+            Some(v) => {
+                return Err(format!(
+                    "[nav] `vertical` = \"{v}\" is not allowed; use \"free\" or \"damped\""
+                ))
+            }
+        }
+        if let Some(ie) = &self.initial_error {
+            for (key, v) in [
+                ("attitude_arcsec", ie.attitude_arcsec),
+                ("velocity_mps", ie.velocity_mps),
+                ("position_m", ie.position_m),
+            ] {
+                if let Some(a) = v {
+                    if a.iter().any(|x| !x.is_finite()) {
+                        return Err(format!(
+                            "[nav.initial_error] `{key}` holds a non-finite number; allowed: finite [E, N, U]"
+                        ));
+                    }
+                }
+            }
+            s.initial_error = InitialError {
+                attitude_arcsec: ie.attitude_arcsec.unwrap_or_default(),
+                velocity_mps: ie.velocity_mps.unwrap_or_default(),
+                position_m: ie.position_m.unwrap_or_default(),
+            };
+        }
+        Ok(s)
+    }
+}

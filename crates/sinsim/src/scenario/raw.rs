@@ -1,0 +1,289 @@
+//! The scenario file as written: serde mirror types of the TOML tables, every key optional so that a
+//! missing key gets our own message, and the conversion of a [`Scenario`] back into them.
+
+use super::{OutputFormat, OutputSettings, Scenario, Thinning};
+use crate::imu::presets::Preset;
+use crate::imu::spec::KeyTable;
+use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
+use crate::names::Named;
+use crate::nav::{InitialError, NavSettings, Vertical};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use toml::{Spanned, Value};
+
+/// The scenario file as written (all keys optional so that missing keys get our own messages).
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawScenario {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) name: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) description: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) seed: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) initial: Option<RawInitial>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) imu: Option<RawImu>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) nav: Option<RawNav>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) output: Option<RawOutput>,
+    #[serde(default, rename = "segment", skip_serializing_if = "Vec::is_empty")]
+    pub(super) segments: Vec<Spanned<RawSegment>>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawOutput {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) times_s: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) decimate: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) rate_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) files: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) format: Option<String>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawInitial {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) lat_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) lon_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) height_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) speed_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) pitch_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) roll_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) yaw_deg: Option<f64>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawImu {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) rate_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) preset: Option<Spanned<String>>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub(super) gyro: KeyTable,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub(super) accel: KeyTable,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSegment {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) kind: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) label: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) duration_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) accel_mps2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) to_speed_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) direction: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) angle_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) roll_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) pitch_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) euler_rate_dps: Option<[f64; 3]>,
+}
+
+/// `[nav]` as written.
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawNav {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) subsamples: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) variant: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) velocity_rotation: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) vertical: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) vertical_time_constant_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) initial_error: Option<RawInitialError>,
+}
+
+/// `[nav.initial_error]` as written.
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawInitialError {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) attitude_arcsec: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) velocity_mps: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) position_m: Option<[f64; 3]>,
+}
+
+impl RawNav {
+    /// The keys that give `s` (for writing a scenario back).
+    pub fn from_settings(s: &NavSettings) -> Self {
+        let (vertical, tau) = match s.vertical {
+            Vertical::Free => ("free", None),
+            Vertical::Damped { time_constant_s } => ("damped", Some(time_constant_s)),
+        };
+        let ie = s.initial_error;
+        Self {
+            subsamples: Some(s.config.subsamples as i64),
+            variant: Some(
+                if s.config.one_plus_previous {
+                    "one-plus-previous"
+                } else {
+                    "multi"
+                }
+                .into(),
+            ),
+            velocity_rotation: Some(s.config.velocity_rotation.name().into()),
+            vertical: Some(vertical.into()),
+            vertical_time_constant_s: tau,
+            initial_error: (ie != InitialError::default()).then_some(RawInitialError {
+                attitude_arcsec: Some(ie.attitude_arcsec),
+                velocity_mps: Some(ie.velocity_mps),
+                position_m: Some(ie.position_m),
+            }),
+        }
+    }
+
+}
+
+impl Scenario {
+    /// Writes the scenario as TOML in the format [`Scenario::from_toml_str`] reads.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(&self.to_raw()).expect("a scenario always serializes to TOML")
+    }
+
+    /// The file mirror of the scenario.
+    pub(super) fn to_raw(&self) -> RawScenario {
+        let i = &self.initial;
+        RawScenario {
+            name: Some(self.name.clone()),
+            description: self.description.clone(),
+            seed: Some(self.seed),
+            initial: Some(RawInitial {
+                lat_deg: Some(i.lat_deg),
+                lon_deg: Some(i.lon_deg),
+                height_m: Some(i.height_m),
+                speed_mps: Some(i.speed_mps),
+                pitch_deg: Some(i.pitch_deg),
+                roll_deg: Some(i.roll_deg),
+                yaw_deg: Some(i.yaw_deg),
+            }),
+            imu: Some(RawImu {
+                rate_hz: Some(self.imu.rate_hz),
+                preset: (self.imu.preset != Preset::Ideal)
+                    .then(|| Spanned::new(0..0, self.imu.preset.name().to_string())),
+                gyro: spanned(&self.imu.gyro_keys),
+                accel: spanned(&self.imu.accel_keys),
+            }),
+            nav: Some(RawNav::from_settings(&self.nav)),
+            output: (self.output != OutputSettings::default()).then(|| RawOutput {
+                times_s: Some(self.output.times_s.clone()),
+                decimate: match self.output.thinning {
+                    Thinning::Every(n) => Some(n as i64),
+                    Thinning::Rate(_) => None,
+                },
+                rate_hz: match self.output.thinning {
+                    Thinning::Rate(r) => Some(r),
+                    Thinning::Every(_) => None,
+                },
+                files: Some(
+                    self.output
+                        .files
+                        .iter()
+                        .map(|f| f.name().to_string())
+                        .collect(),
+                ),
+                format: (self.output.format != OutputFormat::Csv)
+                    .then(|| self.output.format.name().to_string()),
+            }),
+            segments: self
+                .segments
+                .iter()
+                .map(|s| Spanned::new(0..0, raw_segment(s)))
+                .collect(),
+        }
+    }
+}
+
+fn spanned(t: &BTreeMap<String, Value>) -> KeyTable {
+    t.iter()
+        .map(|(k, v)| (k.clone(), Spanned::new(0..0, v.clone())))
+        .collect()
+}
+
+fn raw_segment(s: &Segment) -> RawSegment {
+    let mut r = RawSegment {
+        kind: Some(s.motion.kind().name().to_string()),
+        label: s.label.clone(),
+        ..RawSegment::default()
+    };
+    match s.motion {
+        SegmentMotion::Static { duration_s } | SegmentMotion::Uniform { duration_s } => {
+            r.duration_s = Some(duration_s);
+        }
+        SegmentMotion::Accelerate { accel_mps2, end }
+        | SegmentMotion::Decelerate { accel_mps2, end } => {
+            r.accel_mps2 = Some(accel_mps2);
+            match end {
+                SpeedChangeEnd::Duration(d) => r.duration_s = Some(d),
+                SpeedChangeEnd::ToSpeed(v) => r.to_speed_mps = Some(v),
+            }
+        }
+        SegmentMotion::Turn {
+            direction,
+            angle_deg,
+            duration_s,
+            roll_s,
+        } => {
+            r.direction = Some(direction.name().to_string());
+            r.angle_deg = Some(angle_deg);
+            r.duration_s = Some(duration_s);
+            r.roll_s = Some(roll_s);
+        }
+        SegmentMotion::Climb {
+            angle_deg,
+            pitch_s,
+            duration_s,
+        }
+        | SegmentMotion::Dive {
+            angle_deg,
+            pitch_s,
+            duration_s,
+        } => {
+            r.angle_deg = Some(angle_deg);
+            r.pitch_s = Some(pitch_s);
+            r.duration_s = Some(duration_s);
+        }
+        SegmentMotion::Custom {
+            duration_s,
+            euler_rate_dps,
+            accel_mps2,
+        } => {
+            r.duration_s = Some(duration_s);
+            r.euler_rate_dps = Some(euler_rate_dps);
+            r.accel_mps2 = Some(accel_mps2);
+        }
+    }
+    r
+}
+

@@ -1,0 +1,216 @@
+//! The parser's own checks: round trips, and that every error names its line, segment and rule.
+
+use super::parse::header_line;
+use super::*;
+use crate::motion::{SegmentMotion, SpeedChangeEnd};
+
+const GOOD: &str = r#"
+name = "t"
+seed = 3
+[initial]
+lat_deg = 34.0
+lon_deg = 101.0
+height_m = 100.0
+[imu]
+rate_hz = 100
+[[segment]]
+kind = "static"
+duration_s = 5
+[[segment]]
+kind = "accelerate"
+accel_mps2 = 2.0
+to_speed_mps = 50
+[[segment]]
+kind = "turn"
+direction = "right"
+angle_deg = 90
+duration_s = 30
+roll_s = 3
+[[segment]]
+kind = "custom"
+duration_s = 2.5
+euler_rate_dps = [1, 0, -2]
+"#;
+
+#[test]
+fn parses_and_round_trips() {
+    let s = Scenario::from_toml_str(GOOD, "good.toml").unwrap();
+    assert_eq!(s.seed, 3);
+    assert_eq!(s.imu.rate_hz, 100.0);
+    assert_eq!(s.segments.len(), 4);
+    assert_eq!(s.segments[2].line, Some(17));
+    assert_eq!(
+        s.segments[1].motion,
+        SegmentMotion::Accelerate {
+            accel_mps2: 2.0,
+            end: SpeedChangeEnd::ToSpeed(50.0)
+        }
+    );
+    let text = s.to_toml_string();
+    let mut back = Scenario::from_toml_str(&text, "good.toml").unwrap();
+    for seg in &mut back.segments {
+        seg.line = None;
+    }
+    let mut orig = s.clone();
+    for seg in &mut orig.segments {
+        seg.line = None;
+    }
+    assert_eq!(back, orig);
+}
+
+#[test]
+fn output_settings_round_trip() {
+    let text = format!(
+        "{GOOD}[output]\nrate_hz = 10\nfiles = [\"nav\", \"errors\"]\nformat = \"parquet\"\ntimes_s = [60, 5]\n"
+    );
+    let s = Scenario::from_toml_str(&text, "out.toml").unwrap();
+    assert_eq!(s.output.format, OutputFormat::Parquet);
+    assert_eq!(s.output.thinning, Thinning::Rate(10.0));
+    assert_eq!(s.output.files, [OutputFile::Nav, OutputFile::Errors]);
+    assert_eq!(s.output.times_s, [5.0, 60.0]);
+    let back = Scenario::from_toml_str(&s.to_toml_string(), "out.toml").unwrap();
+    assert_eq!(back.output, s.output);
+}
+
+fn err(text: &str) -> ScenarioError {
+    Scenario::from_toml_str(text, "bad.toml").unwrap_err()
+}
+
+#[test]
+fn errors_name_line_segment_and_rule() {
+    let e = err(&GOOD.replace("kind = \"custom\"", "kind = \"loop\""));
+    assert_eq!(e.segment, Some(4));
+    assert_eq!(e.line, Some(23));
+    assert!(e.message.contains("unknown kind `loop`") && e.message.contains("climb"));
+
+    let e = err(&GOOD.replace("roll_s = 3", "roll_s = 3\nbank = 4"));
+    assert_eq!(e.line, Some(23));
+    assert!(e.message.contains("unknown field `bank`"), "{e}");
+
+    let e = err(&GOOD.replace("angle_deg = 90", "angle_deg = \"90\""));
+    assert!(e.message.contains("invalid type"), "{e}");
+    assert_eq!(e.line, Some(20));
+
+    let e = err(&GOOD.replace("lat_deg = 34.0", "lat_deg = 90.0"));
+    assert!(e.message.contains("-90 < lat_deg < 90"), "{e}");
+
+    let e = err(&GOOD.replace("duration_s = 5", "duration_s = -5"));
+    assert_eq!(e.segment, Some(1));
+    assert!(e.message.contains("duration_s > 0"), "{e}");
+
+    let e = err(&GOOD.replace("duration_s = 2.5", "duration_s = nan"));
+    assert!(e.message.contains("not a finite number"), "{e}");
+
+    let e = err(&GOOD.replace("angle_deg = 90\n", ""));
+    assert!(e.message.contains("needs `angle_deg`"), "{e}");
+
+    let e = err(&GOOD.replace("to_speed_mps = 50", "to_speed_mps = 50\nduration_s = 3"));
+    assert!(e.message.contains("exactly one of"), "{e}");
+
+    let e = err(&GOOD.replace("roll_s = 3", "roll_s = 3\npitch_s = 1"));
+    assert!(e.message.contains("does not apply to a `turn`"), "{e}");
+
+    let e = err("[initial]\nlon_deg = 3\n[[segment]]\nkind='static'\nduration_s=1\n");
+    assert!(e.message.contains("missing `lat_deg`"), "{e}");
+    assert_eq!(e.to_string(), "bad.toml:1: [initial] is missing `lat_deg` (geodetic latitude in degrees, -90 < lat < 90)");
+}
+
+const IMU: &str = r#"
+[initial]
+lat_deg = 34.0
+lon_deg = 101.0
+[imu]
+rate_hz = 200.0
+preset = "paper"
+[imu.gyro]
+bias_dph = [0.85, -0.5, 0.75]
+arw_dpsh = 0.2
+misalign_arcsec = [1, 2, 3, 4, 5, 6]
+[imu.accel]
+bias_ug = 500
+[[segment]]
+kind = "static"
+duration_s = 1
+"#;
+
+#[test]
+fn imu_keys_override_the_preset_and_round_trip() {
+    use crate::imu::units::*;
+    let s = Scenario::from_toml_str(IMU, "imu.toml").unwrap();
+    let e = &s.imu.errors;
+    assert_eq!(s.imu.preset, Preset::Paper);
+    assert!((e.gyro.bias[1] + 0.5 * DEG_PER_HOUR).abs() < 1e-20);
+    // Overridden: 0.2 °/√h instead of the paper's 0.1.
+    assert!((e.gyro.white[2] - 0.2 * DEG_PER_SQRT_HOUR).abs() < 1e-20);
+    assert!((e.gyro.misalign[5] - 6.0 * ARCSEC).abs() < 1e-20);
+    // A scalar means all three axes; the preset's accel VRW (0.1 mg/√Hz) stays.
+    assert_eq!(e.accel.bias, [500.0 * MICRO_G; 3]);
+    assert!((e.accel.white[0] - 0.1 * MILLI_G).abs() < 1e-20);
+    let back = Scenario::from_toml_str(&s.to_toml_string(), "imu.toml").unwrap();
+    assert_eq!(back.imu, s.imu);
+}
+
+#[test]
+fn imu_key_errors_name_the_key() {
+    let cases = [
+        (
+            IMU.replace("\"paper\"", "\"military\""),
+            "unknown IMU preset `military`; allowed: ideal, consumer",
+            7,
+        ),
+        (
+            IMU.replace("arw_dpsh = 0.2", "arw_dpsh = -0.2"),
+            "[imu.gyro] `arw_dpsh` = -0.2 is out of range; allowed: >= 0",
+            10,
+        ),
+        (
+            IMU.replace("bias_ug = 500", "bias_ug = 500\nbias_mg = 0.5"),
+            "[imu.accel] `bias_mg` and `bias_ug` both give the constant bias; use one",
+            13,
+        ),
+        (
+            IMU.replace("arw_dpsh = 0.2", "arw_dpsh = 0.2\ncorrelation_s = 0"),
+            "[imu.gyro] `correlation_s` = 0 is out of range; allowed: > 0 seconds",
+            11,
+        ),
+        (
+            IMU.replace("[0.85, -0.5, 0.75]", "[0.85, -0.5]"),
+            "[imu.gyro] `bias_dph` has 2 values; allowed: a number or an array of 3 numbers",
+            9,
+        ),
+        (
+            IMU.replace("arw_dpsh", "arw_dps"),
+            "unknown key `arw_dps` in [imu.gyro]; allowed: bias_dph",
+            10,
+        ),
+        (
+            IMU.replace("bias_ug = 500", "bias_ug = \"high\""),
+            "[imu.accel] `bias_ug` must be a number or an array of 3 numbers",
+            13,
+        ),
+    ];
+    for (text, msg, line) in cases {
+        let e = Scenario::from_toml_str(&text, "imu.toml").unwrap_err();
+        assert!(e.message.contains(msg), "{e}");
+        assert_eq!(e.line, Some(line), "{e}");
+    }
+}
+
+#[test]
+fn sub_tables_without_their_parent_table() {
+    // `[imu.gyro]` and `[nav.initial_error]` alone create `[imu]` and `[nav]` implicitly.
+    let text = "[initial]\nlat_deg = 1\nlon_deg = 2\n[imu.gyro]\narw_dpsh = 0.1\n\
+                [nav.initial_error]\nvelocity_mps = [0.1, 0, 0]\n[[segment]]\nkind = 'static'\nduration_s = 1\n";
+    let s = Scenario::from_toml_str(text, "x.toml").unwrap();
+    assert_eq!(s.imu.rate_hz, DEFAULT_RATE_HZ);
+    assert!(s.imu.errors.gyro.white[0] > 0.0);
+    assert_eq!(s.nav.initial_error.velocity_mps, [0.1, 0.0, 0.0]);
+    let e = Scenario::from_toml_str(
+        &text.replace("velocity_mps = [0.1, 0, 0]", "speed = 1"),
+        "x.toml",
+    )
+    .unwrap_err();
+    assert!(e.message.contains("unknown field `speed`"), "{e}");
+    assert_eq!(header_line(text, "nav"), Some(6));
+    assert_eq!(header_line(text, "imu"), Some(4));
+}

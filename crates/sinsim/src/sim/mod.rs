@@ -1,0 +1,313 @@
+//! The run facade: one builder that turns a [`Scenario`] into a stream of records — truth generator →
+//! sensor error model → strapdown navigator, one IMU sample at a time — and one [`Recorder`] that thins
+//! the stream, picks the output times and keeps the error table. The command line, the GUI, the Monte
+//! Carlo and the closure checks all run scenarios through it.
+//!
+//! Nothing is stored but the current state, so memory does not grow with the run.
+//!
+//! ```
+//! use sinsim::{InitialState, Scenario, SegmentMotion, Simulation};
+//!
+//! let turn = SegmentMotion::Uniform { duration_s: 10.0 };
+//! let scenario = Scenario::build("demo", InitialState::at(34.0, 101.0, 100.0).with_speed(50.0), [turn.into()])
+//!     .finish()?;
+//! let run = Simulation::new(&scenario).seed(7).rate_hz(100.0).run()?;
+//! assert_eq!(run.sample_count(), 1000);
+//! let mut updates = 0;
+//! for step in run {
+//!     if step?.update.is_some() {
+//!         updates += 1;
+//!     }
+//! }
+//! assert_eq!(updates, 500); // two sub-samples per update by default
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod recorder;
+
+pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
+
+use crate::imu::{ErrorInjector, ImuErrorModel};
+use crate::motion::MotionPlan;
+use crate::nav::{NavConfig, Strapdown, Vertical};
+use crate::records::{ImuIncrement, NavError, NavState, Sample, TruthState};
+use crate::scenario::{Scenario, ScenarioError, MAX_RATE_HZ};
+use crate::trajectory::{TrajectoryError, TruthGenerator};
+use std::fmt;
+
+/// A navigation update: the solution and the truth at the same time.
+#[derive(Debug, Clone, Copy)]
+pub struct Update {
+    /// The navigation solution after the update.
+    pub nav: NavState,
+    /// The truth at the update time.
+    pub truth: TruthState,
+}
+
+impl Update {
+    /// Navigation minus truth (computed on demand: it costs as much as a third of an update, and
+    /// decimated runs need it only at the stored times).
+    pub fn error(&self) -> NavError {
+        NavError::new(&self.nav, &self.truth)
+    }
+}
+
+/// One step of a run: an IMU sample (ideal and measured) and, every `subsamples` samples, an update.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// The truth and the ideal increments.
+    pub sample: Sample,
+    /// The increments with the sensor errors.
+    pub measured: ImuIncrement,
+    /// The navigation update completed by this sample, if any.
+    pub update: Option<Update>,
+}
+
+/// Why a simulation could not start or stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimError {
+    /// A segment cannot be flown (names the segment and its line).
+    Scenario(ScenarioError),
+    /// The rate asked for is outside what the generator accepts.
+    Rate {
+        /// Where the scenario came from.
+        origin: String,
+        /// The rate asked for [Hz].
+        rate_hz: f64,
+    },
+    /// The scenario is shorter than one sample interval.
+    TooShort {
+        /// Where the scenario came from.
+        origin: String,
+        /// Its duration [s].
+        duration_s: f64,
+        /// The rate [Hz].
+        rate_hz: f64,
+    },
+    /// The trajectory left the region the generator can handle (near a pole).
+    Trajectory {
+        /// Where the scenario came from.
+        origin: String,
+        /// What happened.
+        error: TrajectoryError,
+    },
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Scenario(e) => write!(f, "{e}"),
+            SimError::Rate { origin, rate_hz } => write!(
+                f,
+                "{origin}: IMU rate {rate_hz} Hz; allowed: 0 < rate <= {MAX_RATE_HZ}"
+            ),
+            SimError::TooShort {
+                origin,
+                duration_s,
+                rate_hz,
+            } => write!(
+                f,
+                "{origin}: the scenario lasts {duration_s} s, shorter than one IMU sample interval (1/{rate_hz} s)"
+            ),
+            SimError::Trajectory { origin, error } => write!(f, "{origin}: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ScenarioError> for SimError {
+    fn from(e: ScenarioError) -> Self {
+        SimError::Scenario(e)
+    }
+}
+
+/// How to run a scenario: its seed and rate (the scenario's own unless set), with or without its sensor
+/// errors. [`Simulation::run`] plans the motion and starts the stream.
+#[derive(Debug, Clone)]
+pub struct Simulation<'a> {
+    scenario: &'a Scenario,
+    seed: u64,
+    rate_hz: f64,
+    ideal: bool,
+}
+
+impl<'a> Simulation<'a> {
+    /// A run of `scenario` with its own seed and IMU rate.
+    pub fn new(scenario: &'a Scenario) -> Self {
+        Self {
+            scenario,
+            seed: scenario.seed,
+            rate_hz: scenario.imu.rate_hz,
+            ideal: false,
+        }
+    }
+
+    /// The seed of the sensor noise.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The IMU rate [Hz].
+    pub fn rate_hz(mut self, rate_hz: f64) -> Self {
+        self.rate_hz = rate_hz;
+        self
+    }
+
+    /// Without the scenario's sensor errors (the navigator sees the exact increments), so that every
+    /// difference from the truth is the algorithm's own.
+    pub fn ideal_imu(mut self, ideal: bool) -> Self {
+        self.ideal = ideal;
+        self
+    }
+
+    /// Plans the motion and starts the stream.
+    pub fn run(&self) -> Result<Run, SimError> {
+        let s = self.scenario;
+        let r = self.rate_hz;
+        if !(r.is_finite() && r > 0.0 && r <= MAX_RATE_HZ) {
+            return Err(SimError::Rate {
+                origin: s.origin.clone(),
+                rate_hz: r,
+            });
+        }
+        let plan = s.plan()?;
+        let generator = TruthGenerator::new(&plan, r);
+        if generator.sample_count() == 0 {
+            return Err(SimError::TooShort {
+                origin: s.origin.clone(),
+                duration_s: plan.duration(),
+                rate_hz: r,
+            });
+        }
+        let errors = if self.ideal {
+            ImuErrorModel::default()
+        } else {
+            s.imu.errors.clone()
+        };
+        let initial_truth = generator.initial();
+        let nav0 = s.nav.initial_error.apply(&initial_truth);
+        Ok(Run {
+            origin: s.origin.clone(),
+            plan,
+            generator,
+            injector: ErrorInjector::new(&errors, self.seed),
+            navigator: Strapdown::new(nav0, s.nav.config),
+            vertical: s.nav.vertical,
+            buffer: Vec::with_capacity(s.nav.config.subsamples),
+            initial_truth,
+            initial_nav: nav0,
+            seed: self.seed,
+        })
+    }
+}
+
+/// A running simulation: an iterator over its [`Step`]s, holding its motion plan and current state only.
+#[derive(Debug, Clone)]
+pub struct Run {
+    origin: String,
+    plan: MotionPlan,
+    generator: TruthGenerator,
+    injector: ErrorInjector,
+    navigator: Strapdown,
+    vertical: Vertical,
+    buffer: Vec<ImuIncrement>,
+    initial_truth: TruthState,
+    initial_nav: NavState,
+    seed: u64,
+}
+
+impl Run {
+    /// The motion plan (phases and the segment timeline).
+    pub fn plan(&self) -> &MotionPlan {
+        &self.plan
+    }
+
+    /// The truth at t = 0.
+    pub fn initial_truth(&self) -> TruthState {
+        self.initial_truth
+    }
+
+    /// The navigation solution at t = 0 (the truth plus the initial errors).
+    pub fn initial_nav(&self) -> NavState {
+        self.initial_nav
+    }
+
+    /// The navigation error at t = 0.
+    pub fn initial_error(&self) -> NavError {
+        NavError::new(&self.initial_nav, &self.initial_truth)
+    }
+
+    /// Number of IMU samples the run produces.
+    pub fn sample_count(&self) -> u64 {
+        self.generator.sample_count()
+    }
+
+    /// Number of navigation updates the run produces.
+    pub fn update_count(&self) -> u64 {
+        self.sample_count() / self.navigator.config().subsamples as u64
+    }
+
+    /// The IMU rate [Hz].
+    pub fn rate_hz(&self) -> f64 {
+        self.generator.rate_hz()
+    }
+
+    /// The navigation update rate [Hz].
+    pub fn update_rate_hz(&self) -> f64 {
+        self.rate_hz() / self.navigator.config().subsamples as f64
+    }
+
+    /// The navigator's settings.
+    pub fn nav_config(&self) -> NavConfig {
+        *self.navigator.config()
+    }
+
+    /// The seed of the sensor noise.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The turn-on biases drawn for this run (gyro rad/s, accelerometer m/s²).
+    pub fn turn_on_biases(&self) -> ([f64; 3], [f64; 3]) {
+        self.injector.turn_on_biases()
+    }
+}
+
+impl Iterator for Run {
+    type Item = Result<Step, SimError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let sample = match self.generator.next()? {
+            Ok(s) => s,
+            Err(error) => {
+                return Some(Err(SimError::Trajectory {
+                    origin: self.origin.clone(),
+                    error,
+                }))
+            }
+        };
+        let measured = self.injector.apply(&sample.imu);
+        self.buffer.push(measured);
+        let mut update = None;
+        if self.buffer.len() == self.navigator.config().subsamples {
+            let dt: f64 = self.buffer.iter().map(|s| s.dt).sum();
+            self.navigator.update(&self.buffer);
+            self.buffer.clear();
+            if let Vertical::Damped { time_constant_s } = self.vertical {
+                self.navigator
+                    .damp_vertical(sample.truth.height, dt, time_constant_s);
+            }
+            update = Some(Update {
+                nav: *self.navigator.state(),
+                truth: sample.truth,
+            });
+        }
+        Some(Ok(Step {
+            sample,
+            measured,
+            update,
+        }))
+    }
+}
