@@ -1,45 +1,53 @@
 //! `sinsim allan FILE --out DIR`: overlapping Allan deviation of all six channels, the fitted noise terms,
 //! `allan.csv`, `allan.json` and the log-log figure `allan.png`.
 
-use crate::output::{CsvWriter, StagedDir};
-use crate::plot::{loglog_png, LogLogPanel};
 use crate::Failure;
 use anyhow::Context;
 use serde::Serialize;
 use sinsim::analysis::allan::{cluster_sizes, fit, overlapping_adev, AllanFit};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_HOUR_PER_SQRT_HOUR, DEG_PER_SQRT_HOUR, MICRO_G};
-use sinsim::io;
-use sinsim::trajectory::ImuIncrement;
-use std::io::Write;
+use sinsim::io::imu_file::{self, ImuFileFormat, ImuReader};
+use sinsim::records::ImuIncrement;
+use sinsim::report::files::{CsvWriter, StagedDir};
+use sinsim::report::plot::{loglog_png, LogLogPanel};
+use std::fs::File;
+use std::io::{BufReader, Write};
 use std::path::Path;
 
-/// Input formats `allan` (and `imu`) read.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ImuFormat {
-    /// From the extension: `.imu` is PSINS, anything else sinsim's CSV.
-    Auto,
-    /// sinsim's CSV (t_s, dtheta_*_rad, dv_*_mps), also the psins-fog-mems data set.
-    Csv,
-    /// PSINS's text log with integer counts and a scale-factor header.
-    Psins,
+/// What `--format` of `nav`, `imu` and `allan` says about an IMU file.
+pub const FORMAT_HELP: &str = "csv (sinsim's), psins ([wm, vm, t] text), psins-log (the .imu count log), \
+kfgins; detected from the content when absent. Older spellings: `own` = csv, `auto` = absent; `psins` \
+on a count log reads it as psins-log (with a note).";
+
+/// Opens an IMU file for streaming in the format `--format` names, or the detected one.
+pub fn open_imu(path: &Path, format: Option<&str>) -> Result<ImuReader<BufReader<File>>, Failure> {
+    let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
+    let asked = match format {
+        None | Some("auto") => None,
+        Some(f) => Some(
+            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))?,
+        ),
+    };
+    if asked == Some(ImuFileFormat::Psins) {
+        // `psins` meant the count log in `imu` and `allan` before the formats were unified.
+        let detected = imu_file::open(path, None).ok().map(|r| r.format());
+        if detected == Some(ImuFileFormat::PsinsLog) {
+            eprintln!(
+                "note: {} is a PSINS count log; `--format psins` now means the [wm, vm, t] text, so it \
+                 is read as `--format psins-log`",
+                path.display()
+            );
+            return imu_file::open(path, Some(ImuFileFormat::PsinsLog)).map_err(input);
+        }
+    }
+    imu_file::open(path, asked).map_err(input)
 }
 
-/// Reads an increment file in `format`.
-pub fn read_increments(path: &Path, format: ImuFormat) -> Result<Vec<ImuIncrement>, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::Input(format!("{}: cannot read: {e}", path.display())))?;
-    let origin = path.display().to_string();
-    let psins = match format {
-        ImuFormat::Psins => true,
-        ImuFormat::Csv => false,
-        ImuFormat::Auto => path.extension().is_some_and(|e| e == "imu"),
-    };
-    let r = if psins {
-        io::psins::parse(&text, &origin).map(|l| l.samples)
-    } else {
-        io::imu_csv::parse(&text, &origin)
-    };
-    r.map_err(|e| Failure::Input(e.to_string()))
+/// Reads a whole increment file (the Allan deviation needs every sample at once).
+pub fn read_increments(path: &Path, format: Option<&str>) -> Result<Vec<ImuIncrement>, Failure> {
+    open_imu(path, format)?
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure::Input(e.to_string()))
 }
 
 const CHANNELS: [&str; 6] = [
@@ -107,7 +115,7 @@ fn channel_json(fit: &AllanFit, gyro: bool, adev1: Option<f64>) -> ChannelJson {
     }
 }
 
-pub fn allan(path: &Path, out: &Path, format: ImuFormat) -> Result<(), Failure> {
+pub fn allan(path: &Path, out: &Path, format: Option<&str>) -> Result<(), Failure> {
     let samples = read_increments(path, format)?;
     let n = samples.len();
     // The Allan deviation needs a constant interval; take the median spacing and check the spread.

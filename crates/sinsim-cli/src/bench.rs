@@ -3,15 +3,15 @@
 //! runs on one core. Stages after the generator are timed on blocks of generated samples, so the memory
 //! stays bounded and a 24-hour scenario can be measured as well as the paper's.
 
-use crate::output::{CsvWriter, ParquetTable};
-use crate::run::{imu_row, truth_row, IMU_COLUMNS, TRUTH_COLUMNS};
 use crate::{load_scenario, Failure};
 use sinsim::imu::units::*;
 use sinsim::imu::{ErrorInjector, ImuErrorModel};
-use sinsim::motion::MotionPlan;
-use sinsim::nav::{NavConfig, NavState, Strapdown, VelocityRotation};
-use sinsim::pipeline::Pipeline;
-use sinsim::trajectory::{Sample, TruthGenerator};
+use sinsim::nav::{NavConfig, Strapdown, VelocityRotation};
+use sinsim::records::{NavState, Sample};
+use sinsim::report::files::{CsvWriter, ParquetTable};
+use sinsim::report::rows::{imu_row, truth_row, IMU_COLUMNS, TRUTH_COLUMNS};
+use sinsim::sim::Simulation;
+use sinsim::trajectory::TruthGenerator;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -63,7 +63,7 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
         return Err(Failure::Input("--repeat must be at least 1".into()));
     }
     let scenario = load_scenario(path)?;
-    let plan = MotionPlan::new(&scenario)?;
+    let plan = scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let n = TruthGenerator::new(&plan, rate).sample_count();
     let n_sub = scenario.nav.config.subsamples;
@@ -168,8 +168,8 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
         for (k, stride) in [(0, (rate / n_sub as f64).round().max(1.0) as u64), (1, 1)] {
             let t = Instant::now();
             let mut updates = 0u64;
-            for step in Pipeline::new(&scenario, &plan, rate, scenario.seed) {
-                let step = step.map_err(|e| Failure::Input(e.to_string()))?;
+            for step in Simulation::new(&scenario).run()? {
+                let step = step?;
                 if let Some(u) = step.update {
                     updates += 1;
                     if updates.is_multiple_of(stride) {

@@ -1,12 +1,12 @@
 //! `sinsim check`: validate a scenario and print its segment timeline.
 
 use crate::{load_scenario, Failure};
-use sinsim::motion::MotionPlan;
+use sinsim::names::Named;
 use std::path::Path;
 
 pub fn check(path: &Path) -> Result<(), Failure> {
     let scenario = load_scenario(Some(path))?;
-    let plan = MotionPlan::new(&scenario)?;
+    let plan = scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let duration = plan.duration();
     say!(
@@ -40,7 +40,7 @@ pub fn check(path: &Path) -> Result<(), Failure> {
         say!(
             "{:>4}  {:<10} {:>9.3} {:>9.3}  {:>7.2} → {:>7.2}  {:>8.2} → {:>8.2}  {:>8.2} → {:>8.2}  {}",
             s.number,
-            s.kind,
+            s.kind.name(),
             s.t_start,
             s.t_end,
             s.speed.0,

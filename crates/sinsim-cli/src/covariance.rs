@@ -3,12 +3,11 @@
 //! `--runs N` the same from an N-run Monte Carlo beside it.
 
 use crate::montecarlo::{mean_std_columns, push_mean_std};
-use crate::output::{CsvWriter, StagedDir};
-use crate::plot::{figure, Panel};
 use crate::{load_scenario, Failure};
 use sinsim::analysis::covariance::{covariance, CovStats, LINEAR_COMPONENTS};
 use sinsim::analysis::montecarlo::{monte_carlo, McStats};
-use sinsim::motion::MotionPlan;
+use sinsim::report::files::{CsvWriter, StagedDir};
+use sinsim::report::plot::{figure, Panel};
 
 const DEG: f64 = 57.295_779_513_082_32;
 
@@ -56,16 +55,14 @@ pub fn analyse(
     step_s: f64,
     runs: u64,
 ) -> Result<Analysis, Failure> {
-    let plan = MotionPlan::new(scenario)?;
+    scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let update_hz = rate / scenario.nav.config.subsamples as f64;
     let every = ((update_hz / stat_rate_hz).round() as u64).max(1);
-    let bad = |e: sinsim::trajectory::TrajectoryError| {
-        Failure::Input(format!("{}: {e}", scenario.origin))
-    };
-    let cov = covariance(scenario, &plan, rate, every, step_s).map_err(bad)?;
+    let bad = |e: sinsim::sim::SimError| Failure::Input(e.to_string());
+    let cov = covariance(scenario, rate, every, step_s).map_err(bad)?;
     let mc = if runs >= 2 {
-        Some(monte_carlo(scenario, &plan, rate, runs, every, &|| {}).map_err(bad)?)
+        Some(monte_carlo(scenario, rate, runs, every, &|| {}).map_err(bad)?)
     } else {
         None
     };

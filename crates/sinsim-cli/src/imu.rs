@@ -1,12 +1,13 @@
 //! `sinsim imu IDEAL.csv --scenario S.toml --out imu.csv`: apply a scenario's error model to increments
 //! from anywhere.
 
-use crate::allan::{read_increments, ImuFormat};
-use crate::output::CsvWriter;
-use crate::run::{imu_row, IMU_COLUMNS};
+use crate::allan::open_imu;
 use crate::{load_scenario, Failure};
 use anyhow::Context;
 use sinsim::imu::ErrorInjector;
+use sinsim::names::Named;
+use sinsim::report::files::CsvWriter;
+use sinsim::report::rows::{imu_row, IMU_COLUMNS};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
@@ -16,10 +17,10 @@ pub fn imu(
     scenario: &Path,
     out: &Path,
     seed: Option<u64>,
-    format: ImuFormat,
+    format: Option<&str>,
 ) -> Result<(), Failure> {
     let scenario = load_scenario(Some(scenario))?;
-    let samples = read_increments(input, format)?;
+    let reader = open_imu(input, format)?;
     let seed = seed.unwrap_or(scenario.seed);
     let mut inj = ErrorInjector::new(&scenario.imu.errors, seed);
     let tmp = out.with_file_name(format!(
@@ -27,11 +28,14 @@ pub fn imu(
         out.file_name()
             .map_or("imu.csv".into(), |n| n.to_string_lossy())
     ));
+    let mut count = 0u64;
     let result = (|| -> anyhow::Result<()> {
         let f = File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
         let mut csv = CsvWriter::new(BufWriter::new(f), &IMU_COLUMNS)?;
-        for s in &samples {
-            csv.row(&imu_row(&inj.apply(s)))?;
+        for s in reader {
+            let s = s.map_err(|e| Bad(e.to_string()))?;
+            csv.row(&imu_row(&inj.apply(&s)))?;
+            count += 1;
         }
         csv.finish()?;
         std::fs::rename(&tmp, out).with_context(|| format!("cannot write {}", out.display()))?;
@@ -39,15 +43,30 @@ pub fn imu(
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(e.into());
+        return Err(match e.downcast::<Bad>() {
+            Ok(Bad(m)) => Failure::Input(m),
+            Err(e) => e.into(),
+        });
     }
     say!(
         "{}: {} samples with the errors of {} (preset {}, seed {seed}) → {}",
         input.display(),
-        samples.len(),
+        count,
         scenario.origin,
         scenario.imu.preset.name(),
         out.display()
     );
     Ok(())
 }
+
+/// A bad row of the input, found while writing (exit code 2, not 1).
+#[derive(Debug)]
+struct Bad(String);
+
+impl std::fmt::Display for Bad {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Bad {}

@@ -15,13 +15,9 @@ mod bench;
 mod check;
 mod coning;
 mod covariance;
-mod figures;
 mod imu;
 mod montecarlo;
 mod nav;
-mod output;
-mod plot;
-mod resources;
 mod run;
 mod validate;
 
@@ -97,8 +93,8 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
         /// Input format.
-        #[arg(long, value_enum, default_value = "auto")]
-        format: allan::ImuFormat,
+        #[arg(long, long_help = allan::FORMAT_HELP)]
+        format: Option<String>,
     },
     /// Navigate an external increment file (sinsim CSV, PSINS, KF-GINS), optionally against a reference.
     Nav(nav::NavArgs),
@@ -120,8 +116,8 @@ enum Command {
         #[arg(long, short, default_value = "allan")]
         out: PathBuf,
         /// Input format.
-        #[arg(long, value_enum, default_value = "auto")]
-        format: allan::ImuFormat,
+        #[arg(long, long_help = allan::FORMAT_HELP)]
+        format: Option<String>,
     },
     /// Validate a scenario and print its segment timeline.
     Check {
@@ -163,6 +159,21 @@ impl From<sinsim::scenario::ScenarioError> for Failure {
     }
 }
 
+impl From<sinsim::sim::SimError> for Failure {
+    fn from(e: sinsim::sim::SimError) -> Self {
+        Failure::Input(e.to_string())
+    }
+}
+
+impl From<sinsim::report::ReportError> for Failure {
+    fn from(e: sinsim::report::ReportError) -> Self {
+        match e {
+            sinsim::report::ReportError::Sim(e) => e.into(),
+            other => Failure::Other(anyhow::Error::new(other)),
+        }
+    }
+}
+
 /// Reads and validates a scenario file, or the built-in paper scenario when `path` is `None`.
 pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
     match path {
@@ -195,7 +206,7 @@ fn main() -> ExitCode {
                 rate_hz,
                 seed,
                 format: format.map(|f| {
-                    sinsim::scenario::OutputFormat::from_name(&f)
+                    sinsim::scenario::OutputFormat::parse(&f)
                         .expect("clap admits only the known format names")
                 }),
             },
@@ -207,8 +218,8 @@ fn main() -> ExitCode {
             out,
             seed,
             format,
-        } => imu::imu(&input, &scenario, &out, seed, format),
-        Command::Allan { input, out, format } => allan::allan(&input, &out, format),
+        } => imu::imu(&input, &scenario, &out, seed, format.as_deref()),
+        Command::Allan { input, out, format } => allan::allan(&input, &out, format.as_deref()),
         Command::Nav(args) => nav::nav(args),
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),

@@ -1,13 +1,12 @@
 //! `sinsim montecarlo SCENARIO --runs N --out DIR`: independent noise draws in parallel, with per-time mean
 //! and σ of every error component, the Table 2 statistics and a figure with σ envelopes.
 
-use crate::output::{CsvWriter, StagedDir};
-use crate::plot::{figure, Panel};
 use crate::{load_scenario, Failure};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use sinsim::analysis::montecarlo::{monte_carlo, run_seed, COMPONENTS};
-use sinsim::motion::MotionPlan;
+use sinsim::report::files::{CsvWriter, StagedDir};
+use sinsim::report::plot::{figure, Panel};
 use std::io::Write;
 
 /// Names of the statistics' components, with the factor to their unit.
@@ -79,7 +78,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     }
     positive("stat-rate-hz", a.stat_rate_hz)?;
     let scenario = load_scenario(a.scenario.as_deref())?;
-    let plan = MotionPlan::new(&scenario)?;
+    scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let update_hz = rate / scenario.nav.config.subsamples as f64;
     let every = ((update_hz / a.stat_rate_hz).round() as u64).max(1);
@@ -92,8 +91,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     if std::env::var_os("CI").is_some() {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let stats = monte_carlo(&scenario, &plan, rate, a.runs, every, &|| bar.inc(1))
-        .map_err(|e| Failure::Input(format!("{}: {e}", scenario.origin)))?;
+    let stats = monte_carlo(&scenario, rate, a.runs, every, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
 

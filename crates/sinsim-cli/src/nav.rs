@@ -1,30 +1,20 @@
 //! `sinsim nav`: navigate an external increment file, optionally against a reference trajectory.
 
-use crate::output::{CsvWriter, StagedDir};
-use crate::run::{error_row, truth_row, ERROR_COLUMNS, TRUTH_COLUMNS};
 use crate::Failure;
 use anyhow::Context;
-use sinsim::analysis::errors::NavError;
 use sinsim::attitude::{rotation_vector_to_quaternion, Euler};
 use sinsim::frames::{BodyVec, NavVec};
 use sinsim::io;
-use sinsim::nav::{NavConfig, NavState, Strapdown, VelocityRotation};
-use sinsim::trajectory::{ImuIncrement, TruthState};
+use sinsim::nav::coefficients::MAX_SUBSAMPLES;
+use sinsim::nav::{NavConfig, Strapdown, VelocityRotation};
+use sinsim::records::NavError;
+use sinsim::records::{NavState, TruthState};
+use sinsim::report::files::{CsvWriter, StagedDir};
+use sinsim::report::resources::peak_rss_bytes;
+use sinsim::report::rows::{error_json, error_row, truth_row, ERROR_COLUMNS, TRUTH_COLUMNS};
+use sinsim::Named;
 use std::io::Write;
-use std::path::{Path, PathBuf};
-
-/// Increment file formats `sinsim nav` reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum NavFormat {
-    /// sinsim's IMU CSV (also psins-fog-mems/fog_mems_mimu.csv).
-    Own,
-    /// PSINS `[wm, vm, t]` text: Δθ x y z, Δv x y z, t; right-forward-up.
-    Psins,
-    /// PSINS's count log (`.imu`, with a scale-factor header).
-    PsinsLog,
-    /// KF-GINS text: t, Δθ x y z, Δv x y z; forward-right-down.
-    Kfgins,
-}
+use std::path::PathBuf;
 
 /// The options of `sinsim nav`.
 #[derive(clap::Args)]
@@ -32,11 +22,12 @@ pub struct NavArgs {
     /// The increment file.
     #[arg(long)]
     pub imu: PathBuf,
-    /// Its format.
-    #[arg(long, value_enum, default_value = "own")]
-    pub format: NavFormat,
+    /// Its format (detected from the content when absent).
+    #[arg(long, long_help = crate::allan::FORMAT_HELP)]
+    pub format: Option<String>,
     /// Initial state lat,lon,h,vE,vN,vU,pitch,roll,yaw (deg, m, m/s ENU, deg; yaw counter-clockwise from
-    /// north), at the start of the first interval. Default: the reference's first row.
+    /// north), at the start of the first interval. Default: the reference's first row, or the header
+    /// of a PSINS count log.
     #[arg(long, allow_hyphen_values = true)]
     pub init: Option<String>,
     /// Reference trajectory (sinsim truth.csv or a PSINS avp CSV) to compare with: writes errors.csv.
@@ -94,19 +85,6 @@ fn numbers(flag: &str, s: &str, names: &[&str]) -> Result<Vec<f64>, Failure> {
         .collect()
 }
 
-fn read_imu(path: &Path, format: NavFormat) -> Result<Vec<ImuIncrement>, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::Input(format!("{}: cannot read: {e}", path.display())))?;
-    let origin = path.display().to_string();
-    match format {
-        NavFormat::Own => io::imu_csv::parse(&text, &origin),
-        NavFormat::Psins => io::text_imu::parse(&text, &origin, io::text_imu::Layout::PsinsWmVm),
-        NavFormat::Kfgins => io::text_imu::parse(&text, &origin, io::text_imu::Layout::KfGins),
-        NavFormat::PsinsLog => io::psins::parse(&text, &origin).map(|l| l.samples),
-    }
-    .map_err(|e| Failure::Input(e.to_string()))
-}
-
 /// Linear interpolation of two navigation states (slerp for the attitude) at time `t`.
 fn interpolate(a: &NavState, b: &NavState, t: f64) -> NavState {
     let w = if b.t > a.t {
@@ -126,13 +104,17 @@ fn interpolate(a: &NavState, b: &NavState, t: f64) -> NavState {
 }
 
 pub fn nav(a: NavArgs) -> Result<(), Failure> {
-    if !(1..=6).contains(&a.subsamples) {
+    if !(1..=MAX_SUBSAMPLES).contains(&a.subsamples) {
         return Err(Failure::Input(format!(
-            "--subsamples {}: allowed 1 to 6",
+            "--subsamples {}: allowed 1 to {MAX_SUBSAMPLES}",
             a.subsamples
         )));
     }
-    let mut samples = read_imu(&a.imu, a.format)?;
+    let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
+    let reader = crate::allan::open_imu(&a.imu, a.format.as_deref())?;
+    let format = reader.format();
+    let header = reader.psins_header().copied();
+    let mut samples = reader.peekable();
     let truth = match &a.truth {
         None => None,
         Some(p) => {
@@ -155,13 +137,15 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     };
     let bg = BodyVec::from_array(bias("--gyro-bias", &a.gyro_bias)?);
     let ba = BodyVec::from_array(bias("--accel-bias", &a.accel_bias)?);
-    for s in &mut samples {
-        s.dtheta -= bg * s.dt;
-        s.dvel -= ba * s.dt;
-    }
-    // The initial state: --init at the start of the first interval, or the reference's first row.
-    let start: TruthState = match (&a.init, &truth) {
-        (Some(init), _) => {
+    let first = match samples.peek() {
+        Some(Ok(s)) => *s,
+        Some(Err(e)) => return Err(input(e.clone())),
+        None => unreachable!("a reader gives at least one row or an error"),
+    };
+    // The initial state: --init at the start of the first interval, the reference's first row, or the
+    // header of a PSINS count log.
+    let start: TruthState = match (&a.init, &truth, &header) {
+        (Some(init), _, _) => {
             let v = numbers(
                 "--init",
                 init,
@@ -174,7 +158,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                 )));
             }
             TruthState {
-                t: samples[0].t - samples[0].dt,
+                t: first.t - first.dt,
                 lat: v[0].to_radians(),
                 lon: v[1].to_radians(),
                 height: v[2],
@@ -182,24 +166,32 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                 attitude: Euler::from_degrees(v[6], v[7], v[8]),
             }
         }
-        (None, Some(t)) => t[0],
-        (None, None) => {
+        (None, Some(t), _) => t[0],
+        (None, None, Some(h)) => {
+            if h.position[0].abs() >= 90.0 {
+                return Err(Failure::Input(format!(
+                    "{}: the header's latitude {}° is out of range; give --init",
+                    a.imu.display(),
+                    h.position[0]
+                )));
+            }
+            TruthState {
+                t: h.t0,
+                lat: h.position[0].to_radians(),
+                lon: h.position[1].to_radians(),
+                height: h.position[2],
+                vel: NavVec::from_array(h.velocity_mps),
+                attitude: Euler::from_degrees(h.attitude_deg[0], h.attitude_deg[1], h.attitude_deg[2]),
+            }
+        }
+        (None, None, None) => {
             return Err(Failure::Input(
-                "give the initial state with --init lat,lon,h,vE,vN,vU,pitch,roll,yaw or a reference with --truth"
+                "give the initial state with --init lat,lon,h,vE,vN,vU,pitch,roll,yaw or a reference with --truth \
+                 (a PSINS count log carries it in its header)"
                     .into(),
             ))
         }
     };
-    // Navigate from the initial time on.
-    let first = samples.partition_point(|s| s.t <= start.t + 1e-9);
-    let samples = &samples[first..];
-    if samples.len() < a.subsamples {
-        return Err(Failure::Input(format!(
-            "{}: no IMU samples after the initial time {} s",
-            a.imu.display(),
-            start.t
-        )));
-    }
     let config = NavConfig {
         subsamples: a.subsamples,
         one_plus_previous: false,
@@ -240,10 +232,28 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     nav_csv.row(&truth_row(&navigator.state().as_truth()))?;
     let refs: &[TruthState] = truth.as_deref().unwrap_or(&[]);
     let mut next_ref = refs.partition_point(|r| r.t < start.t - 1e-9);
-    let mut errors: Vec<NavError> = Vec::new();
+    // The errors at the requested times (relative to the start) and the last, kept as they pass.
+    let mut at: Vec<Option<NavError>> = vec![None; a.times.len()];
+    let mut last_error: Option<NavError> = None;
     let mut prev = *navigator.state();
-    for chunk in samples.chunks_exact(a.subsamples) {
-        navigator.update(chunk);
+    let mut chunk = Vec::with_capacity(a.subsamples);
+    let (mut used, mut updates) = (0u64, 0u64);
+    for s in samples {
+        let mut s = s.map_err(input)?;
+        // Navigate from the initial time on.
+        if s.t <= start.t + 1e-9 {
+            continue;
+        }
+        s.dtheta -= bg * s.dt;
+        s.dvel -= ba * s.dt;
+        used += 1;
+        chunk.push(s);
+        if chunk.len() < a.subsamples {
+            continue;
+        }
+        navigator.update(&chunk);
+        chunk.clear();
+        updates += 1;
         let cur = *navigator.state();
         nav_csv.row(&truth_row(&cur.as_truth()))?;
         while next_ref < refs.len() && refs[next_ref].t <= cur.t + 1e-9 {
@@ -252,42 +262,48 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
             if let Some(w) = err_csv.as_mut() {
                 w.row(&error_row(&e))?;
             }
-            errors.push(e);
+            for (slot, t) in at.iter_mut().zip(&a.times) {
+                if slot.is_none() && e.t - start.t >= t - 1e-6 {
+                    *slot = Some(e);
+                }
+            }
+            last_error = Some(e);
             next_ref += 1;
         }
         prev = cur;
+    }
+    if updates == 0 {
+        return Err(Failure::Input(format!(
+            "{}: no IMU samples after the initial time {} s",
+            a.imu.display(),
+            start.t
+        )));
     }
     nav_csv.finish()?;
     if let Some(w) = err_csv {
         w.finish()?;
     }
     let fin = *navigator.state();
-    // Errors at the requested times (relative to the start).
-    let mut at: Vec<&NavError> = a
-        .times
-        .iter()
-        .filter_map(|t| errors.iter().find(|e| e.t - start.t >= t - 1e-6))
-        .collect();
+    let mut at: Vec<NavError> = at.into_iter().flatten().collect();
     // And the last comparison, when it is not already there.
-    if let Some(last) = errors.last() {
+    if let Some(last) = last_error {
         if at.last().is_none_or(|e| e.t < last.t) {
             at.push(last);
         }
     }
     let summary = serde_json::json!({
         "imu": a.imu.display().to_string(),
-        "format": format!("{:?}", a.format),
+        "format": format.name(),
         "reference": a.truth.as_ref().map(|p| p.display().to_string()),
         "start_s": start.t,
         "end_s": fin.t,
-        "updates": samples.len() / a.subsamples,
+        "updates": updates,
         "subsamples": a.subsamples,
-        "velocity_rotation": if a.second_order { "second-order" } else { "exact" },
+        "velocity_rotation": config.velocity_rotation.name(),
         "gyro_bias_removed_radps": bg.to_array(),
         "accel_bias_removed_mps2": ba.to_array(),
-        "at_times": at.iter().map(|e| {
-            ERROR_COLUMNS.iter().zip(error_row(e)).map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>()
-        }).collect::<Vec<_>>(),
+        "at_times": at.iter().map(error_json).collect::<Vec<_>>(),
+        "peak_rss_bytes": peak_rss_bytes(),
     });
     let mut f = dir.file("summary.json")?;
     serde_json::to_writer_pretty(&mut f, &summary).context("writing summary.json")?;
@@ -297,12 +313,13 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     dir.commit()?;
 
     say!(
-        "{}: {} samples from {} s to {} s, {} updates of {} sub-samples",
+        "{} ({}): {} samples from {} s to {} s, {} updates of {} sub-samples",
         a.imu.display(),
-        samples.len(),
+        format.name(),
+        used,
         start.t,
         fin.t,
-        samples.len() / a.subsamples,
+        updates,
         a.subsamples
     );
     if a.truth.is_some() {

@@ -3,11 +3,10 @@
 //! `DIR/validation/`. `sinsim validate --out docs` regenerates the committed `docs/validation.md`.
 
 use crate::covariance::{analyse, names, sigma_panels};
-use crate::output::StagedDir;
-use crate::plot::{figure, Panel};
 use crate::{load_scenario, Failure, EXAMPLES};
-use sinsim::motion::MotionPlan;
 use sinsim::nav::{NavConfig, VelocityRotation};
+use sinsim::report::files::StagedDir;
+use sinsim::report::plot::{figure, Panel};
 use sinsim::scenario::Scenario;
 use sinsim::validation::closure::{closure, Closure};
 use sinsim::validation::coning::Coning;
@@ -62,8 +61,7 @@ fn run_closure(s: &Scenario, rate: f64, config: Option<NavConfig>) -> Result<Clo
     if let Some(c) = config {
         s.nav.config = c;
     }
-    let plan = MotionPlan::new(&s)?;
-    closure(&s, &plan, rate, true).map_err(|e| Failure::Input(format!("{}: {e}", s.origin)))
+    Ok(closure(&s, rate, true)?)
 }
 
 fn panel(title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>) -> Panel {

@@ -2,14 +2,17 @@
 //! re-validates the scenario with the library's rules and, after a short pause in typing, re-simulates
 //! it in the background.
 
-use crate::draft::{params, Draft, DraftError, SegmentDraft, INITIAL, KINDS, PRESETS, SENSOR};
+use crate::draft::{params, Draft, DraftError, SegmentDraft, INITIAL, SENSOR};
 use crate::live::{Live, COMMANDS};
-use crate::sim::{join_worker, simulate, McJob, Series, SimJob, SimResult};
+use crate::sim::{simulate, ExportJob, JobError, McJob, Series, SimJob, SimResult};
 use egui::{Color32, RichText};
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 use sinsim::analysis::montecarlo::McStats;
-use sinsim::analysis::table::ROWS;
+use sinsim::imu::Preset;
+use sinsim::motion::ParamValue;
 use sinsim::scenario::Scenario;
+use sinsim::sim::TABLE_ROWS;
+use sinsim::{Named, SegmentKind};
 use std::path::PathBuf;
 
 /// Seconds without an edit before the scenario is re-simulated.
@@ -39,17 +42,26 @@ const TABS: [(Tab, &str); 5] = [
 ];
 
 /// A colour per segment kind (map) and per axis.
-fn kind_colour(kind: &str) -> Color32 {
+fn kind_colour(kind: SegmentKind) -> Color32 {
     match kind {
-        "static" => Color32::GRAY,
-        "uniform" => Color32::from_rgb(60, 120, 220),
-        "accelerate" => Color32::from_rgb(40, 170, 80),
-        "decelerate" => Color32::from_rgb(200, 140, 30),
-        "turn" => Color32::from_rgb(220, 60, 60),
-        "climb" => Color32::from_rgb(150, 70, 200),
-        "dive" => Color32::from_rgb(90, 40, 140),
-        _ => Color32::from_rgb(20, 160, 170),
+        SegmentKind::Static => Color32::GRAY,
+        SegmentKind::Uniform => Color32::from_rgb(60, 120, 220),
+        SegmentKind::Accelerate => Color32::from_rgb(40, 170, 80),
+        SegmentKind::Decelerate => Color32::from_rgb(200, 140, 30),
+        SegmentKind::Turn => Color32::from_rgb(220, 60, 60),
+        SegmentKind::Climb => Color32::from_rgb(150, 70, 200),
+        SegmentKind::Dive => Color32::from_rgb(90, 40, 140),
+        SegmentKind::Custom => Color32::from_rgb(20, 160, 170),
     }
+}
+
+/// What a button of the segment list does to its segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SegmentAction {
+    Up,
+    Down,
+    Duplicate,
+    Delete,
 }
 
 const AXES: [Color32; 3] = [
@@ -82,7 +94,7 @@ pub struct SinsimApp {
     pub live: Option<Live>,
     /// Directory for *Export* (the CLI's output files).
     pub export_dir: String,
-    export_job: Option<std::thread::JoinHandle<Result<String, String>>>,
+    export_job: Option<ExportJob>,
     /// Runs of the Monte Carlo asked for (text of its field).
     pub mc_runs: String,
     /// The Monte Carlo statistics of the current scenario, once run.
@@ -199,10 +211,9 @@ impl SinsimApp {
         }));
     }
 
-    /// Exports the results as `sinsim run` writes them (truth, IMU, navigation and error CSV files,
-    /// `summary.json`, the figures) into `self.export_dir`, with the scenario saved beside them as
-    /// `scenario.toml`: the `sinsim` command next to this program (or on the PATH) runs the saved file, so
-    /// the files are exactly the CLI's.
+    /// Exports the results as `sinsim run` writes them (the series files, `summary.json`, the figures)
+    /// into `self.export_dir`, with the scenario saved beside them as `scenario.toml`. The library's report
+    /// layer writes them on a worker thread, so the files are exactly the CLI's.
     pub fn export(&mut self) {
         let text = match self.draft.to_toml() {
             Ok(t) => t,
@@ -215,39 +226,13 @@ impl SinsimApp {
             self.status = "not exported: the scenario is not valid".into();
             return;
         }
-        let Some(cli) = find_cli() else {
-            self.status =
-                "export needs the `sinsim` command: `cargo build --release -p sinsim-cli` \
-                           (next to sinsim-gui) or `cargo install --path crates/sinsim-cli`"
-                    .into();
-            return;
-        };
+        let scenario = self.scenario.clone().expect("validated");
         let dir = PathBuf::from(&self.export_dir);
-        if let Err(e) = std::fs::create_dir_all(&dir) {
-            self.status = format!("cannot create {}: {e}", dir.display());
-            return;
-        }
-        let toml_path = dir.join("scenario.toml");
-        if let Err(e) = std::fs::write(&toml_path, text) {
-            self.status = format!("cannot write {}: {e}", toml_path.display());
-            return;
-        }
         self.status = format!("exporting to {} …", dir.display());
         let ctx = self.repaint.clone();
-        self.export_job = Some(std::thread::spawn(move || {
-            let out = std::process::Command::new(&cli)
-                .arg("run")
-                .arg(&toml_path)
-                .arg("--out")
-                .arg(&dir)
-                .output();
+        self.export_job = Some(ExportJob::start(scenario, text, dir, move || {
             if let Some(c) = &ctx {
                 c.request_repaint();
-            }
-            match out {
-                Err(e) => Err(format!("cannot start {}: {e}", cli.display())),
-                Ok(o) if o.status.success() => Ok(format!("exported to {}", dir.display())),
-                Ok(o) => Err(String::from_utf8_lossy(&o.stderr).trim().to_string()),
             }
         }));
     }
@@ -255,8 +240,9 @@ impl SinsimApp {
     /// Blocks until a running export finishes (for tests and scripted use).
     pub fn wait_for_export(&mut self) {
         if let Some(j) = self.export_job.take() {
-            self.status = match join_worker(Some(j), "export") {
+            self.status = match j.join() {
                 Ok(m) => m,
+                Err(JobError::Cancelled) => "export cancelled".into(),
                 Err(e) => format!("export failed: {e}"),
             };
         }
@@ -290,7 +276,7 @@ impl SinsimApp {
             Ok(r) => {
                 self.result = Some(r);
             }
-            Err(e) if e == "cancelled" => {}
+            Err(JobError::Cancelled) => {}
             Err(e) => self.status = format!("simulation failed: {e}"),
         }
     }
@@ -333,12 +319,12 @@ impl SinsimApp {
             self.repaint = Some(ui.ctx().clone());
         }
         let now = ui.input(|i| i.time);
-        if self
-            .export_job
-            .as_ref()
-            .is_some_and(std::thread::JoinHandle::is_finished)
-        {
+        if self.export_job.as_ref().is_some_and(ExportJob::is_finished) {
             self.wait_for_export();
+        }
+        if self.export_job.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
         }
         if self.mc_job.as_ref().is_some_and(McJob::is_finished) {
             self.wait_for_monte_carlo();
@@ -482,8 +468,22 @@ impl SinsimApp {
             let l = ui.label("Export to");
             ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0))
                 .labelled_by(l.id);
-            if self.export_job.is_none() && ui.button("Export").clicked() {
-                self.export();
+            match &self.export_job {
+                None => {
+                    if ui.button("Export").clicked() {
+                        self.export();
+                    }
+                }
+                Some(j) => {
+                    ui.add(
+                        egui::ProgressBar::new(j.progress())
+                            .desired_width(100.0)
+                            .show_percentage(),
+                    );
+                    if ui.button("Stop export").clicked() {
+                        j.cancel();
+                    }
+                }
             }
             ui.separator();
             if let Some(j) = &self.job {
@@ -550,7 +550,7 @@ impl SinsimApp {
                     egui::ComboBox::from_id_salt("preset")
                         .selected_text(self.draft.preset.clone())
                         .show_ui(ui, |ui| {
-                            for p in PRESETS {
+                            for p in Preset::names() {
                                 changed |= ui
                                     .selectable_value(&mut self.draft.preset, p.to_string(), p)
                                     .changed();
@@ -594,10 +594,10 @@ impl SinsimApp {
         ui.horizontal(|ui| {
             ui.heading("Segments");
             ui.menu_button("Add segment", |ui| {
-                for (kind, label) in KINDS {
-                    if ui.button(label).clicked() {
+                for (name, kind) in SegmentKind::ALL {
+                    if ui.button(kind.label()).clicked() {
                         let at = self.selected.map_or(self.draft.segments.len(), |i| i + 1);
-                        self.draft.segments.insert(at, SegmentDraft::new(kind));
+                        self.draft.segments.insert(at, SegmentDraft::new(name));
                         self.selected = Some(at);
                         changed = true;
                         ui.close();
@@ -612,11 +612,11 @@ impl SinsimApp {
             changed |= field(ui, "Label", "", &mut seg.label);
             for p in params(&seg.kind) {
                 let text = seg.values.entry(p.key.to_string()).or_default();
-                if p.key == "direction" {
+                if let ParamValue::Choice(choices) = p.value {
                     ui.horizontal(|ui| {
                         ui.add_sized([150.0, 18.0], egui::Label::new(p.label));
-                        for d in ["left", "right"] {
-                            changed |= ui.selectable_value(text, d.to_string(), d).changed();
+                        for d in choices {
+                            changed |= ui.selectable_value(text, d.to_string(), *d).changed();
                         }
                     });
                 } else {
@@ -629,7 +629,7 @@ impl SinsimApp {
         }
         ui.separator();
         let bad = self.error.as_ref().and_then(DraftError::segment);
-        let mut action: Option<(usize, &str)> = None;
+        let mut action: Option<(usize, SegmentAction)> = None;
         for (i, s) in self.draft.segments.iter().enumerate() {
             ui.horizontal(|ui| {
                 let mut text = RichText::new(format!("{}. {}", i + 1, s.summary()));
@@ -643,10 +643,10 @@ impl SinsimApp {
                     self.selected = Some(i);
                 }
                 for (icon, what, tip) in [
-                    ("up", "up", "Move up"),
-                    ("down", "down", "Move down"),
-                    ("copy", "dup", "Duplicate"),
-                    ("delete", "del", "Delete"),
+                    ("up", SegmentAction::Up, "Move up"),
+                    ("down", SegmentAction::Down, "Move down"),
+                    ("copy", SegmentAction::Duplicate, "Duplicate"),
+                    ("delete", SegmentAction::Delete, "Delete"),
                 ] {
                     let b = egui::Button::new(icon).small();
                     if ui.add(b).on_hover_text(tip).clicked() {
@@ -659,19 +659,19 @@ impl SinsimApp {
             changed = true;
             let segs = &mut self.draft.segments;
             match what {
-                "up" if i > 0 => {
+                SegmentAction::Up if i > 0 => {
                     segs.swap(i, i - 1);
                     self.selected = Some(i - 1);
                 }
-                "down" if i + 1 < segs.len() => {
+                SegmentAction::Down if i + 1 < segs.len() => {
                     segs.swap(i, i + 1);
                     self.selected = Some(i + 1);
                 }
-                "dup" => {
+                SegmentAction::Duplicate => {
                     segs.insert(i + 1, segs[i].clone());
                     self.selected = Some(i + 1);
                 }
-                "del" => {
+                SegmentAction::Delete => {
                     segs.remove(i);
                     self.selected = None;
                 }
@@ -752,10 +752,10 @@ impl SinsimApp {
                     .show(ui, |p| {
                         let mut shown = std::collections::BTreeSet::new();
                         for (kind, s) in &r.track {
-                            let name = if shown.insert(*kind) { *kind } else { "" };
+                            let name = if shown.insert(*kind) { kind.name() } else { "" };
                             p.line(
                                 Line::new(name, PlotPoints::from(s.clone()))
-                                    .color(kind_colour(kind))
+                                    .color(kind_colour(*kind))
                                     .width(2.0),
                             );
                         }
@@ -900,7 +900,7 @@ impl SinsimApp {
             }
             ui.label(format!("end {} s", t.last.t));
             ui.end_row();
-            for (label, f) in ROWS {
+            for (label, f) in TABLE_ROWS {
                 ui.label(label);
                 for e in t.at.iter().chain(std::iter::once(&t.last)) {
                     ui.label(cell(f(e)));
@@ -909,26 +909,6 @@ impl SinsimApp {
             }
         });
     }
-}
-
-/// The `sinsim` command: next to this executable (a cargo build puts both in `target/<profile>/`), or
-/// on the PATH.
-pub fn find_cli() -> Option<PathBuf> {
-    let name = format!("sinsim{}", std::env::consts::EXE_SUFFIX);
-    let beside = std::env::current_exe().ok().and_then(|e| {
-        // Test binaries live one level down, in target/<profile>/deps/.
-        let dir = e.parent()?.to_path_buf();
-        [dir.join(&name), dir.parent()?.join(&name)]
-            .into_iter()
-            .find(|p| p.is_file())
-    });
-    beside.or_else(|| {
-        std::env::var_os("PATH").and_then(|paths| {
-            std::env::split_paths(&paths)
-                .map(|d| d.join(&name))
-                .find(|p| p.is_file())
-        })
-    })
 }
 
 /// A Table 2 cell, formatted as `sinsim run` prints it.

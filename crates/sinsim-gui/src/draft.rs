@@ -3,87 +3,16 @@
 //! the CLI's TOML and parsing it with the library, so the GUI applies exactly the CLI's rules and messages,
 //! and a file saved by the GUI runs unchanged in `sinsim run`.
 
+use sinsim::motion::ParamSpec;
 use sinsim::scenario::{Scenario, ScenarioError};
+use sinsim::{Named, SegmentKind};
 use std::collections::BTreeMap;
 use toml::{Table, Value};
 
-/// A segment kind: TOML name and menu label.
-pub const KINDS: [(&str, &str); 8] = [
-    ("static", "Static"),
-    ("uniform", "Uniform"),
-    ("accelerate", "Accelerate"),
-    ("decelerate", "Decelerate"),
-    ("turn", "Turn"),
-    ("climb", "Climb"),
-    ("dive", "Dive"),
-    ("custom", "Custom"),
-];
-
-/// One editable parameter: TOML key, label, unit, default text (empty = optional, left out).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Param {
-    /// TOML key.
-    pub key: &'static str,
-    /// Label shown beside the field.
-    pub label: &'static str,
-    /// Unit shown after the field.
-    pub unit: &'static str,
-    /// Text of a new segment's field.
-    pub default: &'static str,
-}
-
-const fn p(
-    key: &'static str,
-    label: &'static str,
-    unit: &'static str,
-    default: &'static str,
-) -> Param {
-    Param {
-        key,
-        label,
-        unit,
-        default,
-    }
-}
-
-/// The parameters of a segment kind (`direction` of a turn is a choice, `euler_rate_dps` three numbers
-/// separated by commas; the others are numbers).
-pub fn params(kind: &str) -> &'static [Param] {
-    const DURATION: [Param; 1] = [p("duration_s", "Duration", "s", "10")];
-    const SPEED_CHANGE: [Param; 3] = [
-        p("accel_mps2", "Acceleration", "m/s²", "1"),
-        p("duration_s", "Duration (or)", "s", "10"),
-        p("to_speed_mps", "To speed (or)", "m/s", ""),
-    ];
-    const TURN: [Param; 4] = [
-        p("direction", "Direction", "", "left"),
-        p("angle_deg", "Heading change", "°", "90"),
-        p("duration_s", "Steady turn", "s", "30"),
-        p("roll_s", "Roll-in / roll-out", "s", "3"),
-    ];
-    const CLIMB: [Param; 3] = [
-        p("angle_deg", "Flight-path angle", "°", "10"),
-        p("pitch_s", "Pull-up / level-off", "s", "4"),
-        p("duration_s", "Straight part", "s", "20"),
-    ];
-    const CUSTOM: [Param; 3] = [
-        p("duration_s", "Duration", "s", "10"),
-        p(
-            "euler_rate_dps",
-            "Euler rates pitch, roll, yaw",
-            "°/s",
-            "0, 0, 0",
-        ),
-        p("accel_mps2", "Acceleration", "m/s²", "0"),
-    ];
-    match kind {
-        "static" | "uniform" => &DURATION,
-        "accelerate" | "decelerate" => &SPEED_CHANGE,
-        "turn" => &TURN,
-        "climb" | "dive" => &CLIMB,
-        "custom" => &CUSTOM,
-        _ => &[],
-    }
+/// The parameters of the segment kind named `kind`, from the library's description of the kinds (none
+/// for an unknown name, which the library's parser then reports).
+pub fn params(kind: &str) -> &'static [ParamSpec] {
+    SegmentKind::from_name(kind).map_or(&[], SegmentKind::params)
 }
 
 /// The initial-state fields: key, label, unit.
@@ -115,16 +44,6 @@ pub const SENSOR: [(&str, &str, &str, &str); 6] = [
         "Accel. bias instability",
         "µg",
     ),
-];
-
-/// The IMU presets by name (as `[imu] preset`).
-pub const PRESETS: [&str; 6] = [
-    "ideal",
-    "consumer",
-    "industrial",
-    "tactical",
-    "navigation",
-    "paper",
 ];
 
 /// One segment as typed.

@@ -164,7 +164,7 @@ mod tests {
         );
         assert_eq!(segs[1].values["angle_deg"], "36"); // 6 °/s over the 6 s steady part
         let s = l.draft(&base).scenario().unwrap();
-        let plan = sinsim::motion::MotionPlan::new(&s).unwrap();
+        let plan = s.plan().unwrap();
         assert!((plan.duration() - 15.0).abs() < 1e-9, "{}", plan.duration());
     }
 }

@@ -2,13 +2,13 @@
 //! thread, which keeps a few thousand points of every plotted series and the Table 2 errors, reports its
 //! progress and stops when cancelled. The window never waits for it.
 
-use sinsim::analysis::errors::NavError;
 use sinsim::analysis::montecarlo::{monte_carlo, McStats};
-use sinsim::analysis::table::ErrorTable;
-use sinsim::earth::Local;
-use sinsim::motion::MotionPlan;
-use sinsim::pipeline::Pipeline;
+use sinsim::report::{write_run, ReportError, RunOptions};
 use sinsim::scenario::Scenario;
+use sinsim::sim::{ErrorTable, Recorder, Simulation};
+use sinsim::SegmentKind;
+use std::fmt;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::thread::JoinHandle;
@@ -23,7 +23,7 @@ pub type Series = Vec<[f64; 2]>;
 #[derive(Debug, Clone, Default)]
 pub struct SimResult {
     /// East–north track [m] from the start, one polyline per segment, with the segment's kind.
-    pub track: Vec<(&'static str, Series)>,
+    pub track: Vec<(SegmentKind, Series)>,
     /// Segment starts on the map [m].
     pub boundaries: Series,
     /// Segment start times [s].
@@ -58,9 +58,33 @@ pub struct SimResult {
     pub duration_s: f64,
 }
 
+/// Why a background job gave no result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JobError {
+    /// It was asked to stop (a newer edit replaced it): not a failure to show.
+    Cancelled,
+    /// It failed: the message to show.
+    Failed(String),
+}
+
+impl fmt::Display for JobError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            JobError::Cancelled => write!(f, "cancelled"),
+            JobError::Failed(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl JobError {
+    fn failed(e: impl fmt::Display) -> Self {
+        JobError::Failed(e.to_string())
+    }
+}
+
 /// A run on a worker thread.
 pub struct SimJob {
-    handle: Option<JoinHandle<Result<SimResult, String>>>,
+    handle: Option<JoinHandle<Result<SimResult, JobError>>>,
     cancel: Arc<AtomicBool>,
     done: Arc<AtomicU64>,
 }
@@ -71,13 +95,15 @@ pub const PROGRESS_FULL: u64 = 1_000_000;
 /// Waits for a worker thread and returns its result; a panic in it, or no thread, becomes an error
 /// naming `what` the worker did.
 pub fn join_worker<T>(
-    handle: Option<JoinHandle<Result<T, String>>>,
+    handle: Option<JoinHandle<Result<T, JobError>>>,
     what: &str,
-) -> Result<T, String> {
+) -> Result<T, JobError> {
     match handle.map(JoinHandle::join) {
         Some(Ok(r)) => r,
-        Some(Err(_)) => Err(format!("the {what} thread panicked")),
-        None => Err(format!("the {what} was already collected")),
+        Some(Err(_)) => Err(JobError::Failed(format!("the {what} thread panicked"))),
+        None => Err(JobError::Failed(format!(
+            "the {what} was already collected"
+        ))),
     }
 }
 
@@ -93,48 +119,47 @@ pub fn simulate(
     scenario: &Scenario,
     cancel: &AtomicBool,
     done: &AtomicU64,
-) -> Result<SimResult, String> {
-    let plan = MotionPlan::new(scenario).map_err(|e| e.to_string())?;
-    let rate = scenario.imu.rate_hz;
-    let pipeline = Pipeline::new(scenario, &plan, rate, scenario.seed);
-    let n = pipeline.sample_count();
+) -> Result<SimResult, JobError> {
+    let run = Simulation::new(scenario).run().map_err(JobError::failed)?;
+    let n = run.sample_count();
     let every = (n / POINTS).max(1);
     let updates_every = (every / scenario.nav.config.subsamples as u64).max(1);
-    let t0 = pipeline.initial_truth();
-    let l0 = Local::new(t0.lat, t0.height);
-    let (re, rn) = ((l0.rn + t0.height) * l0.cos_lat, l0.rm + t0.height);
-    let en = |lat: f64, lon: f64| [(lon - t0.lon) * re, (lat - t0.lat) * rn];
+    let t0 = run.initial_truth();
+    let origin = t0.position();
+    let en = |s: &sinsim::TruthState| {
+        let [e, n, _] = origin.enu_to(&s.position());
+        [e, n]
+    };
     let mut r = SimResult {
         samples: n,
-        duration_s: plan.duration(),
+        duration_s: run.plan().duration(),
         ..SimResult::default()
     };
-    let mut table = ErrorTable::new(
-        &scenario.output.times_s,
-        NavError::new(&pipeline.initial_nav(), &t0),
-    );
-    let mut seg = 0usize;
-    let segs = &plan.segments;
-    let kind_of = |i: usize| segs.get(i).map_or("static", |s| s.kind);
-    r.track.push((kind_of(0), vec![en(t0.lat, t0.lon)]));
-    r.boundaries.push(en(t0.lat, t0.lon));
+    let segs = run.plan().segments.clone();
+    let kind_of = |i: usize| segs.get(i).map_or(SegmentKind::Static, |s| s.kind);
+    r.track.push((kind_of(0), vec![en(&t0)]));
+    r.boundaries.push(en(&t0));
     r.boundary_times.push(0.0);
-    let (mut k, mut u) = (0u64, 0u64);
+    let mut seg = 0usize;
     let deg = 180.0 / std::f64::consts::PI;
-    let mut last_update = None;
-    for step in pipeline {
-        let step = step.map_err(|e| e.to_string())?;
-        k += 1;
+    let mut rec = Recorder::new(&run, &scenario.output.times_s)
+        .samples_every(every)
+        .updates_every(updates_every)
+        .errors_at_rows(true)
+        .keep_last(true);
+    for step in run {
+        let step = step.map_err(JobError::failed)?;
+        let kept = rec.record(&step);
         let s = &step.sample;
         let t = s.truth.t;
-        let p = en(s.truth.lat, s.truth.lon);
+        let p = en(&s.truth);
         while seg + 1 < segs.len() && t > segs[seg].t_end + 1e-9 {
             seg += 1;
             r.track.push((kind_of(seg), vec![p]));
             r.boundaries.push(p);
             r.boundary_times.push(segs[seg].t_start);
         }
-        if k % every == 0 || k == n {
+        if kept.sample.is_some() {
             r.track.last_mut().expect("one polyline").1.push(p);
             r.height.push([t, s.truth.height]);
             let a = s.truth.attitude;
@@ -144,6 +169,8 @@ pub fn simulate(
                 [a.pitch * deg, a.roll * deg, a.yaw * deg],
             );
             push3(&mut r.velocity, t, s.truth.vel.to_array());
+            // The rates of this sample (not the mean since the last kept one), so the noise shows as
+            // the sensor makes it.
             let dt = s.imu.dt;
             let rate = |v: [f64; 3], f: f64| v.map(|x| x / dt * f);
             push3(&mut r.gyro_ideal, t, rate(s.imu.dtheta.to_array(), deg));
@@ -158,32 +185,20 @@ pub fn simulate(
                 t,
                 rate(step.measured.dvel.to_array(), 1.0),
             );
-            done.store(k * PROGRESS_FULL / n, Ordering::Relaxed);
+            done.store(rec.samples() * PROGRESS_FULL / n, Ordering::Relaxed);
             if cancel.load(Ordering::Relaxed) {
-                return Err("cancelled".into());
+                return Err(JobError::Cancelled);
             }
         }
-        if let Some(up) = &step.update {
-            u += 1;
-            let plotted = u % updates_every == 0;
-            if plotted || table.due(up.nav.t) {
-                let e = up.error();
-                table.record(up.nav.t, e);
-                if plotted {
-                    push3(&mut r.err_attitude, t, e.attitude.map(|x| x * deg));
-                    push3(&mut r.err_velocity, t, e.velocity);
-                    push3(&mut r.err_position, t, e.position);
-                    r.err_horizontal.push([t, e.horizontal]);
-                }
-            }
-            last_update = Some(*up);
+        if let (Some(_), Some(e)) = (kept.update, kept.error) {
+            push3(&mut r.err_attitude, t, e.attitude.map(|x| x * deg));
+            push3(&mut r.err_velocity, t, e.velocity);
+            push3(&mut r.err_position, t, e.position);
+            r.err_horizontal.push([t, e.horizontal]);
         }
-    }
-    if let Some(up) = last_update {
-        table.last = up.error();
     }
     done.store(PROGRESS_FULL, Ordering::Relaxed);
-    r.table = Some(table);
+    r.table = Some(rec.finish().table);
     Ok(r)
 }
 
@@ -221,7 +236,7 @@ impl SimJob {
     }
 
     /// Waits for the worker and returns its result.
-    pub fn join(mut self) -> Result<SimResult, String> {
+    pub fn join(mut self) -> Result<SimResult, JobError> {
         join_worker(self.handle.take(), "simulation")
     }
 }
@@ -234,7 +249,7 @@ impl Drop for SimJob {
 
 /// A Monte Carlo over the sensor noise on a worker thread (the library's `monte_carlo`, all cores).
 pub struct McJob {
-    handle: Option<JoinHandle<Result<McStats, String>>>,
+    handle: Option<JoinHandle<Result<McStats, JobError>>>,
     done: Arc<AtomicU64>,
     /// Runs asked for.
     pub runs: u64,
@@ -246,14 +261,12 @@ impl McJob {
         let done = Arc::new(AtomicU64::new(0));
         let d = done.clone();
         let handle = std::thread::spawn(move || {
-            let plan = MotionPlan::new(&scenario).map_err(|e| e.to_string())?;
-            let rate = scenario.imu.rate_hz;
-            let updates = (plan.duration() * rate) as u64 / scenario.nav.config.subsamples as u64;
-            let every = (updates / (POINTS / 8)).max(1);
-            let r = monte_carlo(&scenario, &plan, rate, runs, every, &|| {
+            let run = Simulation::new(&scenario).run().map_err(JobError::failed)?;
+            let every = (run.update_count() / (POINTS / 8)).max(1);
+            let r = monte_carlo(&scenario, run.rate_hz(), runs, every, &|| {
                 d.fetch_add(1, Ordering::Relaxed);
             })
-            .map_err(|e| e.to_string());
+            .map_err(JobError::failed);
             repaint();
             r
         });
@@ -275,7 +288,78 @@ impl McJob {
     }
 
     /// Waits for the worker and returns its statistics.
-    pub fn join(mut self) -> Result<McStats, String> {
+    pub fn join(mut self) -> Result<McStats, JobError> {
         join_worker(self.handle.take(), "Monte Carlo")
+    }
+}
+
+/// An export on a worker thread: the report layer's `write_run`, the same files as `sinsim run`, with
+/// the scenario saved beside them as `scenario.toml`.
+pub struct ExportJob {
+    handle: Option<JoinHandle<Result<String, JobError>>>,
+    done: Arc<AtomicU64>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl ExportJob {
+    /// Starts writing `scenario` (whose file text is `toml`) into `dir`.
+    pub fn start(
+        scenario: Scenario,
+        toml: String,
+        dir: PathBuf,
+        repaint: impl Fn() + Send + 'static,
+    ) -> Self {
+        let done = Arc::new(AtomicU64::new(0));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (d, c) = (done.clone(), cancel.clone());
+        let handle = std::thread::spawn(move || {
+            let options = RunOptions {
+                figures: true,
+                ..RunOptions::default()
+            };
+            let r = write_run(&scenario, options, &dir, &mut |k, n| {
+                d.store(k * PROGRESS_FULL / n.max(1), Ordering::Relaxed);
+                !c.load(Ordering::Relaxed)
+            });
+            let out = match r {
+                Ok(report) => {
+                    let path = report.dir.join("scenario.toml");
+                    std::fs::write(&path, toml)
+                        .map_err(|e| {
+                            JobError::Failed(format!("cannot write {}: {e}", path.display()))
+                        })
+                        .map(|()| format!("exported to {}", report.dir.display()))
+                }
+                Err(ReportError::Cancelled) => Err(JobError::Cancelled),
+                Err(e) => Err(JobError::failed(e)),
+            };
+            repaint();
+            out
+        });
+        Self {
+            handle: Some(handle),
+            done,
+            cancel,
+        }
+    }
+
+    /// Fraction done, 0 … 1.
+    pub fn progress(&self) -> f32 {
+        (self.done.load(Ordering::Relaxed) as f64 / PROGRESS_FULL as f64).min(1.0) as f32
+    }
+
+    /// Asks the worker to stop (it removes what it wrote).
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the worker has finished.
+    pub fn is_finished(&self) -> bool {
+        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
+    }
+
+    /// Waits for the worker and returns its message.
+    pub fn join(mut self) -> Result<String, JobError> {
+        join_worker(self.handle.take(), "export")
     }
 }

@@ -4,13 +4,11 @@
 use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use sinsim::analysis::errors::NavError;
-use sinsim::analysis::table::{ErrorTable, ROWS};
-use sinsim::motion::MotionPlan;
-use sinsim::pipeline::Pipeline;
 use sinsim::scenario::Scenario;
+use sinsim::sim::{ErrorTable, Simulation, TABLE_ROWS};
+use sinsim::{Named, SegmentKind};
 use sinsim_gui::app::cell;
-use sinsim_gui::draft::{Draft, KINDS};
+use sinsim_gui::draft::Draft;
 use sinsim_gui::SinsimApp;
 
 fn harness(app: SinsimApp) -> Harness<'static, SinsimApp> {
@@ -76,16 +74,25 @@ fn adding_one_segment_of_each_kind_through_the_menu() {
         .collect();
     let want: Vec<&str> = order
         .iter()
-        .map(|l| KINDS.iter().find(|(_, m)| m == l).unwrap().0)
+        .map(|l| {
+            SegmentKind::ALL
+                .iter()
+                .find(|(_, k)| k.label() == *l)
+                .unwrap()
+                .0
+        })
         .collect();
     assert_eq!(kinds, want);
-    assert_eq!(want.len(), KINDS.len());
+    assert_eq!(want.len(), SegmentKind::ALL.len());
     assert!(app.validate(), "{:?}", app.error);
     let s = app.scenario.as_ref().unwrap();
-    assert_eq!(s.segments.len(), before + KINDS.len());
+    assert_eq!(s.segments.len(), before + SegmentKind::ALL.len());
     // The scenario the library made of them plans and has the expected kinds in order.
-    let plan = MotionPlan::new(s).unwrap();
-    let planned: Vec<&str> = plan.segments[before..].iter().map(|s| s.kind).collect();
+    let plan = s.plan().unwrap();
+    let planned: Vec<&str> = plan.segments[before..]
+        .iter()
+        .map(|s| s.kind.name())
+        .collect();
     assert_eq!(planned, want);
     // The decelerate segment ends at rest, as typed.
     assert_eq!(plan.segments[before].speed.1, 0.0);
@@ -171,12 +178,8 @@ fn table_2_view_shows_the_numbers_of_sinsim_run() {
     h.run_steps(2);
 
     let s = Scenario::from_toml_str(text, "car.toml").unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
-    let p = Pipeline::new(&s, &plan, s.imu.rate_hz, s.seed);
-    let mut table = ErrorTable::new(
-        &s.output.times_s,
-        NavError::new(&p.initial_nav(), &p.initial_truth()),
-    );
+    let p = Simulation::new(&s).run().unwrap();
+    let mut table = ErrorTable::new(&s.output.times_s, p.initial_error());
     let mut last = None;
     for step in p {
         if let Some(u) = step.unwrap().update {
@@ -188,7 +191,7 @@ fn table_2_view_shows_the_numbers_of_sinsim_run() {
     }
     table.last = last.unwrap().error();
     assert!(table.at.len() >= 5);
-    for (label, f) in ROWS {
+    for (label, f) in TABLE_ROWS {
         assert!(h.query_by_label(label).is_some(), "{label}");
         for e in table.at.iter().chain([&table.last]) {
             let c = cell(f(e));
@@ -314,7 +317,7 @@ fn live_mode_records_the_turns_flown_as_segments() {
     );
     assert!(app.validate(), "{:?}", app.error);
     let s = app.scenario.as_ref().unwrap();
-    let plan = MotionPlan::new(s).unwrap();
+    let plan = s.plan().unwrap();
     let (l, r): (f64, f64) = (
         segs[1].values["angle_deg"].parse().unwrap(),
         segs[2].values["angle_deg"].parse().unwrap(),
@@ -341,12 +344,11 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     assert!(h.query_by_label("σ envelopes of 6 runs (dashed)").is_some());
     let s = h.state().scenario.clone().unwrap();
     let got = h.state().mc.clone().unwrap();
-    let plan = MotionPlan::new(&s).unwrap();
+    let plan = s.plan().unwrap();
     let updates = (plan.duration() * s.imu.rate_hz) as u64 / s.nav.config.subsamples as u64;
     let every = (updates / (sinsim_gui::sim::POINTS / 8)).max(1);
     let want =
-        sinsim::analysis::montecarlo::monte_carlo(&s, &plan, s.imu.rate_hz, 6, every, &|| {})
-            .unwrap();
+        sinsim::analysis::montecarlo::monte_carlo(&s, s.imu.rate_hz, 6, every, &|| {}).unwrap();
     assert_eq!(got, want);
     assert!(got.std.last().unwrap()[6] > 0.0);
     // Bad run counts are refused with a message.
@@ -359,9 +361,8 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     assert!(h.state().mc.is_none());
 }
 
-/// Export: the CLI's files for the scenario in the editor, written by the `sinsim` command itself (built
-/// beside this test by `cargo test --workspace`), whose final error is the one the Table 2 view shows.
-/// Without the command the window says how to get it.
+/// Export: the CLI's files for the scenario in the editor, written in-process by the library's report
+/// layer (no `sinsim` process), whose final error is the one the Table 2 view shows.
 #[test]
 fn export_writes_the_cli_files() {
     let dir = std::env::temp_dir().join(format!("sinsim-gui-export-{}", std::process::id()));
@@ -373,14 +374,6 @@ fn export_writes_the_cli_files() {
     h.run_steps(1);
     h.state_mut().wait_for_export();
     let status = h.state().status.clone();
-    if sinsim_gui::app::find_cli().is_none() {
-        assert!(
-            status.contains("export needs the `sinsim` command"),
-            "{status}"
-        );
-        eprintln!("no `sinsim` binary built beside the tests: checked the message only");
-        return;
-    }
     assert!(status.starts_with("exported"), "{status}");
     for f in [
         "scenario.toml",

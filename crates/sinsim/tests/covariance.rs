@@ -105,8 +105,7 @@ duration_s = 7200
     }
     assert_eq!(sim.len() + 1, cov.times.len());
     // The nine linear components (the Monte Carlo's first nine).
-    let value =
-        |e: &sinsim::records::NavError| sinsim::analysis::montecarlo::components(e);
+    let value = |e: &sinsim::records::NavError| sinsim::analysis::montecarlo::components(e);
     let mut largest = [0.0f64; 9];
     let mut misfit = [0.0f64; 9];
     for (e, m) in sim.iter().zip(&cov.mean[1..]) {

@@ -1,10 +1,10 @@
 //! The strapdown navigator on ideal IMU data (closure against the exact truth), its convergence order,
 //! and the paper's experiment with the Table 1 errors.
 
-use sinsim::records::NavError;
 use sinsim::nav::{NavConfig, VelocityRotation};
-use sinsim::sim::Simulation;
+use sinsim::records::NavError;
 use sinsim::scenario::Scenario;
+use sinsim::sim::Simulation;
 
 use sinsim::validation::closure::Closure;
 

@@ -4,9 +4,9 @@
 
 use sinsim::imu::ErrorInjector;
 use sinsim::nav::{Strapdown, Vertical};
-use sinsim::sim::Simulation;
-use sinsim::scenario::Scenario;
 use sinsim::records::{ImuIncrement, Sample};
+use sinsim::scenario::Scenario;
+use sinsim::sim::Simulation;
 use sinsim::trajectory::TruthGenerator;
 
 fn batch_equals_stream(text: &str, name: &str) {
@@ -21,10 +21,7 @@ fn batch_equals_stream(text: &str, name: &str) {
     let mut injector = ErrorInjector::new(&s.imu.errors, s.seed);
     let measured: Vec<ImuIncrement> = truth.iter().map(|t| injector.apply(&t.imu)).collect();
     let t0 = TruthGenerator::new(&plan, rate).initial();
-    let mut nav = Strapdown::new(
-        s.nav.initial_error.apply(&t0),
-        s.nav.config,
-    );
+    let mut nav = Strapdown::new(s.nav.initial_error.apply(&t0), s.nav.config);
     let n_sub = s.nav.config.subsamples;
     let mut batch_nav = Vec::new();
     for (chunk, t) in measured.chunks_exact(n_sub).zip(truth.chunks_exact(n_sub)) {

@@ -88,7 +88,10 @@ fn one_run(
     seed: u64,
     every: u64,
 ) -> Result<(Vec<f64>, Vec<[f64; COMPONENTS]>), SimError> {
-    let run = Simulation::new(scenario).rate_hz(rate_hz).seed(seed).run()?;
+    let run = Simulation::new(scenario)
+        .rate_hz(rate_hz)
+        .seed(seed)
+        .run()?;
     let mut times = vec![0.0];
     let mut series = vec![run.initial_error().components()];
     let mut rec = Recorder::new(&run, &[])
@@ -123,8 +126,7 @@ pub fn monte_carlo(
             let mut sums: Option<Sums> = None;
             let mut t = Vec::new();
             for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
-                let (ti, series) =
-                    one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
+                let (ti, series) = one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
                 let s = sums.get_or_insert_with(|| Sums::new(series.len()));
                 s.add_run(&series);
                 t = ti;

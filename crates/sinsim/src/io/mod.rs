@@ -3,6 +3,7 @@
 //! on these; the command line uses them at the file boundary.
 
 pub mod imu_csv;
+pub mod imu_file;
 pub mod psins;
 pub mod reference;
 pub mod text_imu;

@@ -7,7 +7,6 @@
 //! The model of each segment kind is in `docs/scenario.md`; the checks that need the vehicle's state
 //! (speed, bank) are made here.
 
-
 mod phase;
 mod plan;
 mod segment;

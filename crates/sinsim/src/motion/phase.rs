@@ -179,4 +179,3 @@ impl Phase {
         0.5 * h * sum
     }
 }
-

@@ -1,7 +1,9 @@
 //! Planning: segments → phases, checking what needs the vehicle's state (speed, bank, pitch, height).
 
 use super::phase::{Phase, PhasePart};
-use super::segment::{InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection};
+use super::segment::{
+    InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection,
+};
 use crate::attitude::{wrap_pi, Euler, EulerRates};
 use crate::earth;
 use crate::motion::MotionState;

@@ -84,8 +84,10 @@ pub enum TurnDirection {
 }
 
 impl Named for TurnDirection {
-    const ALL: &'static [(&'static str, Self)] =
-        &[("left", TurnDirection::Left), ("right", TurnDirection::Right)];
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("left", TurnDirection::Left),
+        ("right", TurnDirection::Right),
+    ];
 }
 
 /// How an acceleration or deceleration ends.

@@ -52,7 +52,6 @@ impl Default for NavSettings {
     }
 }
 
-
 impl InitialError {
     /// The navigation solution at the start: `truth` plus these errors (misalignment φ, velocity and
     /// position errors in ENU).

@@ -7,7 +7,6 @@
 //! same error type (a [`MotionError`] turned into a [`ScenarioError`]). Every error names the origin (file), the line, the segment number where there is one,
 //! and what is allowed. The keys are documented in `docs/scenario.md`.
 
-
 mod output;
 mod parse;
 mod raw;
@@ -175,6 +174,19 @@ impl ScenarioBuilder {
     /// The scenario, checked by the rules of a scenario file and by planning its motion.
     pub fn finish(self) -> Result<Scenario, ScenarioError> {
         let s = self.scenario;
+        if i64::try_from(s.seed).is_err() {
+            return Err(ScenarioError {
+                origin: s.origin.clone(),
+                line: None,
+                column: None,
+                segment: None,
+                message: format!(
+                    "`seed` = {}; allowed: 0 to {} (a scenario file's integers are 64-bit signed)",
+                    s.seed,
+                    i64::MAX
+                ),
+            });
+        }
         let mut checked = Scenario::from_raw(s.to_raw(), "", &s.origin)?;
         checked.imu.errors = s.imu.errors;
         checked.plan()?;
@@ -211,4 +223,3 @@ impl Default for ImuSettings {
 
 /// Default IMU rate [Hz] when `[imu] rate_hz` is absent.
 pub const DEFAULT_RATE_HZ: f64 = 200.0;
-

@@ -174,7 +174,9 @@ impl Scenario {
                     "height_m",
                     h,
                     (MIN_HEIGHT..=MAX_HEIGHT).contains(&h),
-                    &format!("{MIN_HEIGHT} <= height_m <= {MAX_HEIGHT} (normal gravity model range)"),
+                    &format!(
+                        "{MIN_HEIGHT} <= height_m <= {MAX_HEIGHT} (normal gravity model range)"
+                    ),
                 )?
             },
             speed_mps: {
@@ -332,17 +334,16 @@ impl Scenario {
                     Some(names) => names
                         .iter()
                         .map(|n| {
-                            OutputFile::from_name(n)
-                                .ok_or_else(|| {
-                                    ctx.err(
-                                        l,
-                                        None,
-                                        format!(
-                                            "[output] `files` names `{n}`; allowed: {}",
-                                            OutputFile::allowed()
-                                        ),
-                                    )
-                                })
+                            OutputFile::from_name(n).ok_or_else(|| {
+                                ctx.err(
+                                    l,
+                                    None,
+                                    format!(
+                                        "[output] `files` names `{n}`; allowed: {}",
+                                        OutputFile::allowed()
+                                    ),
+                                )
+                            })
                         })
                         .collect::<Result<Vec<_>, _>>()?,
                 };
@@ -372,7 +373,6 @@ impl Scenario {
             origin: origin.to_string(),
         })
     }
-
 }
 
 fn parse_segment(
@@ -386,10 +386,7 @@ fn parse_segment(
         ctx.err(
             line,
             seg,
-            format!(
-                "missing `kind`; allowed kinds: {}",
-                SegmentKind::allowed()
-            ),
+            format!("missing `kind`; allowed kinds: {}", SegmentKind::allowed()),
         )
     })?;
     let Some(kind_v) = SegmentKind::from_name(&kind) else {
@@ -502,7 +499,11 @@ fn parse_segment(
             }
         }
         "turn" => {
-            let direction = match r.direction.as_deref().map(|d| (d, TurnDirection::from_name(d))) {
+            let direction = match r
+                .direction
+                .as_deref()
+                .map(|d| (d, TurnDirection::from_name(d)))
+            {
                 Some((_, Some(d))) => d,
                 Some((other, None)) => {
                     return Err(ctx.err(
@@ -595,7 +596,6 @@ fn parse_segment(
         line,
     })
 }
-
 
 impl RawNav {
     /// Validates the keys into settings; the error says which key and what is allowed.

@@ -163,11 +163,14 @@ impl RawNav {
             }),
         }
     }
-
 }
 
 impl Scenario {
     /// Writes the scenario as TOML in the format [`Scenario::from_toml_str`] reads.
+    ///
+    /// # Panics
+    /// When `seed` exceeds `i64::MAX`, which no file can hold (parsing and [`super::ScenarioBuilder`]
+    /// refuse such seeds; only a field set by hand gets there).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(&self.to_raw()).expect("a scenario always serializes to TOML")
     }
@@ -286,4 +289,3 @@ fn raw_segment(s: &Segment) -> RawSegment {
     }
     r
 }
-

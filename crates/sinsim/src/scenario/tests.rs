@@ -112,7 +112,10 @@ fn errors_name_line_segment_and_rule() {
 
     let e = err("[initial]\nlon_deg = 3\n[[segment]]\nkind='static'\nduration_s=1\n");
     assert!(e.message.contains("missing `lat_deg`"), "{e}");
-    assert_eq!(e.to_string(), "bad.toml:1: [initial] is missing `lat_deg` (geodetic latitude in degrees, -90 < lat < 90)");
+    assert_eq!(
+        e.to_string(),
+        "bad.toml:1: [initial] is missing `lat_deg` (geodetic latitude in degrees, -90 < lat < 90)"
+    );
 }
 
 const IMU: &str = r#"

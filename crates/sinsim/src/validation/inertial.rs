@@ -161,13 +161,7 @@ pub fn schuler_gyro_bias() -> Vec<SeriesCheck> {
     let eps = 0.01 * DEG_PER_HOUR;
     let r = prime_vertical_radius(0.0);
     let ws = (gravity(0.0, 0.0) / r).sqrt();
-    let e = static_errors(
-        0.0,
-        7200.0,
-        10.0,
-        Bias::Gyro([0.0, 0.01, 0.0]),
-        Some(100.0),
-    );
+    let e = static_errors(0.0, 7200.0, 10.0, Bias::Gyro([0.0, 0.01, 0.0]), Some(100.0));
     vec![
         check(
             "Schuler, North gyro bias 0.01 °/h: δv_E",
@@ -199,13 +193,7 @@ pub fn earth_rate_gyro_bias() -> Vec<SeriesCheck> {
     let w = OMEGA_IE;
     let r = meridian_radius(0.0);
     let ws2 = gravity(0.0, 0.0) / r;
-    let e = static_errors(
-        0.0,
-        7200.0,
-        10.0,
-        Bias::Gyro([0.0, 0.0, 0.01]),
-        Some(100.0),
-    );
+    let e = static_errors(0.0, 7200.0, 10.0, Bias::Gyro([0.0, 0.0, 0.01]), Some(100.0));
     vec![
         check(
             "Earth-rate coupling, Up gyro bias 0.01 °/h: δp_N",
@@ -265,13 +253,7 @@ pub fn free_vertical_channel() -> Vec<SeriesCheck> {
 pub fn damped_vertical_channel() -> Vec<SeriesCheck> {
     let b = 100e-6 * G0;
     let tau = 100.0;
-    let e = static_errors(
-        89.5,
-        1000.0,
-        5.0,
-        Bias::Accel([0.0, 0.0, 100.0]),
-        Some(tau),
-    );
+    let e = static_errors(89.5, 1000.0, 5.0, Bias::Accel([0.0, 0.0, 100.0]), Some(tau));
     vec![check(
         "Damped vertical (τ = 100 s), Up accelerometer bias 100 µg: δh",
         "δh = b·τ²·[1 − (1 + t/τ)·e^(−t/τ)]",

@@ -1,9 +1,9 @@
 #![allow(dead_code)]
 //! Helpers shared by the integration tests.
 
-use sinsim::scenario::Scenario;
 use sinsim::motion::MotionPlan;
 use sinsim::records::Sample;
+use sinsim::scenario::Scenario;
 use sinsim::trajectory::TruthGenerator;
 
 /// Parses a scenario written in a test.

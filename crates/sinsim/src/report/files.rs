@@ -1,13 +1,14 @@
 //! Output files: a directory whose files appear only when the whole run succeeded, CSV writing with
 //! full f64 precision (shortest round-trip form), and the same tables as Apache Parquet.
 
-use anyhow::{Context, Result};
+use super::{Context, ReportError, Result};
+use crate::names::Named;
+use crate::scenario::OutputFormat;
 use parquet::basic::{Compression, Encoding, Repetition, Type as PhysicalType};
 use parquet::data_type::DoubleType;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
-use sinsim::scenario::OutputFormat;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -27,7 +28,10 @@ impl StagedDir {
     /// Opens (creating if needed) the directory `dir`.
     pub fn create(dir: &Path) -> Result<Self> {
         if dir.exists() && !dir.is_dir() {
-            anyhow::bail!("--out {}: exists and is not a directory", dir.display());
+            return Err(ReportError::Write(format!(
+                "{}: exists and is not a directory",
+                dir.display()
+            )));
         }
         let created = !dir.exists();
         fs::create_dir_all(dir)
@@ -144,7 +148,7 @@ impl<W: Write + Send> ParquetTable<W> {
                     .build()
                     .map(Arc::new)
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<std::result::Result<Vec<_>, _>>()?;
         let schema = Type::group_type_builder("sinsim")
             .with_fields(fields)
             .build()?;
@@ -179,9 +183,9 @@ impl<W: Write + Send> ParquetTable<W> {
         }
         let mut group = self.writer.next_row_group()?;
         for values in &mut self.columns {
-            let mut col = group
-                .next_column()?
-                .context("parquet schema has fewer columns than the table")?;
+            let mut col = group.next_column()?.ok_or_else(|| {
+                ReportError::Write("parquet schema has fewer columns than the table".into())
+            })?;
             col.typed::<DoubleType>().write_batch(values, None, None)?;
             col.close()?;
             values.clear();

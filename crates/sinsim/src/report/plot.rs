@@ -1,11 +1,11 @@
 //! Figures (PNG), drawn with plotters and an embedded DejaVu Sans font so that no system fonts are needed.
 
-use anyhow::{anyhow, Result};
+use super::{ReportError, Result};
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Registers the embedded font as "sans-serif" (once per process).
 fn register_font() {
@@ -55,7 +55,7 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
     register_font();
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)
-        .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+        .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
     let areas = root.split_evenly((1, panels.len()));
     for (area, p) in areas.iter().zip(panels) {
         let xs = p.series.iter().flat_map(|(_, pts)| pts.iter().map(|q| q.0));
@@ -69,7 +69,7 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .x_label_area_size(45)
             .y_label_area_size(80)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
         chart
             .configure_mesh()
             .x_desc(p.x_label)
@@ -79,7 +79,7 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
             .draw()
-            .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
         for (i, (name, pts)) in p.series.iter().enumerate() {
             let colour = AXIS_COLOURS[i % AXIS_COLOURS.len()];
             let pts: Vec<(f64, f64)> = pts
@@ -89,14 +89,14 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
                 .collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?
+                .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?
                 .label(name.as_str())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
                 });
             chart
                 .draw_series(pts.iter().map(|&q| Circle::new(q, 2, colour.filled())))
-                .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+                .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
         }
         chart
             .configure_series_labels()
@@ -105,10 +105,10 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
             .draw()
-            .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
     }
     root.present()
-        .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        .map_err(|e| ReportError::Write(format!("writing {}: {e}", path.display())))?;
     Ok(())
 }
 
@@ -148,7 +148,7 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
 ) -> Result<()> {
-    let err = |e: &dyn std::fmt::Debug| anyhow!("drawing a figure: {e:?}");
+    let err = |e: &dyn std::fmt::Debug| ReportError::Write(format!("drawing a figure: {e:?}"));
     let pts = || {
         p.series
             .iter()
@@ -240,7 +240,7 @@ fn draw_all<DB: DrawingBackend>(
     panels: &[Panel],
     rows: usize,
 ) -> Result<()> {
-    let err = |e: &dyn std::fmt::Debug| anyhow!("drawing a figure: {e:?}");
+    let err = |e: &dyn std::fmt::Debug| ReportError::Write(format!("drawing a figure: {e:?}"));
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 24))

@@ -1,25 +1,23 @@
-//! The figures of `sinsim run` (like the paper's figures 5 and 6): the trajectory, the IMU outputs and the
+//! The figures of a run (like the paper's figures 5 and 6): the trajectory, the IMU outputs and the
 //! navigation errors over time, each as PNG and SVG. Series are decimated to a few thousand points while
 //! the run streams, so memory stays small.
 
-use crate::output::StagedDir;
-use crate::plot::{figure, Panel};
-use anyhow::Result;
-use sinsim::analysis::errors::NavError;
-use sinsim::earth::Local;
-use sinsim::motion::MotionPlan;
-use sinsim::trajectory::{ImuIncrement, TruthState};
+use super::files::StagedDir;
+use super::plot::{figure, Panel};
+use super::Result;
+use crate::motion::MotionPlan;
+use crate::records::{Geodetic, ImuIncrement, NavError, TruthState};
 
 /// Points kept per series.
 const POINTS: u64 = 3000;
 
 /// Collects decimated series during a run.
-pub struct Recorder {
+pub struct FigureSeries {
     every_sample: u64,
     every_update: u64,
     samples: u64,
     updates: u64,
-    origin: (f64, f64, f64, f64), // lat0, lon0, east scale, north scale [m/rad]
+    origin: Geodetic,
     map: [Vec<(f64, f64)>; 1],
     height: Vec<(f64, f64)>,
     gyro: [Vec<(f64, f64)>; 3],
@@ -29,21 +27,15 @@ pub struct Recorder {
     pos: [Vec<(f64, f64)>; 3],
 }
 
-impl Recorder {
+impl FigureSeries {
     /// A recorder for a run of `samples` IMU samples and `updates` navigation updates starting at `start`.
     pub fn new(samples: u64, updates: u64, start: &TruthState) -> Self {
-        let l = Local::new(start.lat, start.height);
         Self {
             every_sample: (samples / POINTS).max(1),
             every_update: (updates / POINTS).max(1),
             samples: 0,
             updates: 0,
-            origin: (
-                start.lat,
-                start.lon,
-                (l.rn + start.height) * l.cos_lat,
-                l.rm + start.height,
-            ),
+            origin: start.position(),
             map: Default::default(),
             height: Vec::new(),
             gyro: Default::default(),
@@ -55,10 +47,8 @@ impl Recorder {
     }
 
     fn en_km(&self, s: &TruthState) -> (f64, f64) {
-        (
-            (s.lon - self.origin.1) * self.origin.2 / 1000.0,
-            (s.lat - self.origin.0) * self.origin.3 / 1000.0,
-        )
+        let [e, n, _] = self.origin.enu_to(&s.position());
+        (e / 1000.0, n / 1000.0)
     }
 
     /// Records one sample (truth at its end, measured increments over it).
@@ -84,7 +74,7 @@ impl Recorder {
         due
     }
 
-    /// Records one navigation error (after [`Recorder::error_due`] said so).
+    /// Records one navigation error (after [`FigureSeries::error_due`] said so).
     pub fn error(&mut self, e: &NavError) {
         for a in 0..3 {
             self.att[a].push((e.t, e.attitude[a].to_degrees()));

@@ -1,0 +1,77 @@
+//! The report layer: what a run leaves on disk. The series as CSV or Parquet, `summary.json`, the
+//! figures, all written into a staged directory whose files appear only when the whole run succeeded.
+//! The command line and the GUI both call [`write_run`], so an export from the window is the same files
+//! as `sinsim run`.
+
+pub mod figures;
+pub mod files;
+pub mod plot;
+pub mod resources;
+pub mod rows;
+mod run;
+pub mod summary;
+
+pub use run::{write_run, RunOptions, RunReport};
+
+use std::fmt;
+
+/// Why a report could not be written.
+#[derive(Debug)]
+pub enum ReportError {
+    /// The run could not start or stopped (bad rate, unflyable segment, near a pole).
+    Sim(crate::sim::SimError),
+    /// The caller asked the run to stop (nothing is left on disk).
+    Cancelled,
+    /// A file could not be written or drawn: which, and why.
+    Write(String),
+}
+
+impl fmt::Display for ReportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReportError::Sim(e) => write!(f, "{e}"),
+            ReportError::Cancelled => write!(f, "cancelled"),
+            ReportError::Write(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for ReportError {}
+
+impl From<crate::sim::SimError> for ReportError {
+    fn from(e: crate::sim::SimError) -> Self {
+        ReportError::Sim(e)
+    }
+}
+
+impl From<std::io::Error> for ReportError {
+    fn from(e: std::io::Error) -> Self {
+        ReportError::Write(e.to_string())
+    }
+}
+
+impl From<parquet::errors::ParquetError> for ReportError {
+    fn from(e: parquet::errors::ParquetError) -> Self {
+        ReportError::Write(format!("Parquet: {e}"))
+    }
+}
+
+/// The result of writing part of a report.
+pub type Result<T> = std::result::Result<T, ReportError>;
+
+/// Adds what was being written to an error.
+pub trait Context<T> {
+    /// `what: error`.
+    fn context(self, what: impl fmt::Display) -> Result<T>;
+    /// `what(): error`, `what` evaluated only on failure.
+    fn with_context<D: fmt::Display>(self, what: impl FnOnce() -> D) -> Result<T>;
+}
+
+impl<T, E: fmt::Display> Context<T> for std::result::Result<T, E> {
+    fn context(self, what: impl fmt::Display) -> Result<T> {
+        self.map_err(|e| ReportError::Write(format!("{what}: {e}")))
+    }
+    fn with_context<D: fmt::Display>(self, what: impl FnOnce() -> D) -> Result<T> {
+        self.map_err(|e| ReportError::Write(format!("{}: {e}", what())))
+    }
+}

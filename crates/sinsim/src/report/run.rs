@@ -1,0 +1,186 @@
+//! One run into a directory: the series files, `summary.json` and the figures, streamed from the run
+//! facade with constant memory, with progress and cancellation for callers that show them.
+
+use super::figures::FigureSeries;
+use super::files::{StagedDir, TableWriter};
+use super::rows::{error_row, imu_row, truth_row, ERROR_COLUMNS, IMU_COLUMNS, TRUTH_COLUMNS};
+use super::summary::{Summary, SummaryInputs};
+use super::{Context, ReportError, Result};
+use crate::motion::MotionPlan;
+use crate::names::Named;
+use crate::scenario::{OutputFile, Scenario};
+use crate::sim::{Recorder, RunSummary, Simulation};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to run and what to write besides the scenario's own `[output]` settings.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// IMU rate [Hz] instead of the scenario's.
+    pub rate_hz: Option<f64>,
+    /// Noise seed instead of the scenario's.
+    pub seed: Option<u64>,
+    /// Draw the figures (trajectory, imu, errors as PNG and SVG).
+    pub figures: bool,
+}
+
+/// What [`write_run`] wrote and how the run ended.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The errors at the output times and the end, the final truth, the extremes.
+    pub summary: RunSummary,
+    /// The motion plan that ran.
+    pub plan: MotionPlan,
+    /// The IMU rate [Hz].
+    pub rate_hz: f64,
+    /// The noise seed.
+    pub seed: u64,
+    /// The files written, by name, in the order written.
+    pub files: Vec<String>,
+    /// The directory they are in.
+    pub dir: PathBuf,
+    /// Wall time [s].
+    pub wall_s: f64,
+}
+
+/// How often [`write_run`] reports progress, in samples.
+const PROGRESS_EVERY: u64 = 4096;
+
+/// Runs `scenario` and writes its files into `out` (created if missing; files of the same names are
+/// replaced only when the whole run succeeded). `progress(done, total)` is called every few thousand
+/// samples; returning `false` cancels the run, and nothing is left behind.
+pub fn write_run(
+    scenario: &Scenario,
+    options: RunOptions,
+    out: &Path,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<RunReport> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(scenario);
+    if let Some(r) = options.rate_hz {
+        sim = sim.rate_hz(r);
+    }
+    if let Some(s) = options.seed {
+        sim = sim.seed(s);
+    }
+    let mut run = sim.run()?;
+    let (n, rate, seed) = (run.sample_count(), run.rate_hz(), run.seed());
+    let plan = run.plan().clone();
+
+    let mut dir = StagedDir::create(out)?;
+    let o = &scenario.output;
+    let mut open = |file: OutputFile, columns: &[&str]| -> Result<Option<TableWriter>> {
+        o.writes(file)
+            .then(|| TableWriter::create(&mut dir, file.name(), o.format, columns))
+            .transpose()
+    };
+    let mut truth_w = open(OutputFile::Truth, &TRUTH_COLUMNS)?;
+    let mut ideal_w = open(OutputFile::ImuIdeal, &IMU_COLUMNS)?;
+    let mut imu_w = open(OutputFile::Imu, &IMU_COLUMNS)?;
+    let mut nav_w = open(OutputFile::Nav, &TRUTH_COLUMNS)?;
+    let mut errors_w = open(OutputFile::Errors, &ERROR_COLUMNS)?;
+
+    let initial = run.initial_truth();
+    let nav0 = run.initial_nav();
+    if let Some(w) = truth_w.as_mut() {
+        w.row(&truth_row(&initial))?;
+    }
+    if let Some(w) = nav_w.as_mut() {
+        w.row(&truth_row(&nav0.as_truth()))?;
+    }
+    if let Some(w) = errors_w.as_mut() {
+        w.row(&error_row(&run.initial_error()))?;
+    }
+    // Thinning of the stored series: every n-th sample (the IMU files sum the increments over the
+    // skipped samples, so they stay exact increment files at the lower rate) and every m-th update.
+    // The error table and the final errors use every sample.
+    let mut rec = Recorder::new(&run, &o.times_s)
+        .samples_every(o.every(rate))
+        .updates_every(o.every(run.update_rate_hz()))
+        .errors_at_rows(errors_w.is_some());
+    let mut figures = options
+        .figures
+        .then(|| FigureSeries::new(n, run.update_count(), &initial));
+    let turn_on = run.turn_on_biases();
+    for step in run.by_ref() {
+        let step = step?;
+        let r = rec.record(&step);
+        if let Some((ideal, measured)) = &r.sample {
+            if let Some(w) = truth_w.as_mut() {
+                w.row(&truth_row(&step.sample.truth))?;
+            }
+            if let Some(w) = ideal_w.as_mut() {
+                w.row(&imu_row(ideal))?;
+            }
+            if let Some(w) = imu_w.as_mut() {
+                w.row(&imu_row(measured))?;
+            }
+        }
+        if let Some(u) = &r.update {
+            if let Some(w) = nav_w.as_mut() {
+                w.row(&truth_row(&u.nav.as_truth()))?;
+            }
+            if let (Some(w), Some(e)) = (errors_w.as_mut(), &r.error) {
+                w.row(&error_row(e))?;
+            }
+        }
+        if let Some(f) = figures.as_mut() {
+            f.sample(&step.sample.truth, &step.measured);
+            if let Some(u) = &step.update {
+                if f.error_due() {
+                    f.error(&r.error.unwrap_or_else(|| u.error()));
+                }
+            }
+        }
+        let k = rec.samples();
+        if k.is_multiple_of(PROGRESS_EVERY) && !progress(k, n) {
+            return Err(ReportError::Cancelled);
+        }
+    }
+    let summary = rec.finish();
+    for w in [truth_w, ideal_w, imu_w, nav_w, errors_w]
+        .into_iter()
+        .flatten()
+    {
+        w.finish()?;
+    }
+
+    let mut files: Vec<String> = OutputFile::ALL
+        .iter()
+        .filter(|(_, f)| o.writes(*f))
+        .map(|(k, _)| format!("{k}.{}", o.format.name()))
+        .chain(std::iter::once("summary.json".to_string()))
+        .collect();
+    if let Some(f) = figures {
+        files.extend(f.write(&mut dir, &plan, &scenario.name)?);
+    }
+    let json = Summary::new(SummaryInputs {
+        scenario,
+        plan: &plan,
+        rate_hz: rate,
+        seed,
+        initial,
+        run: &summary,
+        turn_on,
+        files: files.clone(),
+        wall_s: started.elapsed().as_secs_f64(),
+    });
+    let mut f = dir.file("summary.json")?;
+    serde_json::to_writer_pretty(&mut f, &json).context("writing summary.json")?;
+    writeln!(f).context("writing summary.json")?;
+    f.flush().context("writing summary.json")?;
+    drop(f);
+    let shown = dir.path("");
+    dir.commit()?;
+    progress(n, n);
+    Ok(RunReport {
+        summary,
+        plan,
+        rate_hz: rate,
+        seed,
+        files,
+        dir: shown,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
