@@ -128,7 +128,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          The strapdown navigator ([`nav/strapdown.rs`](../crates/sinsim/src/nav/strapdown.rs)) runs on the \
          exact ideal increments of [truth.md](truth.md): with no sensor errors every difference from the \
          truth is the algorithm's own error. Per update of N sub-samples (T = N/rate): coning-compensated \
-         rotation vector and sculling term from the cross-product coefficients of conventions.md; the \
+         rotation vector and sculling term from the cross-product coefficients of docs/conventions.md; the \
          velocity rotation term either **exact** (Savage's closed form for constant rates, default) or \
          **second-order** (½α×ν, the textbook form, as PSINS); the navigation-frame rotation taken exactly; \
          gravity and Coriolis at the mid-point by a predictor–corrector pass; position by a three-point \
@@ -144,7 +144,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          mostly in roll-ins and pull-ups where f is large and ω is across it. The exact form removes that \
          term, and the exact navigation-frame rotation removes −(1/12)·ζ×(ζ×f)·T; what remains is the \
          position quadrature and the mid-point approximations. (The peers' figures are from \
-         `shared/reference/conventions.md`.)\n",
+         `docs/conventions.md`.)\n",
         h_exact,
         h_second,
         v_exact,
@@ -332,7 +332,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         md,
         "\nThe computed attitude lags the true one (negative drift). For N ≥ 4 the α⁴ terms, which the \
          small-angle formula leaves out, dominate at any α that keeps the drift above rounding, as \
-         conventions.md warns. The one-plus-previous variant turns out to be of fourth order — the same as \
+         docs/conventions.md warns. The one-plus-previous variant turns out to be of fourth order — the same as \
          two samples per update of length 2h.\n"
     );
     let _ = writeln!(
@@ -386,7 +386,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          reach sixth order**: the exact rotation term assumes constant ω and f over the update; combined \
          with the cross-product sculling term it is exact through T³ but leaves a T⁴ residual when f \
          varies, which for N ≥ 3 exceeds the coefficients' own residual. A sculling-consistent higher-order \
-         rotation term would be needed for N ≥ 3 (open on issue 5). With the second-order term the \
+         rotation term would be needed for N ≥ 3 (not yet built). With the second-order term the \
          (T³/6)·ω×(ω×f) truncation limits N = 3 before that: its drift changes sign and does not fall with \
          the rate.\n"
     );

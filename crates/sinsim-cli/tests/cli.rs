@@ -791,7 +791,7 @@ fn decimated_output_keeps_full_rate_statistics() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `sinsim coning --json`: the measured drift against ρ_N·α²·Ω·(ΩT)^{2N} (conventions.md) within 5 %.
+/// `sinsim coning --json`: the measured drift against ρ_N·α²·Ω·(ΩT)^{2N} (docs/conventions.md) within 5 %.
 #[test]
 fn coning_command_reports_drift_and_theory() {
     for n in ["1", "2", "3"] {

@@ -6,7 +6,7 @@
 //! - Euler-rate kinematics: ω^b_nb = Ry(γ)ᵀ·([θ̇,0,0]ᵀ + Rx(θ)ᵀ·[0,0,ψ̇]ᵀ) + [0,γ̇,0]ᵀ.
 //! - Quaternions: scalar first, Hamilton product, q^n_b rotates body vectors into n.
 //!
-//! Source: `shared/reference/conventions.md`, "Frames and attitude".
+//! Source: `docs/conventions.md`, "Frames and attitude".
 
 use crate::frames::{BodyVec, Cnb, Dcm};
 use core::f64::consts::{PI, TAU};

@@ -1,6 +1,6 @@
 //! WGS-84 Earth model: constants, radii of curvature, normal gravity, Earth rate and transport rate.
 //!
-//! Formulas from `shared/reference/conventions.md` ("Earth model (WGS-84)"). Gravity is Somigliana's closed
+//! Formulas from `docs/conventions.md` ("Earth model (WGS-84)"). Gravity is Somigliana's closed
 //! form for normal gravity on the ellipsoid with the second-order free-air height correction; it is the
 //! plumb-line gravity (gravitation plus centrifugal), along −Up of the local ellipsoidal frame.
 

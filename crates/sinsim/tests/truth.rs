@@ -10,7 +10,7 @@ use sinsim::frames::NavVec;
 use sinsim::motion::PhasePart;
 
 /// Static vehicle: ω^b_ib = C^b_n·ω^n_ie and f^b = C^b_n·[0, 0, g] exactly (ω^n_en = 0, v = 0), so over Δt
-/// the increments are those vectors times Δt (conventions.md, Earth model; the IMU equations of module 3).
+/// the increments are those vectors times Δt (docs/conventions.md, Earth model; the IMU equations of module 3).
 #[test]
 fn static_increments_are_earth_rate_and_gravity() {
     for &(lat, h, pitch, roll, yaw) in &[

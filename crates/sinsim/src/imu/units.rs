@@ -1,4 +1,4 @@
-//! Units people write for inertial sensors, as factors to SI (conventions.md, "Units people write").
+//! Units people write for inertial sensors, as factors to SI (docs/conventions.md, "Units people write").
 
 use core::f64::consts::PI;
 
@@ -31,7 +31,7 @@ mod tests {
 
     #[test]
     fn factors_match_conventions() {
-        // conventions.md: 1 °/h = 4.8481368e-6 rad/s; 1 °/√h = 2.9088821e-4 rad/√s;
+        // docs/conventions.md: 1 °/h = 4.8481368e-6 rad/s; 1 °/√h = 2.9088821e-4 rad/√s;
         // 1 µg/√Hz = 9.80665e-6 m/s/√s; 1 m/s/√h = 1/60 m/s/√s.
         assert!((DEG_PER_HOUR - 4.848_136_8e-6).abs() < 1e-13);
         assert!((DEG_PER_SQRT_HOUR - 2.908_882_1e-4).abs() < 1e-11);

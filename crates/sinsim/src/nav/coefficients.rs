@@ -1,4 +1,4 @@
-//! Multi-sample coning and sculling coefficients in cross-product form (conventions.md, "Equivalent
+//! Multi-sample coning and sculling coefficients in cross-product form (docs/conventions.md, "Equivalent
 //! rotation vector"): φ = ΣΔθ_i + (Σ_{i<N} c_i Δθ_i) × Δθ_N, and the same c_i for sculling.
 
 /// c_1 … c_{N−1} for N = 1…6 sub-samples (empty for N = 1).

@@ -1,5 +1,5 @@
 //! Strapdown mechanization in the ENU frame on WGS-84, updated from N IMU sub-samples per step
-//! (Savage, "Strapdown Analytics", ch. 7, in the form of conventions.md):
+//! (Savage, "Strapdown Analytics", ch. 7, in the form of docs/conventions.md):
 //!
 //! - attitude: q_k = q(ζ)* ⊗ q_{k−1} ⊗ q(φ), with φ the coning-compensated rotation vector of the body
 //!   and ζ = ω^n_in·T the rotation of the navigation frame over the step, at its mid-point;

@@ -7,7 +7,7 @@
 //! The body x axis is the cone axis; the motion rotates the body about it at the true coning rate
 //! Ω(1 − cos α), which an algorithm that ignores coning (φ = ΣΔθ) reports as zero. With the N-sample
 //! cross-product coefficients the residual drift along the cone axis is ε ≈ ρ_N·α²·Ω·(ΩT)^{2N}, T = N·h
-//! (conventions.md; small α; N = 1 means no correction). The computed attitude lags: the measured drift
+//! (docs/conventions.md; small α; N = 1 means no correction). The computed attitude lags: the measured drift
 //! (computed minus true) is negative. For N ≥ 4 terms in α⁴ dominate unless α is very small.
 
 use crate::attitude::{quaternion_to_rotation_vector, rotation_vector_to_quaternion};

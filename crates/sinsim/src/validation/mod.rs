@@ -1,4 +1,4 @@
-//! Algorithm benchmarks with analytic truth (issue 5): motions whose exact IMU increments and exact
+//! Algorithm benchmarks with analytic truth: motions whose exact IMU increments and exact
 //! attitude are known in closed form, so the navigation algorithm's own error can be measured.
 
 pub mod closure;

@@ -4,7 +4,7 @@
 //! y, in phase. The exact increments are Δθ = [A(sin Ωb − sin Ωa), 0, 0] and Δv = [0, B(cos Ωa − cos Ωb)/Ω, 0].
 //! In the non-rotating frame the specific force is C(t)·f^b = [0, B sin Ωt cos θ, B sin Ωt sin θ], whose z
 //! part rectifies to a mean of B·J₁(A) (the sculling acceleration). The velocity algorithm's residual is a
-//! drift along z, compared here with ρ_N·A·B·(ΩT)^{2N} (the coning coefficients of conventions.md, by the
+//! drift along z, compared here with ρ_N·A·B·(ΩT)^{2N} (the coning coefficients of docs/conventions.md, by the
 //! coning–sculling duality); the computed velocity lags (negative drift). The true velocity comes from a fine
 //! Gauss–Legendre quadrature. Measured: N = 1 and 2 match to 0.2 %; with N = 3 the drift is 2.5–4.5 times
 //! the formula and falls only as ~T⁵, because the exact rotation term (constant ω and f) and the sculling
