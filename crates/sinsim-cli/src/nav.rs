@@ -5,6 +5,7 @@ use anyhow::Context;
 use sinsim::attitude::{rotation_vector_to_quaternion, Euler};
 use sinsim::frames::{BodyVec, NavVec};
 use sinsim::io;
+use sinsim::io::ReadError;
 use sinsim::nav::coefficients::MAX_SUBSAMPLES;
 use sinsim::nav::{NavConfig, Strapdown, VelocityRotation};
 use sinsim::records::NavError;
@@ -14,6 +15,7 @@ use sinsim::report::resources::peak_rss_bytes;
 use sinsim::report::rows::{error_json, error_row, truth_row, ERROR_COLUMNS, TRUTH_COLUMNS};
 use sinsim::Named;
 use std::io::Write;
+use std::iter::Peekable;
 use std::path::PathBuf;
 
 /// The options of `sinsim nav`.
@@ -85,6 +87,25 @@ fn numbers(flag: &str, s: &str, names: &[&str]) -> Result<Vec<f64>, Failure> {
         .collect()
 }
 
+/// The next reference row, taken from the stream when `take` holds for it (a bad row is an error).
+fn pop_ref_if<I: Iterator<Item = Result<TruthState, ReadError>>>(
+    reference: &mut Option<Peekable<I>>,
+    take: impl Fn(&TruthState) -> bool,
+) -> Result<Option<TruthState>, Failure> {
+    let Some(r) = reference.as_mut() else {
+        return Ok(None);
+    };
+    match r.peek() {
+        Some(Ok(s)) if take(s) => Ok(r.next().and_then(Result::ok)),
+        Some(Err(_)) => Err(Failure::Input(
+            r.next()
+                .and_then(Result::err)
+                .map_or_else(String::new, |e| e.to_string()),
+        )),
+        _ => Ok(None),
+    }
+}
+
 /// Linear interpolation of two navigation states (slerp for the attitude) at time `t`.
 fn interpolate(a: &NavState, b: &NavState, t: f64) -> NavState {
     let w = if b.t > a.t {
@@ -115,16 +136,15 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     let format = reader.format();
     let header = reader.psins_header().copied();
     let mut samples = reader.peekable();
-    let truth = match &a.truth {
+    // The reference is read as the navigation reaches it, one row at a time.
+    let mut truth = match &a.truth {
         None => None,
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::Input(format!("{}: cannot read: {e}", p.display())))?;
-            Some(
-                io::reference::parse(&text, &p.display().to_string())
-                    .map_err(|e| Failure::Input(e.to_string()))?,
-            )
-        }
+        Some(p) => Some(io::reference::open(p).map_err(input)?.peekable()),
+    };
+    let first_ref = match truth.as_mut().map(|t| t.peek().cloned()) {
+        Some(Some(Ok(r))) => Some(r),
+        Some(Some(Err(e))) => return Err(input(e)),
+        _ => None,
     };
     let bias = |flag: &str, s: &Option<String>| -> Result<[f64; 3], Failure> {
         match s {
@@ -144,7 +164,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     };
     // The initial state: --init at the start of the first interval, the reference's first row, or the
     // header of a PSINS count log.
-    let start: TruthState = match (&a.init, &truth, &header) {
+    let start: TruthState = match (&a.init, first_ref, &header) {
         (Some(init), _, _) => {
             let v = numbers(
                 "--init",
@@ -166,7 +186,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                 attitude: Euler::from_degrees(v[6], v[7], v[8]),
             }
         }
-        (None, Some(t), _) => t[0],
+        (None, Some(r), _) => r,
         (None, None, Some(h)) => {
             if h.position[0].abs() >= 90.0 {
                 return Err(Failure::Input(format!(
@@ -230,8 +250,8 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         None => None,
     };
     nav_csv.row(&truth_row(&navigator.state().as_truth()))?;
-    let refs: &[TruthState] = truth.as_deref().unwrap_or(&[]);
-    let mut next_ref = refs.partition_point(|r| r.t < start.t - 1e-9);
+    // Reference rows before the start are not compared.
+    while pop_ref_if(&mut truth, |r| r.t < start.t - 1e-9)?.is_some() {}
     // The errors at the requested times (relative to the start) and the last, kept as they pass.
     let mut at: Vec<Option<NavError>> = vec![None; a.times.len()];
     let mut last_error: Option<NavError> = None;
@@ -256,9 +276,8 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         updates += 1;
         let cur = *navigator.state();
         nav_csv.row(&truth_row(&cur.as_truth()))?;
-        while next_ref < refs.len() && refs[next_ref].t <= cur.t + 1e-9 {
-            let r = &refs[next_ref];
-            let e = NavError::new(&unmount(interpolate(&prev, &cur, r.t)), r);
+        while let Some(r) = pop_ref_if(&mut truth, |r| r.t <= cur.t + 1e-9)? {
+            let e = NavError::new(&unmount(interpolate(&prev, &cur, r.t)), &r);
             if let Some(w) = err_csv.as_mut() {
                 w.row(&error_row(&e))?;
             }
@@ -268,7 +287,6 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                 }
             }
             last_error = Some(e);
-            next_ref += 1;
         }
         prev = cur;
     }

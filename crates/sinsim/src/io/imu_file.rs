@@ -56,8 +56,9 @@ impl ImuFileFormat {
 
     /// The format of a file from its first lines (comments included): a header naming sinsim's columns
     /// is `csv`; `%` comments followed by three numeric header lines of 6+ numbers and rows of 6–7
-    /// numbers is a count log; rows of 7 numbers are `kfgins` when the first column is the time (it
-    /// increases by a constant step) and `psins` when the last is. `None` when it cannot tell.
+    /// numbers is a count log; rows of 7 numbers are `kfgins` when the first column is the time and
+    /// `psins` when the last is (the time increases by a step constant to 5 %, and more nearly constant
+    /// than the other candidate's). `None` when it cannot tell.
     pub fn detect(head: &[String]) -> Option<Self> {
         let data: Vec<&str> = head
             .iter()
@@ -93,20 +94,25 @@ impl ImuFileFormat {
             return Some(ImuFileFormat::PsinsLog);
         }
         if rows.iter().all(|r| r.len() >= 7) {
-            let steady = |c: usize| {
+            // The time column increases by a (nearly) constant step; of the two candidates, the one whose
+            // step varies least (a data column can rise steadily for a while too, but not to rounding).
+            let spread = |c: usize| {
                 let d: Vec<f64> = rows.windows(2).map(|w| w[1][c] - w[0][c]).collect();
-                d.iter().all(|x| *x > 0.0) && {
-                    let (lo, hi) = d
-                        .iter()
-                        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
-                    hi <= lo * 1.5
+                if !d.iter().all(|x| *x > 0.0) {
+                    return f64::INFINITY;
                 }
+                let (lo, hi) = d
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
+                (hi - lo) / lo
             };
-            if steady(0) {
-                return Some(ImuFileFormat::KfGins);
-            }
-            if steady(6) {
-                return Some(ImuFileFormat::Psins);
+            let (first, last) = (spread(0), spread(6));
+            if first.min(last) <= 0.05 {
+                return Some(if first <= last {
+                    ImuFileFormat::KfGins
+                } else {
+                    ImuFileFormat::Psins
+                });
             }
         }
         None

@@ -6,6 +6,9 @@ use super::ReadError;
 use crate::attitude::Euler;
 use crate::frames::NavVec;
 use crate::records::TruthState;
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
 
 /// The columns of sinsim's `truth.csv`.
 pub const TRUTH_COLUMNS: [&str; 10] = [
@@ -21,87 +24,172 @@ pub const TRUTH_COLUMNS: [&str; 10] = [
     "yaw_deg",
 ];
 
-/// Parses a reference file (layout from its header).
+/// The columns of a PSINS avp CSV, in the order of [`TRUTH_COLUMNS`]' quantities.
+const AVP_COLUMNS: [&str; 10] = [
+    "t_s",
+    "lat_rad",
+    "lon_rad",
+    "h_m",
+    "vE_mps",
+    "vN_mps",
+    "vU_mps",
+    "pitch_rad",
+    "roll_rad",
+    "yaw_rad",
+];
+
+/// Parses a whole reference file (layout from its header).
 pub fn parse(text: &str, origin: &str) -> Result<Vec<TruthState>, ReadError> {
-    let err = |line: Option<usize>, message: String| ReadError {
-        origin: origin.to_string(),
-        line,
-        message,
-    };
-    let mut lines = text.lines().enumerate();
-    let (_, header) = lines.next().ok_or_else(|| err(None, "empty file".into()))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let col = |n: &str| names.iter().position(|c| *c == n);
-    enum L {
-        Truth([usize; 10]),
-        Avp([usize; 10]),
-    }
-    let need = |cols: [&str; 10]| -> Option<[usize; 10]> {
-        let mut ix = [0usize; 10];
-        for (i, c) in cols.iter().enumerate() {
-            ix[i] = col(c)?;
-        }
-        Some(ix)
-    };
-    let layout = if let Some(ix) = need(TRUTH_COLUMNS) {
-        L::Truth(ix)
-    } else if let Some(ix) = need([
-        "t_s",
-        "lat_rad",
-        "lon_rad",
-        "h_m",
-        "vE_mps",
-        "vN_mps",
-        "vU_mps",
-        "pitch_rad",
-        "roll_rad",
-        "yaw_rad",
-    ]) {
-        L::Avp(ix)
-    } else {
-        return Err(err(
-            Some(1),
-            "unknown reference layout: expected sinsim truth.csv columns (t_s, lat_deg, lon_deg, h_m, vE_mps, \
-             vN_mps, vU_mps, pitch_deg, roll_deg, yaw_deg) or a PSINS avp CSV (t_s, pitch_rad, roll_rad, yaw_rad, \
-             vE_mps, vN_mps, vU_mps, lat_rad, lon_rad, h_m)"
-                .into(),
-        ));
-    };
-    let mut out = Vec::new();
-    for (n, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let (ix, deg) = match &layout {
-            L::Truth(ix) => (ix, true),
-            L::Avp(ix) => (ix, false),
+    ReferenceReader::new(text.as_bytes(), origin)?.collect()
+}
+
+/// Opens a reference file for streaming.
+pub fn open(path: &Path) -> Result<ReferenceReader<BufReader<File>>, ReadError> {
+    let origin = path.display().to_string();
+    let f = File::open(path).map_err(|e| ReadError {
+        origin: origin.clone(),
+        line: None,
+        message: format!("cannot read: {e}"),
+    })?;
+    ReferenceReader::new(BufReader::with_capacity(1 << 16, f), &origin)
+}
+
+/// The two layouts: the column of each of the ten values, and whether angles are in degrees.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    index: [usize; 10],
+    degrees: bool,
+}
+
+/// A streaming reader of a reference trajectory: an iterator over its states, one row held at a time.
+pub struct ReferenceReader<R: BufRead> {
+    input: R,
+    origin: String,
+    layout: Layout,
+    line_no: usize,
+    line: String,
+    rows: u64,
+    done: bool,
+}
+
+impl<R: BufRead> ReferenceReader<R> {
+    /// A reader of `input` (named `origin` in messages); reads the header.
+    pub fn new(mut input: R, origin: &str) -> Result<Self, ReadError> {
+        let err = |line: Option<usize>, message: String| ReadError {
+            origin: origin.to_string(),
+            line,
+            message,
         };
-        let mut v = [0.0; 10];
-        for (i, &c) in ix.iter().enumerate() {
-            v[i] = f
-                .get(c)
-                .and_then(|s| s.parse::<f64>().ok())
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    err(
-                        Some(n + 1),
-                        format!("column {} is not a finite number", c + 1),
-                    )
-                })?;
+        let mut header = String::new();
+        let n = input
+            .read_line(&mut header)
+            .map_err(|e| err(None, format!("cannot read: {e}")))?;
+        if n == 0 {
+            return Err(err(None, "empty file".into()));
         }
-        let a = |x: f64| if deg { x.to_radians() } else { x };
-        out.push(TruthState {
-            t: v[0],
-            lat: a(v[1]),
-            lon: a(v[2]),
-            height: v[3],
-            vel: NavVec::new(v[4], v[5], v[6]),
-            attitude: Euler::new(a(v[7]), a(v[8]), a(v[9])),
-        });
+        let names: Vec<&str> = header.trim_end().split(',').map(str::trim).collect();
+        let need = |cols: [&str; 10]| -> Option<[usize; 10]> {
+            let mut ix = [0usize; 10];
+            for (i, c) in cols.iter().enumerate() {
+                ix[i] = names.iter().position(|n| n == c)?;
+            }
+            Some(ix)
+        };
+        let layout = if let Some(index) = need(TRUTH_COLUMNS) {
+            Layout {
+                index,
+                degrees: true,
+            }
+        } else if let Some(index) = need(AVP_COLUMNS) {
+            Layout {
+                index,
+                degrees: false,
+            }
+        } else {
+            return Err(err(
+                Some(1),
+                "unknown reference layout: expected sinsim truth.csv columns (t_s, lat_deg, lon_deg, h_m, vE_mps, \
+                 vN_mps, vU_mps, pitch_deg, roll_deg, yaw_deg) or a PSINS avp CSV (t_s, pitch_rad, roll_rad, yaw_rad, \
+                 vE_mps, vN_mps, vU_mps, lat_rad, lon_rad, h_m)"
+                    .into(),
+            ));
+        };
+        Ok(Self {
+            input,
+            origin: origin.to_string(),
+            layout,
+            line_no: 1,
+            line: String::new(),
+            rows: 0,
+            done: false,
+        })
     }
-    if out.is_empty() {
-        return Err(err(None, "no data rows".into()));
+
+    fn err(&self, line: Option<usize>, message: String) -> ReadError {
+        ReadError {
+            origin: self.origin.clone(),
+            line,
+            message,
+        }
     }
-    Ok(out)
+
+    fn step(&mut self) -> Result<Option<TruthState>, ReadError> {
+        loop {
+            self.line.clear();
+            let n = self
+                .input
+                .read_line(&mut self.line)
+                .map_err(|e| self.err(None, format!("cannot read: {e}")))?;
+            if n == 0 {
+                if self.rows == 0 {
+                    return Err(self.err(None, "no data rows".into()));
+                }
+                return Ok(None);
+            }
+            self.line_no += 1;
+            if self.line.trim().is_empty() {
+                continue;
+            }
+            let f: Vec<&str> = self.line.trim_end().split(',').map(str::trim).collect();
+            let mut v = [0.0; 10];
+            for (i, &c) in self.layout.index.iter().enumerate() {
+                v[i] = f
+                    .get(c)
+                    .and_then(|s| s.parse::<f64>().ok())
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        self.err(
+                            Some(self.line_no),
+                            format!("column {} is not a finite number", c + 1),
+                        )
+                    })?;
+            }
+            let deg = self.layout.degrees;
+            let a = |x: f64| if deg { x.to_radians() } else { x };
+            self.rows += 1;
+            return Ok(Some(TruthState {
+                t: v[0],
+                lat: a(v[1]),
+                lon: a(v[2]),
+                height: v[3],
+                vel: NavVec::new(v[4], v[5], v[6]),
+                attitude: Euler::new(a(v[7]), a(v[8]), a(v[9])),
+            }));
+        }
+    }
+}
+
+impl<R: BufRead> Iterator for ReferenceReader<R> {
+    type Item = Result<TruthState, ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let r = self.step().transpose();
+        if !matches!(r, Some(Ok(_))) {
+            self.done = true;
+        }
+        r
+    }
 }

@@ -1,0 +1,205 @@
+//! Bad input: exit code 2, the place and the rule, and nothing half-written.
+
+use super::*;
+
+#[test]
+fn bad_inputs_exit_2_with_location_and_rule() {
+    bad(
+        "kind",
+        &BASE.replace("\"uniform\"", "\"hover\""),
+        &[
+            ":9: segment 1",
+            "unknown kind `hover`",
+            "uniform, accelerate",
+        ],
+    );
+    bad(
+        "key",
+        &BASE.replace("roll_s = 1.0", "roll_s = 1.0\nbank_deg = 20"),
+        &[":18:1:", "unknown field `bank_deg`", "expected one of"],
+    );
+    bad(
+        "missing",
+        &BASE.replace("angle_deg = 30.0\n", ""),
+        &[":12: segment 2", "needs `angle_deg`"],
+    );
+    bad(
+        "type",
+        &BASE.replace("duration_s = 3.0", "duration_s = \"3\""),
+        &[":16:", "invalid type: string \"3\", expected f64"],
+    );
+    bad(
+        "negative",
+        &BASE.replace("duration_s = 2.0", "duration_s = -2.0"),
+        &[
+            "segment 1",
+            "`duration_s` = -2 is out of range; allowed: duration_s > 0",
+        ],
+    );
+    bad(
+        "zero",
+        &BASE.replace("duration_s = 2.0", "duration_s = 0"),
+        &["segment 1", "duration_s > 0"],
+    );
+    bad(
+        "bank",
+        // 100° in 3 s at 100 m/s: tan γ = 100 · 0.5818 / 9.796 → γ = 80.45°.
+        &BASE.replace(
+            "angle_deg = 30.0\nduration_s = 3.0",
+            "angle_deg = 100.0\nduration_s = 3.0",
+        ),
+        &[":12: segment 2", "(turn) needs a bank of 80.4", "below 80°"],
+    );
+    bad(
+        "lat",
+        &BASE.replace("lat_deg = 34.0", "lat_deg = -90.0"),
+        &[":2:", "-90 < lat_deg < 90"],
+    );
+    bad(
+        "nonfinite",
+        &BASE.replace("height_m = 100.0", "height_m = inf"),
+        &["`height_m` = inf is not a finite number"],
+    );
+    bad(
+        "nan",
+        &BASE.replace("angle_deg = 30.0", "angle_deg = nan"),
+        &["segment 2", "`angle_deg` = NaN is not a finite number"],
+    );
+    bad(
+        "static-moving",
+        &BASE.replace("\"uniform\"", "\"static\""),
+        &[
+            "segment 1",
+            "(static) needs the vehicle at rest",
+            "100 m/s",
+            "decelerate",
+        ],
+    );
+    bad(
+        "below-zero",
+        &BASE.replace(
+            "kind = \"uniform\"\nduration_s = 2.0",
+            "kind = \"decelerate\"\naccel_mps2 = 10\nduration_s = 11",
+        ),
+        &[
+            "segment 1",
+            "would slow below zero",
+            "longest allowed duration_s is 10 s",
+        ],
+    );
+    bad(
+        "climb-at-rest",
+        &BASE
+            .replace("speed_mps = 100.0", "speed_mps = 0.0")
+            .replace(
+                "kind = \"uniform\"\nduration_s = 2.0",
+                "kind = \"climb\"\nangle_deg = 5\npitch_s = 1\nduration_s = 2",
+            ),
+        &["segment 1", "(climb) needs speed > 0"],
+    );
+    bad(
+        "too-low",
+        &BASE.replace(
+            "kind = \"uniform\"\nduration_s = 2.0",
+            "kind = \"dive\"\nangle_deg = 60\npitch_s = 5\nduration_s = 200",
+        ),
+        &[
+            "segment 1",
+            "(dive) would take the height to -",
+            "allowed: -10000 to 100000 m",
+        ],
+    );
+    bad(
+        "roll-rate",
+        &BASE.replace("roll_s = 1.0", "roll_s = 1e-9"),
+        &[
+            "segment 2",
+            "(turn) needs a roll rate of",
+            "allowed: at most 5730 °/s",
+        ],
+    );
+    bad(
+        "too-fast",
+        &BASE.replace("speed_mps = 100.0", "speed_mps = 1e5"),
+        &[":2:", "0 <= speed_mps <= 10000"],
+    );
+    bad(
+        "no-segments",
+        "[initial]\nlat_deg = 1\nlon_deg = 2\n",
+        &["no [[segment]]"],
+    );
+    bad("syntax", "[initial\nlat_deg = 1\n", &[":1:", "invalid"]);
+}
+
+#[test]
+fn missing_file_and_bad_flags_exit_2() {
+    let o = sinsim(&["run", "/nonexistent/x.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.toml: cannot read"));
+    let o = sinsim(&["run", "--frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = sinsim(&["example", "nope"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn failure_mid_run_leaves_nothing_half_written() {
+    // Flying north from 89.98°: the pole is reached mid-run (runtime error, after files were started).
+    let dir = tmp("pole");
+    let path = write(
+        &dir,
+        "[initial]\nlat_deg = 89.98\nlon_deg = 0\nspeed_mps = 300\n[[segment]]\nkind = \"uniform\"\nduration_s = 60\n",
+    );
+    let out = dir.join("out");
+    let o = sinsim(&["run", &path, "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("reaches latitude 89.99"), "{err}");
+    assert!(!out.exists(), "output directory left behind");
+    // An existing directory keeps its earlier files and gets no partial ones.
+    fs::create_dir_all(&out).unwrap();
+    fs::write(out.join("truth.csv"), "old").unwrap();
+    let o = sinsim(&["run", &path, "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(fs::read_to_string(out.join("truth.csv")).unwrap(), "old");
+    assert_eq!(fs::read_dir(&out).unwrap().count(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn imu_error_keys_through_the_cli() {
+    let with_imu =
+        |extra: &str| BASE.replace("rate_hz = 100.0", &format!("rate_hz = 100.0\n{extra}"));
+    bad(
+        "preset",
+        &with_imu("preset = \"military\""),
+        &[
+            ":9:",
+            "unknown IMU preset `military`",
+            "ideal, consumer, industrial, tactical, navigation, paper",
+        ],
+    );
+    bad(
+        "sigma",
+        &with_imu("[imu.gyro]\narw_dpsh = -0.1"),
+        &[
+            ":10:",
+            "[imu.gyro] `arw_dpsh` = -0.1 is out of range; allowed: >= 0",
+        ],
+    );
+    bad(
+        "tau",
+        &with_imu("[imu.accel]\nbias_instability_ug = 50\ncorrelation_s = -5"),
+        &["[imu.accel] `correlation_s` = -5 is out of range; allowed: > 0 seconds"],
+    );
+    bad(
+        "two-keys",
+        &with_imu("[imu.accel]\nvrw_ug_psqrthz = 50\nvrw_mps_psqrth = 0.03"),
+        &["`vrw_mps_psqrth` and `vrw_ug_psqrthz` both give the white noise"],
+    );
+    bad(
+        "length",
+        &with_imu("[imu.gyro]\nmisalign_arcsec = [1, 2, 3]"),
+        &["[imu.gyro] `misalign_arcsec` has 3 values; allowed: a number or an array of 6 numbers"],
+    );
+}
