@@ -4,7 +4,7 @@
 
 pub mod app;
 pub mod draft;
+pub mod jobs;
 pub mod live;
-pub mod sim;
 
 pub use app::SinsimApp;

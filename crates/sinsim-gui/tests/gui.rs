@@ -346,7 +346,7 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     let got = h.state().mc.clone().unwrap();
     let plan = s.plan().unwrap();
     let updates = (plan.duration() * s.imu.rate_hz) as u64 / s.nav.config.subsamples as u64;
-    let every = (updates / (sinsim_gui::sim::POINTS / 8)).max(1);
+    let every = (updates / (sinsim_gui::jobs::POINTS / 8)).max(1);
     let want =
         sinsim::analysis::montecarlo::monte_carlo(&s, s.imu.rate_hz, 6, every, &|| {}).unwrap();
     assert_eq!(got, want);

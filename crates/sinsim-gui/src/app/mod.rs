@@ -1,0 +1,357 @@
+//! The window: the scenario editor on the left, plots and the Table 2 view on the right. Every edit
+//! re-validates the scenario with the library's rules and, after a short pause in typing, re-simulates
+//! it in the background. The panels are in the submodules; the jobs they start are in `crate::jobs`.
+
+mod editor;
+mod live_bar;
+mod plots;
+mod segments;
+mod top_bar;
+
+pub use plots::cell;
+
+use crate::draft::{Draft, DraftError};
+use crate::jobs::{ExportJob, JobError, McJob, SimJob, SimResult};
+use crate::live::Live;
+use sinsim::analysis::montecarlo::McStats;
+use sinsim::scenario::Scenario;
+use std::path::PathBuf;
+
+/// Seconds without an edit before the scenario is re-simulated.
+pub const DEBOUNCE_S: f64 = 0.3;
+
+/// The plot tabs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tab {
+    /// East–north map and height.
+    Trajectory,
+    /// Attitude and velocity over time.
+    Motion,
+    /// Gyro and accelerometer outputs, ideal and with errors.
+    Imu,
+    /// Navigation errors.
+    Errors,
+    /// Errors at the output times.
+    Table,
+}
+
+/// The application state.
+pub struct SinsimApp {
+    /// The scenario as typed.
+    pub draft: Draft,
+    /// The current validation error, if the draft is not a valid scenario.
+    pub error: Option<DraftError>,
+    /// The last valid scenario.
+    pub scenario: Option<Scenario>,
+    /// The latest finished run.
+    pub result: Option<SimResult>,
+    /// The selected segment (0-based).
+    pub selected: Option<usize>,
+    /// The visible tab.
+    pub tab: Tab,
+    /// Path for open and save.
+    pub path: String,
+    /// Last status message (opened, saved, errors).
+    pub status: String,
+    /// Log-scale error plots.
+    pub log_errors: bool,
+    /// The live session, when live mode is on.
+    pub live: Option<Live>,
+    /// Directory for *Export* (the CLI's output files).
+    pub export_dir: String,
+    export_job: Option<ExportJob>,
+    /// Runs of the Monte Carlo asked for (text of its field).
+    pub mc_runs: String,
+    /// The Monte Carlo statistics of the current scenario, once run.
+    pub mc: Option<McStats>,
+    mc_job: Option<McJob>,
+    job: Option<SimJob>,
+    edited_at: Option<f64>,
+    repaint: Option<egui::Context>,
+}
+
+impl Default for SinsimApp {
+    fn default() -> Self {
+        Self::new(Draft::default())
+    }
+}
+
+impl SinsimApp {
+    /// An app editing `draft`; the first simulation starts at the first frame.
+    pub fn new(draft: Draft) -> Self {
+        Self {
+            draft,
+            error: None,
+            scenario: None,
+            result: None,
+            selected: None,
+            tab: Tab::Trajectory,
+            path: "scenario.toml".into(),
+            status: String::new(),
+            log_errors: false,
+            live: None,
+            export_dir: "out".into(),
+            export_job: None,
+            mc_runs: "50".into(),
+            mc: None,
+            mc_job: None,
+            job: None,
+            edited_at: Some(f64::NEG_INFINITY),
+            repaint: None,
+        }
+    }
+
+    /// An app with the scenario file at `path` loaded (or the default draft and the error).
+    pub fn open_path(path: &str) -> Self {
+        let mut app = Self {
+            path: path.to_string(),
+            ..Self::default()
+        };
+        app.open();
+        app
+    }
+
+    /// Marks the draft edited: validation and a new run follow after [`DEBOUNCE_S`].
+    pub fn edited(&mut self, now: f64) {
+        self.edited_at = Some(now);
+        self.mc = None; // the statistics were of the scenario before the edit
+        self.validate();
+    }
+
+    /// Checks the draft now; returns whether it is a valid scenario.
+    pub fn validate(&mut self) -> bool {
+        match self.draft.scenario() {
+            Ok(s) => {
+                self.scenario = Some(s);
+                self.error = None;
+                true
+            }
+            Err(e) => {
+                self.error = Some(e);
+                false
+            }
+        }
+    }
+
+    /// Starts a run of the current draft if it is valid (cancelling a running one).
+    pub fn start_run(&mut self) {
+        self.edited_at = None;
+        if !self.validate() {
+            return;
+        }
+        let scenario = self.scenario.clone().expect("validated");
+        let ctx = self.repaint.clone();
+        if let Some(j) = self.job.take() {
+            j.cancel();
+        }
+        self.job = Some(SimJob::start(scenario, move || {
+            if let Some(c) = &ctx {
+                c.request_repaint();
+            }
+        }));
+    }
+
+    /// Starts a Monte Carlo of the current scenario with `self.mc_runs` runs.
+    pub fn start_monte_carlo(&mut self) {
+        let runs = match self.mc_runs.trim().parse::<u64>() {
+            Ok(n) if n >= 2 => n,
+            _ => {
+                self.status = format!(
+                    "Monte Carlo runs \"{}\": allowed an integer >= 2",
+                    self.mc_runs
+                );
+                return;
+            }
+        };
+        if !self.validate() {
+            return;
+        }
+        let scenario = self.scenario.clone().expect("validated");
+        let ctx = self.repaint.clone();
+        self.mc = None;
+        self.mc_job = Some(McJob::start(scenario, runs, move || {
+            if let Some(c) = &ctx {
+                c.request_repaint();
+            }
+        }));
+    }
+
+    /// Exports the results as `sinsim run` writes them (the series files, `summary.json`, the figures)
+    /// into `self.export_dir`, with the scenario saved beside them as `scenario.toml`. The library's report
+    /// layer writes them on a worker thread, so the files are exactly the CLI's.
+    pub fn export(&mut self) {
+        let text = match self.draft.to_toml() {
+            Ok(t) => t,
+            Err(e) => {
+                self.status = format!("not exported: {e}");
+                return;
+            }
+        };
+        if !self.validate() {
+            self.status = "not exported: the scenario is not valid".into();
+            return;
+        }
+        let scenario = self.scenario.clone().expect("validated");
+        let dir = PathBuf::from(&self.export_dir);
+        self.status = format!("exporting to {} …", dir.display());
+        let ctx = self.repaint.clone();
+        self.export_job = Some(ExportJob::start(scenario, text, dir, move || {
+            if let Some(c) = &ctx {
+                c.request_repaint();
+            }
+        }));
+    }
+
+    /// Blocks until a running export finishes (for tests and scripted use).
+    pub fn wait_for_export(&mut self) {
+        if let Some(j) = self.export_job.take() {
+            self.status = match j.join() {
+                Ok(m) => m,
+                Err(JobError::Cancelled) => "export cancelled".into(),
+                Err(e) => format!("export failed: {e}"),
+            };
+        }
+    }
+
+    /// Blocks until a running Monte Carlo finishes and takes its statistics.
+    pub fn wait_for_monte_carlo(&mut self) {
+        if let Some(j) = self.mc_job.take() {
+            match j.join() {
+                Ok(s) => self.mc = Some(s),
+                Err(e) => self.status = format!("Monte Carlo failed: {e}"),
+            }
+        }
+    }
+
+    /// Whether a run is in progress.
+    pub fn running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Blocks until the running simulation (if any) finishes and takes its result (for tests and
+    /// scripted use).
+    pub fn wait_for_simulation(&mut self) {
+        if let Some(j) = self.job.take() {
+            self.finish(j);
+        }
+    }
+
+    fn finish(&mut self, j: SimJob) {
+        match j.join() {
+            Ok(r) => {
+                self.result = Some(r);
+            }
+            Err(JobError::Cancelled) => {}
+            Err(e) => self.status = format!("simulation failed: {e}"),
+        }
+    }
+
+    /// Opens the file at `self.path`.
+    pub fn open(&mut self) {
+        match std::fs::read_to_string(&self.path) {
+            Err(e) => self.status = format!("cannot read {}: {e}", self.path),
+            Ok(text) => match Draft::from_toml(&text, &self.path) {
+                Err(e) => self.status = e.to_string(),
+                Ok(d) => {
+                    self.draft = d;
+                    self.selected = None;
+                    self.result = None;
+                    self.status = format!("opened {}", self.path);
+                    self.edited_at = Some(f64::NEG_INFINITY);
+                    self.validate();
+                }
+            },
+        }
+    }
+
+    /// Saves the draft to `self.path` as the CLI's scenario TOML.
+    pub fn save(&mut self) {
+        match self.draft.to_toml() {
+            Err(e) => self.status = format!("not saved: {e}"),
+            Ok(text) => {
+                let p = PathBuf::from(&self.path);
+                self.status = match std::fs::write(&p, text) {
+                    Ok(()) => format!("saved {}", p.display()),
+                    Err(e) => format!("cannot write {}: {e}", p.display()),
+                };
+            }
+        }
+    }
+
+    /// One frame: the whole window inside `ui`.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        if self.repaint.is_none() {
+            self.repaint = Some(ui.ctx().clone());
+        }
+        let now = ui.input(|i| i.time);
+        if self.export_job.as_ref().is_some_and(ExportJob::is_finished) {
+            self.wait_for_export();
+        }
+        if self.export_job.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        if self.mc_job.as_ref().is_some_and(McJob::is_finished) {
+            self.wait_for_monte_carlo();
+        }
+        if self.mc_job.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        if self.job.as_ref().is_some_and(SimJob::is_finished) {
+            let j = self.job.take().expect("checked");
+            self.finish(j);
+        }
+        if let Some(t) = self.edited_at {
+            if now - t >= DEBOUNCE_S {
+                self.start_run();
+            } else {
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_secs_f64(DEBOUNCE_S));
+            }
+        }
+        if self.job.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        if self.live.is_some() {
+            egui::Panel::top("live").show(ui, |ui| self.live_bar(ui));
+            self.live_step(ui);
+        }
+        egui::Panel::left("editor")
+            .resizable(true)
+            .default_size(380.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    // In live mode the segments come from the flight: the editor is read-only.
+                    let enabled = self.live.is_none();
+                    let changed = ui.add_enabled_ui(enabled, |ui| self.editor(ui)).inner;
+                    if changed {
+                        self.edited(now);
+                    }
+                });
+            });
+        egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
+    }
+}
+
+/// A labelled text field of the editor; returns whether it changed.
+fn field(ui: &mut egui::Ui, label: &str, unit: &str, text: &mut String) -> bool {
+    let mut c = false;
+    ui.horizontal(|ui| {
+        let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
+        c = ui
+            .add(egui::TextEdit::singleline(text).desired_width(110.0))
+            .labelled_by(l.id)
+            .changed();
+        ui.label(unit);
+    });
+    c
+}
+
+impl eframe::App for SinsimApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        SinsimApp::ui(self, ui);
+    }
+}

@@ -1,0 +1,60 @@
+//! The top bar: open, save, export (with progress), the run's progress and cancel, live mode, status.
+
+use super::SinsimApp;
+
+impl SinsimApp {
+    pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let l = ui.label("File");
+            ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(260.0))
+                .labelled_by(l.id);
+            if ui.button("Open").clicked() {
+                self.open();
+            }
+            if ui.button("Save").clicked() {
+                self.save();
+            }
+            ui.separator();
+            let l = ui.label("Export to");
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0))
+                .labelled_by(l.id);
+            match &self.export_job {
+                None => {
+                    if ui.button("Export").clicked() {
+                        self.export();
+                    }
+                }
+                Some(j) => {
+                    ui.add(
+                        egui::ProgressBar::new(j.progress())
+                            .desired_width(100.0)
+                            .show_percentage(),
+                    );
+                    if ui.button("Stop export").clicked() {
+                        j.cancel();
+                    }
+                }
+            }
+            ui.separator();
+            if let Some(j) = &self.job {
+                ui.add(
+                    egui::ProgressBar::new(j.progress())
+                        .desired_width(160.0)
+                        .show_percentage(),
+                );
+                if ui.button("Cancel").clicked() {
+                    if let Some(j) = self.job.take() {
+                        j.cancel();
+                    }
+                    self.status = "run cancelled".into();
+                }
+            } else if ui.button("Run").clicked() {
+                self.start_run();
+            }
+            if self.live.is_none() && ui.button("Live").clicked() {
+                self.start_live();
+            }
+            ui.label(&self.status);
+        });
+    }
+}

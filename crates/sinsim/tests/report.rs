@@ -1,0 +1,93 @@
+//! The report layer: what `write_run` leaves on disk, and that a cancelled or failed run leaves nothing.
+
+use sinsim::motion::{InitialState, SegmentMotion, TurnDirection};
+use sinsim::report::{write_run, ReportError, RunOptions};
+use sinsim::scenario::Scenario;
+use sinsim::sim::Simulation;
+use sinsim::NavError;
+use std::fs;
+
+fn scenario() -> Scenario {
+    Scenario::build(
+        "report",
+        InitialState::at(34.0, 101.0, 100.0).with_speed(50.0),
+        [
+            SegmentMotion::Uniform { duration_s: 20.0 }.into(),
+            SegmentMotion::Turn {
+                direction: TurnDirection::Right,
+                angle_deg: 45.0,
+                duration_s: 10.0,
+                roll_s: 2.0,
+            }
+            .into(),
+        ],
+    )
+    .preset(sinsim::imu::Preset::Tactical)
+    .seed(3)
+    .finish()
+    .unwrap()
+}
+
+#[test]
+fn a_cancelled_run_leaves_nothing_behind() {
+    let dir = std::env::temp_dir().join(format!("sinsim-report-cancel-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    let mut calls = 0;
+    let r = write_run(&scenario(), RunOptions::default(), &dir, &mut |_, _| {
+        calls += 1;
+        false
+    });
+    assert!(matches!(r, Err(ReportError::Cancelled)), "{r:?}");
+    assert_eq!(calls, 1);
+    assert!(!dir.exists(), "the directory it created is removed");
+}
+
+/// The summary's final error is navigation minus truth at the last update, computed here from the
+/// facade's stream without the recorder; the rows of `errors.csv` are one per update plus t = 0.
+#[test]
+fn summary_and_rows_agree_with_the_stream() {
+    let dir = std::env::temp_dir().join(format!("sinsim-report-rows-{}", std::process::id()));
+    let s = scenario();
+    let mut progress = Vec::new();
+    let report = write_run(&s, RunOptions::default(), &dir, &mut |k, n| {
+        progress.push((k, n));
+        true
+    })
+    .unwrap();
+    let mut last = None;
+    for step in Simulation::new(&s).run().unwrap() {
+        if let Some(u) = step.unwrap().update {
+            last = Some(NavError::new(&u.nav, &u.truth));
+        }
+    }
+    let last = last.unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    // JSON holds the shortest round-trip form; serde_json's reader is within an ulp of it.
+    let json = summary["final"]["pos_horizontal_m"].as_f64().unwrap();
+    assert!(
+        (json - last.horizontal).abs() <= 1e-15 * last.horizontal,
+        "{json} vs {}",
+        last.horizontal
+    );
+    assert_eq!(report.summary.table.last, last);
+    let rows = fs::read_to_string(dir.join("errors.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 1 + 34 * 100); // header, t = 0, 34 s of updates at 100 Hz
+                                        // Progress ends at the whole run.
+    assert_eq!(progress.last(), Some(&(6800, 6800)));
+    assert_eq!(
+        report.files,
+        [
+            "truth.csv",
+            "imu_ideal.csv",
+            "imu.csv",
+            "nav.csv",
+            "errors.csv",
+            "summary.json"
+        ]
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
