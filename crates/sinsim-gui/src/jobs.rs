@@ -82,30 +82,8 @@ impl JobError {
     }
 }
 
-/// A run on a worker thread.
-pub struct SimJob {
-    handle: Option<JoinHandle<Result<SimResult, JobError>>>,
-    cancel: Arc<AtomicBool>,
-    done: Arc<AtomicU64>,
-}
-
 /// Units of the progress counter of [`simulate`]: parts per million of the run.
 pub const PROGRESS_FULL: u64 = 1_000_000;
-
-/// Waits for a worker thread and returns its result; a panic in it, or no thread, becomes an error
-/// naming `what` the worker did.
-pub fn join_worker<T>(
-    handle: Option<JoinHandle<Result<T, JobError>>>,
-    what: &str,
-) -> Result<T, JobError> {
-    match handle.map(JoinHandle::join) {
-        Some(Ok(r)) => r,
-        Some(Err(_)) => Err(JobError::Failed(format!("the {what} thread panicked"))),
-        None => Err(JobError::Failed(format!(
-            "the {what} was already collected"
-        ))),
-    }
-}
 
 fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
     for (series, x) in s.iter_mut().zip(v) {
@@ -202,30 +180,47 @@ pub fn simulate(
     Ok(r)
 }
 
-impl SimJob {
-    /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
-    pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
+/// Work on a worker thread: its progress (a counter out of a total), a request to stop, and the result.
+pub struct Job<T> {
+    handle: Option<JoinHandle<Result<T, JobError>>>,
+    done: Arc<AtomicU64>,
+    cancel: Arc<AtomicBool>,
+    total: u64,
+    what: &'static str,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Runs `work(cancel, done)` on a new thread (it counts `done` up to `total` and stops when `cancel`
+    /// is set); `repaint` is called when it finishes. `what` names the work in messages.
+    fn spawn(
+        what: &'static str,
+        total: u64,
+        work: impl FnOnce(&AtomicBool, &AtomicU64) -> Result<T, JobError> + Send + 'static,
+        repaint: impl Fn() + Send + 'static,
+    ) -> Self {
         let cancel = Arc::new(AtomicBool::new(false));
         let done = Arc::new(AtomicU64::new(0));
         let (c, d) = (cancel.clone(), done.clone());
         let handle = std::thread::spawn(move || {
-            let r = simulate(&scenario, &c, &d);
+            let r = work(&c, &d);
             repaint();
             r
         });
         Self {
             handle: Some(handle),
-            cancel,
             done,
+            cancel,
+            total: total.max(1),
+            what,
         }
     }
 
     /// Fraction done, 0 … 1.
     pub fn progress(&self) -> f32 {
-        (self.done.load(Ordering::Relaxed) as f64 / PROGRESS_FULL as f64).min(1.0) as f32
+        (self.done.load(Ordering::Relaxed) as f64 / self.total as f64).min(1.0) as f32
     }
 
-    /// Asks the worker to stop.
+    /// Asks the worker to stop (work that writes files removes what it wrote).
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
@@ -235,70 +230,61 @@ impl SimJob {
         self.handle.as_ref().is_none_or(JoinHandle::is_finished)
     }
 
-    /// Waits for the worker and returns its result.
-    pub fn join(mut self) -> Result<SimResult, JobError> {
-        join_worker(self.handle.take(), "simulation")
+    /// Waits for the worker and returns its result; a panic in it becomes an error naming the work.
+    pub fn join(mut self) -> Result<T, JobError> {
+        match self.handle.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(JobError::Failed(format!(
+                "the {} thread panicked",
+                self.what
+            ))),
+            None => Err(JobError::Failed(format!(
+                "the {} was already collected",
+                self.what
+            ))),
+        }
     }
 }
 
-impl Drop for SimJob {
+impl<T> Drop for Job<T> {
     fn drop(&mut self) {
-        self.cancel();
+        self.cancel.store(true, Ordering::Relaxed);
     }
 }
 
-/// A Monte Carlo over the sensor noise on a worker thread (the library's `monte_carlo`, all cores).
-pub struct McJob {
-    handle: Option<JoinHandle<Result<McStats, JobError>>>,
-    done: Arc<AtomicU64>,
-    /// Runs asked for.
-    pub runs: u64,
+/// A simulation of the scenario in the editor.
+pub type SimJob = Job<SimResult>;
+/// A Monte Carlo over the sensor noise (the library's `monte_carlo`, all cores).
+pub type McJob = Job<McStats>;
+/// An export: the report layer's `write_run`, the same files as `sinsim run`, with the scenario saved
+/// beside them as `scenario.toml`; its result is the message to show.
+pub type ExportJob = Job<String>;
+
+impl SimJob {
+    /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
+    pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
+        Job::spawn(
+            "simulation",
+            PROGRESS_FULL,
+            move |cancel, done| simulate(&scenario, cancel, done),
+            repaint,
+        )
+    }
 }
 
 impl McJob {
     /// Starts `runs` noise draws of `scenario`, with statistics at about [`POINTS`] / 8 times.
     pub fn start(scenario: Scenario, runs: u64, repaint: impl Fn() + Send + 'static) -> Self {
-        let done = Arc::new(AtomicU64::new(0));
-        let d = done.clone();
-        let handle = std::thread::spawn(move || {
+        let work = move |_: &AtomicBool, done: &AtomicU64| {
             let run = Simulation::new(&scenario).run().map_err(JobError::failed)?;
             let every = (run.update_count() / (POINTS / 8)).max(1);
-            let r = monte_carlo(&scenario, run.rate_hz(), runs, every, &|| {
-                d.fetch_add(1, Ordering::Relaxed);
+            monte_carlo(&scenario, run.rate_hz(), runs, every, &|| {
+                done.fetch_add(1, Ordering::Relaxed);
             })
-            .map_err(JobError::failed);
-            repaint();
-            r
-        });
-        Self {
-            handle: Some(handle),
-            done,
-            runs,
-        }
+            .map_err(JobError::failed)
+        };
+        Job::spawn("Monte Carlo", runs, work, repaint)
     }
-
-    /// Fraction done, 0 … 1.
-    pub fn progress(&self) -> f32 {
-        self.done.load(Ordering::Relaxed) as f32 / self.runs.max(1) as f32
-    }
-
-    /// Whether the worker has finished.
-    pub fn is_finished(&self) -> bool {
-        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
-    }
-
-    /// Waits for the worker and returns its statistics.
-    pub fn join(mut self) -> Result<McStats, JobError> {
-        join_worker(self.handle.take(), "Monte Carlo")
-    }
-}
-
-/// An export on a worker thread: the report layer's `write_run`, the same files as `sinsim run`, with
-/// the scenario saved beside them as `scenario.toml`.
-pub struct ExportJob {
-    handle: Option<JoinHandle<Result<String, JobError>>>,
-    done: Arc<AtomicU64>,
-    cancel: Arc<AtomicBool>,
 }
 
 impl ExportJob {
@@ -309,19 +295,16 @@ impl ExportJob {
         dir: PathBuf,
         repaint: impl Fn() + Send + 'static,
     ) -> Self {
-        let done = Arc::new(AtomicU64::new(0));
-        let cancel = Arc::new(AtomicBool::new(false));
-        let (d, c) = (done.clone(), cancel.clone());
-        let handle = std::thread::spawn(move || {
+        let work = move |cancel: &AtomicBool, done: &AtomicU64| {
             let options = RunOptions {
                 figures: true,
                 ..RunOptions::default()
             };
             let r = write_run(&scenario, options, &dir, &mut |k, n| {
-                d.store(k * PROGRESS_FULL / n.max(1), Ordering::Relaxed);
-                !c.load(Ordering::Relaxed)
+                done.store(k * PROGRESS_FULL / n.max(1), Ordering::Relaxed);
+                !cancel.load(Ordering::Relaxed)
             });
-            let out = match r {
+            match r {
                 Ok(report) => {
                     let path = report.dir.join("scenario.toml");
                     std::fs::write(&path, toml)
@@ -332,34 +315,8 @@ impl ExportJob {
                 }
                 Err(ReportError::Cancelled) => Err(JobError::Cancelled),
                 Err(e) => Err(JobError::failed(e)),
-            };
-            repaint();
-            out
-        });
-        Self {
-            handle: Some(handle),
-            done,
-            cancel,
-        }
-    }
-
-    /// Fraction done, 0 … 1.
-    pub fn progress(&self) -> f32 {
-        (self.done.load(Ordering::Relaxed) as f64 / PROGRESS_FULL as f64).min(1.0) as f32
-    }
-
-    /// Asks the worker to stop (it removes what it wrote).
-    pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
-
-    /// Whether the worker has finished.
-    pub fn is_finished(&self) -> bool {
-        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
-    }
-
-    /// Waits for the worker and returns its message.
-    pub fn join(mut self) -> Result<String, JobError> {
-        join_worker(self.handle.take(), "export")
+            }
+        };
+        Job::spawn("export", PROGRESS_FULL, work, repaint)
     }
 }

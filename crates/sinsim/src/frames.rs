@@ -76,9 +76,10 @@ impl<F: Frame> Vec3<F> {
     pub const fn zeros() -> Self {
         Self::new(0.0, 0.0, 0.0)
     }
-    /// Tags a raw nalgebra vector as resolved in `F`.
+    /// Tags a raw nalgebra vector as resolved in `F` (inside the library only: outside it, a vector gets
+    /// its frame where it is made, with `new` or `from_array`).
     #[inline]
-    pub const fn from_vector(v: Vector3<f64>) -> Self {
+    pub(crate) const fn from_vector(v: Vector3<f64>) -> Self {
         Self {
             v,
             frame: PhantomData,
@@ -206,9 +207,10 @@ impl<To: Frame, From: Frame> fmt::Debug for Dcm<To, From> {
 }
 
 impl<To: Frame, From: Frame> Dcm<To, From> {
-    /// Tags a raw matrix. The caller asserts that it is orthonormal and maps `From` into `To`.
+    /// Tags a raw matrix. The caller asserts that it is orthonormal and maps `From` into `To`; inside the
+    /// library only, so that outside it a rotation comes from the attitude functions.
     #[inline]
-    pub const fn from_matrix_unchecked(m: Matrix3<f64>) -> Self {
+    pub(crate) const fn from_matrix_unchecked(m: Matrix3<f64>) -> Self {
         Self {
             m,
             frames: PhantomData,

@@ -16,7 +16,7 @@ fn coning_command_reports_drift_and_theory() {
             "2" => "10",
             _ => "20",
         };
-        let o = sinsim(&[
+        let o = sinsim_ok(&[
             "coning",
             "--half-angle-deg",
             "2",
@@ -30,7 +30,6 @@ fn coning_command_reports_drift_and_theory() {
             "20",
             "--json",
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let m = j["measured_drift_radps"].as_f64().unwrap();
         let t = j["theory_drift_radps"].as_f64().unwrap();
@@ -53,7 +52,7 @@ fn coning_command_reports_drift_and_theory() {
 #[test]
 fn sculling_command_reports_drift_and_theory() {
     for (n, freq) in [("1", "5"), ("2", "10")] {
-        let o = sinsim(&[
+        let o = sinsim_ok(&[
             "sculling",
             "--half-angle-deg",
             "2",
@@ -65,7 +64,6 @@ fn sculling_command_reports_drift_and_theory() {
             n,
             "--json",
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let m = j["measured_drift_mps2"].as_f64().unwrap();
         let t = j["theory_drift_mps2"].as_f64().unwrap();
@@ -131,7 +129,7 @@ fn covariance_command_writes_sigma_and_compares_with_monte_carlo() {
                 [[segment]]\nkind = \"static\"\nduration_s = 20\n";
     let path = write(&dir, text);
     let out = dir.join("cov");
-    let o = sinsim(&[
+    let o = sinsim_ok(&[
         "covariance",
         &path,
         "--runs",
@@ -139,7 +137,6 @@ fn covariance_command_writes_sigma_and_compares_with_monte_carlo() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("Monte Carlo σ / covariance σ"));
     assert!(out.join("cov.png").exists() && out.join("cov.svg").exists());
     let csv = fs::read_to_string(out.join("cov_stats.csv")).unwrap();
@@ -184,7 +181,7 @@ fn covariance_command_writes_sigma_and_compares_with_monte_carlo() {
 fn validate_writes_the_report() {
     let dir = tmp("validate");
     let out = dir.join("v");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "validate",
         "--quick",
         "--runs",
@@ -192,7 +189,6 @@ fn validate_writes_the_report() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = fs::read_to_string(out.join("validation.md")).unwrap();
     for section in [
         "## 1. The navigation solution on exact data",

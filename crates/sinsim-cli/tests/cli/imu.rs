@@ -32,14 +32,13 @@ fn noise_is_reproducible_and_imu_command_matches_run() {
         read(&a.join("imu_ideal.csv")),
         read(&c.join("imu_ideal.csv"))
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&a);
     assert_eq!(summary["imu_errors"]["preset"], "tactical");
     assert_eq!(summary["imu_errors"]["seed"], 0);
 
     // `sinsim imu` on the ideal file reproduces run's imu.csv byte for byte.
     let again = dir.join("again.csv");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "imu",
         a.join("imu_ideal.csv").to_str().unwrap(),
         "--scenario",
@@ -47,7 +46,6 @@ fn noise_is_reproducible_and_imu_command_matches_run() {
         "--out",
         again.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&again), read(&a.join("imu.csv")));
     // Quantized accelerometer output: every dv is a whole number of 1e-4 m/s.
     let imu = fs::read_to_string(a.join("imu.csv")).unwrap();
@@ -74,13 +72,12 @@ fn allan_of_a_simulated_static_hour_recovers_the_data_sheet_noise() {
         .status
         .success());
     let al = dir.join("allan");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "allan",
         out.join("imu.csv").to_str().unwrap(),
         "--out",
         al.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(al.join("allan.json")).unwrap()).unwrap();
     for c in ["gyro_x", "gyro_y", "gyro_z"] {
@@ -116,13 +113,12 @@ fn allan_reads_the_real_data_sets() {
     let dir = tmp("real");
     for (name, file) in [("rlg", &rlg), ("mems", &mems)] {
         let out = dir.join(name);
-        let o = sinsim(&[
+        sinsim_ok(&[
             "allan",
             file.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let j: serde_json::Value =
             serde_json::from_str(&fs::read_to_string(out.join("allan.json")).unwrap()).unwrap();
         assert_eq!(j["channels"].as_object().unwrap().len(), 6);

@@ -20,6 +20,18 @@ fn sinsim(args: &[&str]) -> Output {
         .expect("run sinsim")
 }
 
+/// The `summary.json` a command wrote into `dir`.
+fn summary_json(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Runs `sinsim` with `args` and asserts that it succeeded, showing its error output if not.
+fn sinsim_ok(args: &[&str]) -> Output {
+    let o = sinsim(args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sinsim-cli-test-{}-{name}", std::process::id()));
     let _ = fs::remove_dir_all(&d);

@@ -137,7 +137,7 @@ fn nav_command_reads_every_format_and_closes_on_ideal_data() {
     }
     // --init instead of --truth: same start, same solution.
     let o_dir = dir.join("nav-init");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "nav",
         "--imu",
         out.join("imu_ideal.csv").to_str().unwrap(),
@@ -146,7 +146,6 @@ fn nav_command_reads_every_format_and_closes_on_ideal_data() {
         "--out",
         o_dir.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let a = fs::read_to_string(o_dir.join("nav.csv")).unwrap();
     let b = fs::read_to_string(dir.join("nav-own/nav.csv")).unwrap();
     assert_eq!(a, b);
@@ -224,7 +223,7 @@ fn nav_on_the_real_mems_data() {
         args.extend_from_slice(extra);
         let o = sinsim(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+        summary_json(&out)
     };
     let raw = run(&[]);
     let fixed = run(&[
@@ -256,8 +255,7 @@ fn ideal_car(dir: &Path, seconds: f64) -> (PathBuf, PathBuf) {
     );
     let path = write(dir, &text);
     let out = dir.join("run");
-    let o = sinsim(&["run", &path, "--no-plots", "--out", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    sinsim_ok(&["run", &path, "--no-plots", "--out", out.to_str().unwrap()]);
     (out.join("imu_ideal.csv"), out.join("truth.csv"))
 }
 
@@ -272,7 +270,7 @@ fn nav_streams_in_bounded_memory_and_ends_on_the_truth() {
         let dir = tmp(&format!("navmem-{seconds}"));
         let (imu, truth) = ideal_car(&dir, seconds);
         let out = dir.join("nav");
-        let o = sinsim(&[
+        sinsim_ok(&[
             "nav",
             "--imu",
             imu.to_str().unwrap(),
@@ -283,9 +281,7 @@ fn nav_streams_in_bounded_memory_and_ends_on_the_truth() {
             "--out",
             out.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let summary: serde_json::Value =
-            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let summary: serde_json::Value = summary_json(&out);
         assert_eq!(summary["format"], "csv");
         assert_eq!(summary["updates"], (seconds * 250.0).round() as u64);
         let last = summary["at_times"]
@@ -339,16 +335,14 @@ fn nav_takes_a_psins_log_without_format_or_init() {
     let file = dir.join("static.imu");
     fs::write(&file, log).unwrap();
     let out = dir.join("nav");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "nav",
         "--imu",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&out);
     assert_eq!(summary["format"], "psins-log");
     assert_eq!(summary["start_s"], 100.0);
     assert!((summary["end_s"].as_f64().unwrap() - 110.0).abs() < 1e-9);
@@ -361,7 +355,7 @@ fn nav_takes_a_psins_log_without_format_or_init() {
         .map(|x| x.parse().unwrap())
         .collect();
     assert_eq!(&first[..4], &[100.0, 34.0, 108.0, 400.0]);
-    let o = sinsim(&[
+    let o = sinsim_ok(&[
         "nav",
         "--imu",
         file.to_str().unwrap(),
@@ -370,7 +364,6 @@ fn nav_takes_a_psins_log_without_format_or_init() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("read as `--format psins-log`"));
     // An unknown format names the allowed ones.
     let o = sinsim(&["nav", "--imu", file.to_str().unwrap(), "--format", "hdf5"]);
@@ -390,16 +383,14 @@ fn nav_runs_the_real_laser_gyro_log_from_its_header() {
     }
     let dir = tmp("lasergyro");
     let out = dir.join("nav");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "nav",
         "--imu",
         log.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&out);
     assert_eq!(summary["format"], "psins-log");
     // 184 718 samples at 100 Hz: 92 359 updates of two.
     assert_eq!(summary["updates"], 92_359);

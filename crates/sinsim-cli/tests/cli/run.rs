@@ -7,8 +7,7 @@ fn run_writes_truth_imu_and_summary() {
     let dir = tmp("run");
     let path = write(&dir, BASE);
     let out = dir.join("out");
-    let o = sinsim(&["run", &path, "--out", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    sinsim_ok(&["run", &path, "--out", out.to_str().unwrap()]);
     let truth = fs::read_to_string(out.join("truth.csv")).unwrap();
     let imu = fs::read_to_string(out.join("imu_ideal.csv")).unwrap();
     let mut t = truth.lines();
@@ -39,8 +38,7 @@ fn run_writes_truth_imu_and_summary() {
         .collect();
     assert!((last[0] - 7.0).abs() < 1e-12);
     assert!((last[9] - 30.0).abs() < 1e-9);
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&out);
     assert_eq!(summary["samples"], 700);
     assert_eq!(summary["segments"], 2);
     assert_eq!(summary["imu_rate_hz"], 100.0);
@@ -61,8 +59,7 @@ fn default_run_is_the_paper_scenario_and_examples_check() {
     let out = dir.join("out");
     let o = sinsim(&["run", "--out", out.to_str().unwrap()]);
     assert!(o.status.success());
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&out);
     assert_eq!(summary["segments"], 86);
     assert_eq!(summary["samples"], 156_000);
     assert_eq!(summary["duration_s"], 780.0);
@@ -107,14 +104,13 @@ fn decimated_output_keeps_full_rate_statistics() {
     )
     .unwrap();
     let out_dec = dir.join("dec");
-    let o = sinsim(&[
+    sinsim_ok(&[
         "run",
         dec_path.to_str().unwrap(),
         "--no-plots",
         "--out",
         out_dec.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!out_dec.join("truth.csv").exists() && !out_dec.join("imu.csv").exists());
     let parse = |p: &Path| -> Vec<Vec<f64>> {
         fs::read_to_string(p)
@@ -142,9 +138,7 @@ fn decimated_output_keeps_full_rate_statistics() {
     }
     // errors.csv: the initial row and every 10th of the 350 updates.
     assert_eq!(parse(&out_dec.join("errors.csv")).len(), 1 + 35);
-    let js = |p: &Path| -> serde_json::Value {
-        serde_json::from_str(&fs::read_to_string(p.join("summary.json")).unwrap()).unwrap()
-    };
+    let js = |p: &Path| -> serde_json::Value { summary_json(&p) };
     assert_eq!(js(&out_full)["final"], js(&out_dec)["final"]);
     assert_eq!(js(&out_full)["at_times"], js(&out_dec)["at_times"]);
     bad(
@@ -231,8 +225,7 @@ fn parquet_output_equals_csv_bit_for_bit() {
         }
     }
     assert_eq!(read_parquet(&pq.join("truth.parquet")).1.len(), 35_001);
-    let summary: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(pq.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = summary_json(&pq);
     assert_eq!(summary["files"][0], "truth.parquet");
 
     let have_pandas = Command::new("python3")
@@ -267,14 +260,13 @@ fn parquet_output_equals_csv_bit_for_bit() {
         format!("{BASE}[output]\nformat = \"parquet\"\nfiles = [\"errors\"]\n"),
     )
     .unwrap();
-    let o = sinsim(&[
+    sinsim_ok(&[
         "run",
         dir.join("key.toml").to_str().unwrap(),
         "--no-plots",
         "--out",
         by_key.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // 7 s (2 s, then the 3 s turn with 1 s roll-in and roll-out) at 100 Hz, 2 sub-samples: 350 updates.
     assert_eq!(
         read_parquet(&by_key.join("errors.parquet")).1.len(),
@@ -306,10 +298,8 @@ fn an_hour_at_200_hz_runs_in_bounded_memory() {
         let p = dir.join(format!("{seconds}.toml"));
         fs::write(&p, text).unwrap();
         let out = dir.join(format!("out{seconds}"));
-        let o = sinsim(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let summary: serde_json::Value =
-            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        sinsim_ok(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let summary: serde_json::Value = summary_json(&out);
         assert_eq!(summary["samples"], (seconds * 200.0).round() as u64);
         let rows = fs::read_to_string(out.join("errors.csv"))
             .unwrap()

@@ -190,13 +190,8 @@ pub fn open(
     path: &Path,
     format: Option<ImuFileFormat>,
 ) -> Result<ImuReader<BufReader<File>>, ReadError> {
-    let origin = path.display().to_string();
-    let f = File::open(path).map_err(|e| ReadError {
-        origin: origin.clone(),
-        line: None,
-        message: format!("cannot read: {e}"),
-    })?;
-    ImuReader::new(BufReader::with_capacity(1 << 16, f), &origin, format)
+    let (r, origin) = super::open_buffered(path)?;
+    ImuReader::new(r, &origin, format)
 }
 
 impl<R: BufRead> ImuReader<R> {

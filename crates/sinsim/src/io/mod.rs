@@ -9,6 +9,9 @@ pub mod reference;
 pub mod text_imu;
 
 use std::fmt;
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
 
 /// A file that could not be read: where, and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,3 +34,16 @@ impl fmt::Display for ReadError {
 }
 
 impl std::error::Error for ReadError {}
+
+/// Opens `path` for buffered reading, with its name for messages.
+fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
+    let origin = path.display().to_string();
+    match File::open(path) {
+        Ok(f) => Ok((BufReader::with_capacity(1 << 16, f), origin)),
+        Err(e) => Err(ReadError {
+            origin,
+            line: None,
+            message: format!("cannot read: {e}"),
+        }),
+    }
+}

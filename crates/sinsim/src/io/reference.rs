@@ -45,13 +45,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<TruthState>, ReadError> {
 
 /// Opens a reference file for streaming.
 pub fn open(path: &Path) -> Result<ReferenceReader<BufReader<File>>, ReadError> {
-    let origin = path.display().to_string();
-    let f = File::open(path).map_err(|e| ReadError {
-        origin: origin.clone(),
-        line: None,
-        message: format!("cannot read: {e}"),
-    })?;
-    ReferenceReader::new(BufReader::with_capacity(1 << 16, f), &origin)
+    let (r, origin) = super::open_buffered(path)?;
+    ReferenceReader::new(r, &origin)
 }
 
 /// The two layouts: the column of each of the ten values, and whether angles are in degrees.
