@@ -138,7 +138,7 @@ fn decimated_output_keeps_full_rate_statistics() {
     }
     // errors.csv: the initial row and every 10th of the 350 updates.
     assert_eq!(parse(&out_dec.join("errors.csv")).len(), 1 + 35);
-    let js = |p: &Path| -> serde_json::Value { summary_json(&p) };
+    let js = |p: &Path| -> serde_json::Value { summary_json(p) };
     assert_eq!(js(&out_full)["final"], js(&out_dec)["final"]);
     assert_eq!(js(&out_full)["at_times"], js(&out_dec)["at_times"]);
     bad(
