@@ -143,8 +143,8 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          The second-order form reproduces PSINS's 19 mm: the ½α×ν update misses (T³/6)·ω×(ω×f) per step, \
          mostly in roll-ins and pull-ups where f is large and ω is across it. The exact form removes that \
          term, and the exact navigation-frame rotation removes −(1/12)·ζ×(ζ×f)·T; what remains is the \
-         position quadrature and the mid-point approximations. (The peers' figures are from \
-         `docs/conventions.md`.)\n",
+         position quadrature and the mid-point approximations. (The peers' figures are in \
+         [benchmarks.md](benchmarks.md#the-peers).)\n",
         h_exact,
         h_second,
         v_exact,
