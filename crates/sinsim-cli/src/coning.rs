@@ -2,6 +2,7 @@
 //! sculling motion, against their theory.
 
 use crate::Failure;
+use sinsim::nav::coefficients::MAX_SUBSAMPLES;
 use sinsim::nav::VelocityRotation;
 use sinsim::validation::coning::Coning;
 use sinsim::validation::sculling::Sculling;
@@ -45,9 +46,9 @@ impl MotionArgs {
                 return Err(Failure::Input(format!("--{name} {v}: allowed > 0")));
             }
         }
-        if !(1..=6).contains(&self.subsamples) {
+        if !(1..=MAX_SUBSAMPLES).contains(&self.subsamples) {
             return Err(Failure::Input(format!(
-                "--subsamples {}: allowed 1 to 6",
+                "--subsamples {}: allowed 1 to {MAX_SUBSAMPLES}",
                 self.subsamples
             )));
         }

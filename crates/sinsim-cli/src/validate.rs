@@ -12,6 +12,7 @@ use sinsim::validation::closure::{closure, Closure};
 use sinsim::validation::coning::Coning;
 use sinsim::validation::inertial;
 use sinsim::validation::sculling::Sculling;
+use sinsim::Named;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -369,10 +370,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         let _ = writeln!(
             md,
             "| {n}, {} | {f} Hz, {r} Hz | {} m/s² | {} m/s² | {} | ÷{} ({}) |",
-            match rot {
-                VelocityRotation::Exact => "exact",
-                VelocityRotation::SecondOrder => "second-order",
-            },
+            rot.name(),
             num(s.measured_drift_mps2),
             num(s.theory_drift_mps2),
             num(-s.measured_drift_mps2 / s.theory_drift_mps2),

@@ -30,4 +30,14 @@ pub trait Named: Sized + Copy + PartialEq + 'static {
     fn allowed() -> String {
         Self::names().join(", ")
     }
+
+    /// The names quoted for a "use …" message: `"a" or "b"`, `"a", "b" or "c"`.
+    fn choices() -> String {
+        let q: Vec<String> = Self::names().iter().map(|n| format!("\"{n}\"")).collect();
+        match q.split_last() {
+            None => String::new(),
+            Some((last, [])) => last.clone(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        }
+    }
 }

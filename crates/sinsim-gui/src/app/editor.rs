@@ -4,6 +4,7 @@ use super::{field, SinsimApp};
 use crate::draft::{INITIAL, SENSOR};
 use egui::Color32;
 use sinsim::imu::Preset;
+use sinsim::nav::VerticalKind;
 use sinsim::Named;
 
 impl SinsimApp {
@@ -70,7 +71,7 @@ impl SinsimApp {
                 changed |= field(ui, "Sub-samples", "", &mut self.draft.subsamples);
                 ui.horizontal(|ui| {
                     ui.add_sized([150.0, 18.0], egui::Label::new("Vertical channel"));
-                    for v in ["free", "damped"] {
+                    for v in VerticalKind::names() {
                         changed |= ui
                             .selectable_value(&mut self.draft.vertical, v.to_string(), v)
                             .changed();

@@ -5,5 +5,5 @@ pub mod coefficients;
 pub mod settings;
 pub mod strapdown;
 
-pub use settings::{InitialError, NavSettings, Vertical};
+pub use settings::{InitialError, NavSettings, Variant, Vertical, VerticalKind};
 pub use strapdown::{NavConfig, Strapdown, VelocityRotation};

@@ -4,6 +4,7 @@ use super::strapdown::NavConfig;
 use crate::attitude::rotation_vector_to_quaternion;
 use crate::frames::NavVec;
 use crate::imu::units::ARCSEC;
+use crate::names::Named;
 use crate::records::{NavState, TruthState};
 use nalgebra::Vector3;
 
@@ -18,6 +19,59 @@ pub enum Vertical {
         /// Loop time constant τ [s]: gains k₁ = 2/τ on height, k₂ = 1/τ² + 2g/R on vertical velocity.
         time_constant_s: f64,
     },
+}
+
+/// The kind of vertical channel, as `[nav] vertical` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VerticalKind {
+    /// [`Vertical::Free`].
+    Free,
+    /// [`Vertical::Damped`].
+    Damped,
+}
+
+impl Named for VerticalKind {
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("free", VerticalKind::Free),
+        ("damped", VerticalKind::Damped),
+    ];
+}
+
+impl Vertical {
+    /// Its kind.
+    pub fn kind(&self) -> VerticalKind {
+        match self {
+            Vertical::Free => VerticalKind::Free,
+            Vertical::Damped { .. } => VerticalKind::Damped,
+        }
+    }
+}
+
+/// The coning and sculling variant, as `[nav] variant` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// The N-sample cross-product coefficients.
+    Multi,
+    /// One sample per update plus the previous sample's cross products (1/12).
+    OnePlusPrevious,
+}
+
+impl Named for Variant {
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("multi", Variant::Multi),
+        ("one-plus-previous", Variant::OnePlusPrevious),
+    ];
+}
+
+impl Variant {
+    /// The variant of a navigator's settings.
+    pub fn of(config: &NavConfig) -> Self {
+        if config.one_plus_previous {
+            Variant::OnePlusPrevious
+        } else {
+            Variant::Multi
+        }
+    }
 }
 
 /// Initial errors of the navigation solution (navigation minus truth at t = 0).

@@ -4,7 +4,7 @@ use super::rows::{error_json, truth_row};
 use crate::imu::units::{DEG_PER_HOUR, MILLI_G};
 use crate::motion::MotionPlan;
 use crate::names::Named;
-use crate::nav::Vertical;
+use crate::nav::{Variant, Vertical, VerticalKind};
 use crate::records::TruthState;
 use crate::scenario::Scenario;
 use crate::sim::RunSummary;
@@ -24,16 +24,15 @@ impl NavJson {
         let c = &s.nav.config;
         Self {
             subsamples: c.subsamples,
-            variant: if c.one_plus_previous {
-                "one-plus-previous"
-            } else {
-                "multi"
-            },
+            variant: Variant::of(c).name(),
             velocity_rotation: c.velocity_rotation.name(),
             vertical: match s.nav.vertical {
-                Vertical::Free => "free".into(),
+                Vertical::Free => VerticalKind::Free.name().into(),
                 Vertical::Damped { time_constant_s } => {
-                    format!("damped, time constant {time_constant_s} s")
+                    format!(
+                        "{}, time constant {time_constant_s} s",
+                        VerticalKind::Damped.name()
+                    )
                 }
             },
             update_rate_hz: imu_rate_hz / c.subsamples as f64,

@@ -14,7 +14,7 @@ use crate::motion::{
 };
 use crate::names::Named;
 use crate::nav::coefficients::MAX_SUBSAMPLES;
-use crate::nav::{InitialError, NavSettings, VelocityRotation, Vertical};
+use crate::nav::{InitialError, NavSettings, Variant, VelocityRotation, Vertical, VerticalKind};
 use std::collections::BTreeMap;
 
 /// Keys every segment may carry.
@@ -609,42 +609,42 @@ impl RawNav {
             }
             s.config.subsamples = n as usize;
         }
-        match self.variant.as_deref() {
-            None | Some("multi") => {}
-            Some("one-plus-previous") => {
-                if s.config.subsamples != 1 {
-                    return Err(format!(
-                        "[nav] `variant` = \"one-plus-previous\" needs `subsamples` = 1 (it is {})",
-                        s.config.subsamples
-                    ));
-                }
-                s.config.one_plus_previous = true;
-            }
-            Some(v) => {
-                return Err(format!(
-                "[nav] `variant` = \"{v}\" is not allowed; use \"multi\" or \"one-plus-previous\""
-            ))
+        /// The value named by `key`, or the message listing the allowed names.
+        fn named<T: Named>(key: &str, v: Option<&str>, default: T) -> Result<T, String> {
+            match v {
+                None => Ok(default),
+                Some(v) => T::from_name(v).ok_or_else(|| {
+                    format!(
+                        "[nav] `{key}` = \"{v}\" is not allowed; use {}",
+                        T::choices()
+                    )
+                }),
             }
         }
-        match self.velocity_rotation.as_deref() {
-            None | Some("exact") => s.config.velocity_rotation = VelocityRotation::Exact,
-            Some("second-order") => s.config.velocity_rotation = VelocityRotation::SecondOrder,
-            Some(v) => {
+        if named("variant", self.variant.as_deref(), Variant::Multi)? == Variant::OnePlusPrevious {
+            if s.config.subsamples != 1 {
                 return Err(format!(
-                    "[nav] `velocity_rotation` = \"{v}\" is not allowed; use \"exact\" or \"second-order\""
-                ))
+                    "[nav] `variant` = \"one-plus-previous\" needs `subsamples` = 1 (it is {})",
+                    s.config.subsamples
+                ));
             }
+            s.config.one_plus_previous = true;
         }
+        s.config.velocity_rotation = named(
+            "velocity_rotation",
+            self.velocity_rotation.as_deref(),
+            VelocityRotation::Exact,
+        )?;
         let tau = self.vertical_time_constant_s.unwrap_or(100.0);
-        match self.vertical.as_deref() {
-            None | Some("free") => {
+        match named("vertical", self.vertical.as_deref(), VerticalKind::Free)? {
+            VerticalKind::Free => {
                 if self.vertical_time_constant_s.is_some() {
                     return Err(
                         "[nav] `vertical_time_constant_s` needs `vertical` = \"damped\"".into(),
                     );
                 }
             }
-            Some("damped") => {
+            VerticalKind::Damped => {
                 if !(tau.is_finite() && tau > 0.0) {
                     return Err(format!(
                         "[nav] `vertical_time_constant_s` = {tau} is out of range; allowed: > 0 seconds"
@@ -653,11 +653,6 @@ impl RawNav {
                 s.vertical = Vertical::Damped {
                     time_constant_s: tau,
                 };
-            }
-            Some(v) => {
-                return Err(format!(
-                    "[nav] `vertical` = \"{v}\" is not allowed; use \"free\" or \"damped\""
-                ))
             }
         }
         if let Some(ie) = &self.initial_error {

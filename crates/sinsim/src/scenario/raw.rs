@@ -6,7 +6,7 @@ use crate::imu::presets::Preset;
 use crate::imu::spec::KeyTable;
 use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
 use crate::names::Named;
-use crate::nav::{InitialError, NavSettings, Vertical};
+use crate::nav::{InitialError, NavSettings, Variant, Vertical};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use toml::{Spanned, Value};
@@ -138,23 +138,16 @@ pub(super) struct RawInitialError {
 impl RawNav {
     /// The keys that give `s` (for writing a scenario back).
     pub fn from_settings(s: &NavSettings) -> Self {
-        let (vertical, tau) = match s.vertical {
-            Vertical::Free => ("free", None),
-            Vertical::Damped { time_constant_s } => ("damped", Some(time_constant_s)),
+        let tau = match s.vertical {
+            Vertical::Free => None,
+            Vertical::Damped { time_constant_s } => Some(time_constant_s),
         };
         let ie = s.initial_error;
         Self {
             subsamples: Some(s.config.subsamples as i64),
-            variant: Some(
-                if s.config.one_plus_previous {
-                    "one-plus-previous"
-                } else {
-                    "multi"
-                }
-                .into(),
-            ),
+            variant: Some(Variant::of(&s.config).name().into()),
             velocity_rotation: Some(s.config.velocity_rotation.name().into()),
-            vertical: Some(vertical.into()),
+            vertical: Some(s.vertical.kind().name().into()),
             vertical_time_constant_s: tau,
             initial_error: (ie != InitialError::default()).then_some(RawInitialError {
                 attitude_arcsec: Some(ie.attitude_arcsec),
