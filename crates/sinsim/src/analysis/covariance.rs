@@ -3,7 +3,7 @@
 //! Monte Carlo of infinitely many runs would give, as far as the errors stay small enough to be linear.
 //!
 //! State (27): misalignment φ [E, N, U] (C^n_b(nav) = exp(−[φ×])·C^n_b(truth), as
-//! [`NavError::misalignment`](crate::analysis::errors::NavError)), velocity error δv [E, N, U], position
+//! [`NavError::misalignment`](crate::records::NavError)), velocity error δv [E, N, U], position
 //! error δL, δλ, δh, and per sensor triad the turn-on bias, the Gauss–Markov bias and the random-walk bias
 //! (3 each, body axes). The error equations (Titterton & Weston ch. 12; Yan Gongmin's PSINS `etm`, ENU
 //! form), with ω_in = ω_ie + ω_en and δω the errors those rates take from δv and δp:
@@ -217,7 +217,7 @@ fn dynamics(s: &StepInputs, gyro: &TriadErrors, accel: &TriadErrors, vertical: V
 }
 
 /// d(Euler error)/dφ at `att`: the Jacobian of [pitch, roll, yaw](exp(−[φ×])·C) at φ = 0, by central
-/// differences (the Euler errors are the ones [`NavError`](crate::analysis::errors::NavError) reports).
+/// differences (the Euler errors are the ones [`NavError`](crate::records::NavError) reports).
 fn euler_jacobian(att: &Euler) -> Matrix3<f64> {
     let c = att.to_dcm();
     let e0 = Euler::from_dcm(&c);
