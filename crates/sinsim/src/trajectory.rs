@@ -208,13 +208,27 @@ impl Iterator for TruthGenerator {
             let stop = if !last && p_end < t_end { p_end } else { t_end };
             if stop > t {
                 // Keep each Gauss–Legendre step within MAX_ANGLE_PER_STEP of Euler-angle change, where its
-                // relative error is below 1e-14 (a 6 rad/s roll at 10 Hz needs 12 steps; 200 Hz flight, 1).
-                let r = p.rates;
-                let fastest = r.pitch.abs().max(r.roll.abs()).max(r.yaw.abs());
-                let n = ((fastest * (stop - t) / MAX_ANGLE_PER_STEP).ceil() as usize).max(1);
-                let h = (stop - t) / n as f64;
-                for i in 0..n {
-                    self.step(self.phase, t - t0 + i as f64 * h, h, &mut acc);
+                // relative error is below 1e-14 (a 6 rad/s roll at 10 Hz needs 12 steps; 200 Hz flight, 1),
+                // and split the interval where a smoothing window starts or ends (the motion is C² there).
+                let (fastest, longest) = (p.max_rate(), p.max_step());
+                let mut cuts = [stop; 3];
+                let mut n_cuts = 0;
+                for b in p.breaks().filter(|b| *b > t && *b < stop) {
+                    cuts[n_cuts] = b;
+                    n_cuts += 1;
+                }
+                n_cuts += 1;
+                let mut a = t;
+                for &cut in &cuts[..n_cuts] {
+                    let n = ((fastest * (cut - a) / MAX_ANGLE_PER_STEP)
+                        .max((cut - a) / longest)
+                        .ceil() as usize)
+                        .max(1);
+                    let h = (cut - a) / n as f64;
+                    for i in 0..n {
+                        self.step(self.phase, a - t0 + i as f64 * h, h, &mut acc);
+                    }
+                    a = cut;
                 }
                 t = stop;
             }

@@ -10,8 +10,20 @@ use sinsim::trajectory::TruthGenerator;
 
 #[test]
 fn paper_truth_and_increments_do_not_depend_on_rate() {
+    rate_independence(0.0);
+}
+
+/// The same with every change of rate and acceleration smoothed over 0.5 s (the windows' edges split the
+/// quadrature steps, as phase boundaries do).
+#[test]
+fn smoothed_truth_and_increments_do_not_depend_on_rate() {
+    rate_independence(0.5);
+}
+
+fn rate_independence(smoothing_s: f64) {
     let text = include_str!("../../../examples/paper.toml");
-    let s = Scenario::from_toml_str(text, "paper.toml").unwrap();
+    let mut s = Scenario::from_toml_str(text, "paper.toml").unwrap();
+    s.motion.smoothing_s = smoothing_s;
     let plan = s.plan().unwrap();
     let coarse: Vec<_> = TruthGenerator::new(&plan, 200.0)
         .map(Result::unwrap)
@@ -43,7 +55,7 @@ fn paper_truth_and_increments_do_not_depend_on_rate() {
         dth = dth.max((sum_th - c.imu.dtheta).norm());
         dv = dv.max((sum_v - c.imu.dvel).norm());
     }
-    println!("max differences 200 Hz vs 1 kHz: position {dpos:e} m, velocity {dvel:e} m/s, attitude {datt:e} rad, dtheta {dth:e} rad, dv {dv:e} m/s");
+    println!("smoothing {smoothing_s} s, max differences 200 Hz vs 1 kHz: position {dpos:e} m, velocity {dvel:e} m/s, attitude {datt:e} rad, dtheta {dth:e} rad, dv {dv:e} m/s");
     // Measured: 1.2e-9 m; velocity and attitude are closed-form (0); increments agree to rounding.
     assert!(dpos < 1e-8, "position {dpos} m");
     assert!(dvel < 1e-12, "velocity {dvel} m/s");

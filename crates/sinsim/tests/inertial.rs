@@ -40,7 +40,19 @@ fn c_ie(t: f64) -> Matrix3<f64> {
 
 #[test]
 fn sensed_rates_match_inertial_derivatives_of_truth() {
-    let text = r#"
+    sensed_against_derivatives(TURNS, 10.0, 0.0);
+}
+
+/// The same motion with every change smoothed over 2 s, at 50 Hz: inside the windows the rates vary, so
+/// the 4th-order differences need a finer step (their truncation grows with the rates' 4th derivative,
+/// up to 360·Δr/w⁴ for the quintic smoothstep); points near a window's edge, where the motion is only C²,
+/// are skipped like those near a phase boundary.
+#[test]
+fn smoothed_sensed_rates_match_inertial_derivatives_of_truth() {
+    sensed_against_derivatives(TURNS, 50.0, 2.0);
+}
+
+const TURNS: &str = r#"
 [initial]
 lat_deg = 52.0
 lon_deg = -1.5
@@ -69,11 +81,28 @@ duration_s = 10
 euler_rate_dps = [0.5, 3.0, -2.0]
 accel_mps2 = 1.5
 "#;
-    let (plan, samples) = common::run(text);
-    let mut truth = vec![sinsim::trajectory::TruthGenerator::new(&plan, 10.0).initial()];
-    truth.extend(samples.iter().map(|s| s.truth));
-    let h = 0.1;
-    let boundaries: Vec<f64> = plan.phases.iter().map(|p| p.t0).collect();
+
+fn sensed_against_derivatives(text: &str, rate: f64, smoothing_s: f64) {
+    let mut s = sinsim::scenario::Scenario::from_toml_str(text, "turns").unwrap();
+    s.motion.smoothing_s = smoothing_s;
+    let plan = s.plan().unwrap();
+    let gen = sinsim::trajectory::TruthGenerator::new(&plan, rate);
+    let mut truth = vec![gen.initial()];
+    truth.extend(gen.map(|s| s.unwrap().truth));
+    let h = 1.0 / rate;
+    // A bound on the rates' 4th time derivative inside the smoothing windows: 360·|Δr|/w⁴, |Δr| at most
+    // twice the largest rate.
+    let max_rate = plan.phases.iter().map(|p| p.max_rate()).fold(0.0, f64::max);
+    let d4_rate = if smoothing_s > 0.0 {
+        360.0 * 2.0 * max_rate / smoothing_s.powi(4)
+    } else {
+        0.0
+    };
+    let boundaries: Vec<f64> = plan
+        .phases
+        .iter()
+        .flat_map(|p| std::iter::once(p.t0).chain(p.breaks()))
+        .collect();
     let mut checked = 0;
     for k in 2..truth.len() - 2 {
         let t = truth[k].t;
@@ -97,8 +126,11 @@ accel_mps2 = 1.5
         let (w_b, f_b) = sensed(&m, &local);
         let f_n = m.cnb * f_b;
         let err = (f_n.vector() - f_n_expect).norm();
+        // Rounding of the ~6.4e6 m positions (2e-9 m) over the 2nd difference (×3/h²), and the smoothing's
+        // truncation h⁴/90 · v · d⁴ω/dt⁴; at 10 Hz without smoothing that is 1e-6 m/s² in all.
+        let tol_f = 1e-6 + 3.0 * 2e-9 / (h * h) + h.powi(4) / 90.0 * m.speed * d4_rate;
         assert!(
-            err < 1e-6,
+            err < tol_f,
             "t = {t}: f error {err} m/s², fⁿ {f_n:?} vs {f_n_expect}"
         );
 
@@ -113,9 +145,12 @@ accel_mps2 = 1.5
         let w_fd = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]);
         let werr = (w_fd - w_b.vector()).norm();
         // Truncation of the 4th-order difference for a rotation at rate ω is about h⁴ω⁵/30.
-        let tol = 1e-10 + 2.0 * h.powi(4) * m.omega_nb.norm().powi(5) / 30.0;
+        let tol = 1e-10 + 2.0 * h.powi(4) * (m.omega_nb.norm().powi(5) + d4_rate) / 30.0;
         assert!(werr < tol, "t = {t}: ω error {werr} rad/s > {tol}");
         checked += 1;
     }
     assert!(checked > 500, "{checked}");
+    if smoothing_s > 0.0 {
+        assert!(plan.phases.iter().all(|p| p.t0 == 0.0 || p.is_blended()));
+    }
 }

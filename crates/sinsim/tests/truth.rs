@@ -228,6 +228,17 @@ fn climb_height_matches_geometry() {
 /// the start, both using only the closed-form motion and the Earth model).
 #[test]
 fn straddling_interval_matches_fine_integral() {
+    straddling(0.0);
+}
+
+/// The same with the changes smoothed over 0.1 s: the windows' edges (where the motion is C²) fall inside
+/// the 10 Hz intervals too, and the fine reference splits there as the generator does.
+#[test]
+fn smoothed_straddling_interval_matches_fine_integral() {
+    straddling(0.1);
+}
+
+fn straddling(smoothing_s: f64) {
     // 10 Hz, boundaries at 0.37 s (accelerate → turn roll-in) and 0.37 + 0.23 = 0.6 s... all inside intervals.
     let text = r#"
 [initial]
@@ -253,7 +264,12 @@ angle_deg = 10
 pitch_s = 0.33
 duration_s = 0.12
 "#;
-    let (plan, samples) = run(text);
+    let mut sc = sinsim::scenario::Scenario::from_toml_str(text, "straddling").unwrap();
+    sc.motion.smoothing_s = smoothing_s;
+    let plan = sc.plan().unwrap();
+    let samples: Vec<_> = sinsim::trajectory::TruthGenerator::new(&plan, 10.0)
+        .map(Result::unwrap)
+        .collect();
     let state = |t: f64| plan.state_at(t);
     // Independent position integration (RK4 in time, 10 µs) from t = 0 to `t`. The displacement from the
     // start is accumulated separately so that rounding does not build up over the many small steps.
@@ -277,7 +293,11 @@ duration_s = 0.12
         }
         [0, 1, 2].map(|c| origin[c] + d[c])
     };
-    let boundaries: Vec<f64> = plan.phases.iter().map(|p| p.t0).collect();
+    let boundaries: Vec<f64> = plan
+        .phases
+        .iter()
+        .flat_map(|p| std::iter::once(p.t0).chain(p.breaks()))
+        .collect();
     let mut straddling = 0;
     for s in &samples {
         let (a, b) = (s.truth.t - s.imu.dt, s.truth.t);

@@ -1,6 +1,6 @@
 //! Planning: segments → phases, checking what needs the vehicle's state (speed, bank, pitch, height).
 
-use super::phase::{Phase, PhasePart};
+use super::phase::{Blend, Phase, PhasePart};
 use super::segment::{
     InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection,
 };
@@ -133,6 +133,113 @@ impl MotionPlan {
             plan.plan_segment(idx, seg, &mut cur)?;
         }
         Ok(plan)
+    }
+
+    /// Plans `segments` like [`MotionPlan::new`], then spreads every jump of the Euler-angle rates and of
+    /// the along-track acceleration where two phases meet over a window of `smoothing_s` seconds centred
+    /// on the boundary (see [`Phase`]): the attitude and speed after each window are the unsmoothed
+    /// ones, exactly. 0 keeps the instantaneous changes. Fails, naming the segment, when a phase is too
+    /// short for the windows at its ends.
+    pub fn with_smoothing(
+        initial: &InitialState,
+        segments: &[Segment],
+        smoothing_s: f64,
+    ) -> Result<Self, MotionError> {
+        let mut plan = Self::new(initial, segments)?;
+        if smoothing_s > 0.0 {
+            plan.smooth(segments, smoothing_s)?;
+        }
+        Ok(plan)
+    }
+
+    /// The jumps at the boundaries between phases (rates and acceleration), `None` where there is none.
+    fn jumps(&self, width: f64) -> Vec<Option<Blend>> {
+        self.phases
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (&w[0], &w[1]);
+                let rates = EulerRates {
+                    pitch: b.rates.pitch - a.rates.pitch,
+                    roll: b.rates.roll - a.rates.roll,
+                    yaw: b.rates.yaw - a.rates.yaw,
+                };
+                let accel = b.accel - a.accel;
+                (rates != EulerRates::default() || accel != 0.0).then_some(Blend {
+                    rates,
+                    accel,
+                    width,
+                })
+            })
+            .collect()
+    }
+
+    fn smooth(&mut self, segments: &[Segment], width: f64) -> Result<(), MotionError> {
+        let jumps = self.jumps(width);
+        for (k, phase) in self.phases.iter_mut().enumerate() {
+            let blend_in = if k > 0 { jumps[k - 1] } else { None };
+            let blend_out = jumps.get(k).copied().flatten();
+            let needed = 0.5 * width * (blend_in.is_some() as u8 + blend_out.is_some() as u8) as f64;
+            if phase.duration < needed - 1e-12 {
+                let seg = &segments[phase.segment];
+                return Err(MotionError {
+                    segment: phase.segment + 1,
+                    line: seg.line,
+                    kind: seg.motion.kind(),
+                    message: format!(
+                        "its {} lasts {} s, shorter than the {needed} s that `[motion] smoothing_s` = {width} \
+                         needs for the smooth changes at its ends; allowed: smoothing_s <= {} here (or \
+                         lengthen the segment)",
+                        phase.part.describe(),
+                        phase.duration,
+                        phase.duration * width / needed
+                    ),
+                });
+            }
+            phase.set_blends(blend_in, blend_out);
+        }
+        // The heights and distances of the timeline, with the smoothed motion.
+        let mut height = self.height0;
+        let mut k = 0;
+        for summary in &mut self.segments {
+            summary.height.0 = height;
+            summary.distance_m = 0.0;
+            while k < self.phases.len() && self.phases[k].segment + 1 == summary.number {
+                height += self.phases[k].height_gain();
+                summary.distance_m += self.phases[k].distance();
+                k += 1;
+            }
+            summary.height.1 = height;
+            if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&height) {
+                let seg = &segments[summary.number - 1];
+                return Err(MotionError {
+                    segment: summary.number,
+                    line: seg.line,
+                    kind: seg.motion.kind(),
+                    message: format!(
+                        "with smoothing, would take the height to {height:.1} m; allowed: {MIN_HEIGHT} to \
+                         {MAX_HEIGHT} m (the range of the normal gravity model)"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// How many jumps of the rates or the acceleration fall strictly inside a navigation update of
+    /// `update_s` seconds (where the multi-sample algorithms, which assume smooth rates, err). None when
+    /// the plan is smoothed.
+    pub fn jumps_inside_updates(&self, update_s: f64) -> usize {
+        if self.phases.iter().any(Phase::is_blended) {
+            return 0;
+        }
+        self.jumps(1.0)
+            .iter()
+            .zip(&self.phases[1..])
+            .filter(|(j, p)| {
+                let k = p.t0 / update_s;
+                j.is_some() && (k - k.round()).abs() > 1e-6
+            })
+            .count()
     }
 
     /// Total duration [s].

@@ -86,6 +86,8 @@ pub struct Scenario {
     pub imu: ImuSettings,
     /// Navigation settings (`[nav]`).
     pub nav: NavSettings,
+    /// Motion settings (`[motion]`).
+    pub motion: MotionSettings,
     /// Output settings (`[output]`).
     pub output: OutputSettings,
     /// The motion segments in order (`[[segment]]`).
@@ -111,6 +113,7 @@ impl Scenario {
                 initial,
                 imu: ImuSettings::default(),
                 nav: NavSettings::default(),
+                motion: MotionSettings::default(),
                 output: OutputSettings::default(),
                 segments: segments.into_iter().collect(),
                 origin: format!("<scenario {name}>"),
@@ -121,7 +124,7 @@ impl Scenario {
     /// The motion plan of the scenario (the phases the segments make). Fails, naming the segment and its
     /// line, when a segment cannot be flown from the state the previous ones leave.
     pub fn plan(&self) -> Result<MotionPlan, ScenarioError> {
-        MotionPlan::new(&self.initial, &self.segments)
+        MotionPlan::with_smoothing(&self.initial, &self.segments, self.motion.smoothing_s)
             .map_err(|e| ScenarioError::from_motion(&self.origin, e))
     }
 }
@@ -162,6 +165,13 @@ impl ScenarioBuilder {
     /// The navigator's settings.
     pub fn nav(mut self, nav: NavSettings) -> Self {
         self.scenario.nav = nav;
+        self
+    }
+
+    /// Spreads every change of Euler-angle rate and acceleration over `smoothing_s` seconds (see
+    /// [`MotionPlan::with_smoothing`]).
+    pub fn smoothing_s(mut self, smoothing_s: f64) -> Self {
+        self.scenario.motion.smoothing_s = smoothing_s;
         self
     }
 
@@ -219,6 +229,14 @@ impl Default for ImuSettings {
             errors: ImuErrorModel::default(),
         }
     }
+}
+
+/// Motion settings (`[motion]`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotionSettings {
+    /// Width [s] of the window over which every change of Euler-angle rate and along-track acceleration
+    /// at a phase boundary is spread (`smoothing_s`; default 0 = instantaneous, the paper's model).
+    pub smoothing_s: f64,
 }
 
 /// Default IMU rate [Hz] when `[imu] rate_hz` is absent.

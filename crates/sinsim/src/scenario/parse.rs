@@ -3,7 +3,7 @@
 
 use super::raw::{RawNav, RawScenario, RawSegment};
 use super::{
-    ImuSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError, Thinning,
+    ImuSettings, MotionSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError, Thinning,
     DEFAULT_RATE_HZ, PAPER_TIMES_S,
 };
 use crate::imu::presets::Preset;
@@ -281,6 +281,24 @@ impl Scenario {
             })
             .collect::<Result<Vec<_>, _>>()?;
 
+        let motion = match raw.motion {
+            None => MotionSettings::default(),
+            Some(m) => {
+                let l = header_line(text, "motion");
+                let w = m.smoothing_s.unwrap_or(0.0);
+                MotionSettings {
+                    smoothing_s: check(
+                        &ctx,
+                        l,
+                        None,
+                        "smoothing_s",
+                        w,
+                        w >= 0.0,
+                        "smoothing_s >= 0 seconds (0 = instantaneous changes, as in the paper)",
+                    )?,
+                }
+            }
+        };
         let nav = match raw.nav {
             None => NavSettings::default(),
             Some(r) => {
@@ -363,6 +381,7 @@ impl Scenario {
 
         Ok(Scenario {
             nav,
+            motion,
             output,
             name: raw.name.unwrap_or_else(|| "scenario".to_string()),
             description: raw.description,

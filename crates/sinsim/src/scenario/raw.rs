@@ -1,7 +1,7 @@
 //! The scenario file as written: serde mirror types of the TOML tables, every key optional so that a
 //! missing key gets our own message, and the conversion of a [`Scenario`] back into them.
 
-use super::{OutputFormat, OutputSettings, Scenario, Thinning};
+use super::{MotionSettings, OutputFormat, OutputSettings, Scenario, Thinning};
 use crate::imu::presets::Preset;
 use crate::imu::spec::KeyTable;
 use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
@@ -27,6 +27,8 @@ pub(super) struct RawScenario {
     pub(super) imu: Option<RawImu>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) nav: Option<RawNav>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) motion: Option<RawMotion>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) output: Option<RawOutput>,
     #[serde(default, rename = "segment", skip_serializing_if = "Vec::is_empty")]
@@ -103,6 +105,14 @@ pub(super) struct RawSegment {
     pub(super) pitch_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) euler_rate_dps: Option<[f64; 3]>,
+}
+
+/// `[motion]` as written.
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMotion {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) smoothing_s: Option<f64>,
 }
 
 /// `[nav]` as written.
@@ -192,6 +202,9 @@ impl Scenario {
                 accel: spanned(&self.imu.accel_keys),
             }),
             nav: Some(RawNav::from_settings(&self.nav)),
+            motion: (self.motion != MotionSettings::default()).then_some(RawMotion {
+                smoothing_s: Some(self.motion.smoothing_s),
+            }),
             output: (self.output != OutputSettings::default()).then(|| RawOutput {
                 times_s: Some(self.output.times_s.clone()),
                 decimate: match self.output.thinning {
