@@ -192,7 +192,9 @@ impl Phase {
     pub fn breaks(&self) -> impl Iterator<Item = f64> + '_ {
         let a = self.blend_in.map(|b| self.t0 + 0.5 * b.width);
         let b = self.blend_out.map(|b| self.end() - 0.5 * b.width);
-        a.into_iter().chain(b).filter(move |t| *t > self.t0 && *t < self.end())
+        a.into_iter()
+            .chain(b)
+            .filter(move |t| *t > self.t0 && *t < self.end())
     }
 
     /// The longest quadrature step that resolves the smoothing windows [s] (infinite without smoothing).
@@ -248,7 +250,11 @@ impl Phase {
         if !self.is_blended() {
             return self.rates;
         }
-        let [p, r, y] = self.blended(tau, |b, f, _| Triple([b.rates.pitch * f, b.rates.roll * f, b.rates.yaw * f])).0;
+        let [p, r, y] = self
+            .blended(tau, |b, f, _| {
+                Triple([b.rates.pitch * f, b.rates.roll * f, b.rates.yaw * f])
+            })
+            .0;
         EulerRates {
             pitch: self.rates.pitch + p,
             roll: self.rates.roll + r,

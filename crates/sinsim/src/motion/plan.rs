@@ -178,7 +178,8 @@ impl MotionPlan {
         for (k, phase) in self.phases.iter_mut().enumerate() {
             let blend_in = if k > 0 { jumps[k - 1] } else { None };
             let blend_out = jumps.get(k).copied().flatten();
-            let needed = 0.5 * width * (blend_in.is_some() as u8 + blend_out.is_some() as u8) as f64;
+            let needed =
+                0.5 * width * (blend_in.is_some() as u8 + blend_out.is_some() as u8) as f64;
             if phase.duration < needed - 1e-12 {
                 let seg = &segments[phase.segment];
                 return Err(MotionError {

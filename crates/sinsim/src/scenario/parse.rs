@@ -3,8 +3,8 @@
 
 use super::raw::{RawNav, RawScenario, RawSegment};
 use super::{
-    ImuSettings, MotionSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError, Thinning,
-    DEFAULT_RATE_HZ, PAPER_TIMES_S,
+    ImuSettings, MotionSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError,
+    Thinning, DEFAULT_RATE_HZ, PAPER_TIMES_S,
 };
 use crate::imu::presets::Preset;
 use crate::imu::spec::{self, KeyTable, Sensor};
