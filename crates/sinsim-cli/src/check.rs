@@ -9,6 +9,7 @@ pub fn check(path: &Path) -> Result<(), Failure> {
     let plan = scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let duration = plan.duration();
+    crate::warn_jumps_inside_updates(&plan, rate, scenario.nav.config.subsamples);
     say!(
         "{}: \"{}\" — {} segments, {} s, {} samples at {} Hz, {:.3} km",
         scenario.origin,

@@ -174,6 +174,22 @@ impl From<sinsim::report::ReportError> for Failure {
     }
 }
 
+/// Warns (one line on standard error) when instantaneous changes of rate or acceleration fall inside
+/// navigation updates, where the multi-sample algorithms, which assume smooth rates, err by up to metres.
+pub fn warn_jumps_inside_updates(plan: &sinsim::MotionPlan, rate_hz: f64, subsamples: usize) {
+    let n = plan.jumps_inside_updates(subsamples as f64 / rate_hz);
+    if n > 0 {
+        eprintln!(
+            "warning: {n} instantaneous change{} of rate or acceleration fall{} inside navigation updates \
+             ({subsamples} sub-sample{} at {rate_hz} Hz), where the navigator errs; set `[motion] smoothing_s` \
+             (e.g. 0.5) or use a rate at which the phase boundaries fall on updates",
+            if n == 1 { "" } else { "s" },
+            if n == 1 { "s" } else { "" },
+            if subsamples == 1 { "" } else { "s" },
+        );
+    }
+}
+
 /// Reads and validates a scenario file, or the built-in paper scenario when `path` is `None`.
 pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
     match path {

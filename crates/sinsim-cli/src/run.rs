@@ -37,6 +37,7 @@ pub fn run(
         figures: plots,
     };
     let r = write_run(&scenario, options, out, &mut |_, _| true)?;
+    crate::warn_jumps_inside_updates(&r.plan, r.rate_hz, scenario.nav.config.subsamples);
     let last = r.summary.last_truth;
     let fin = truth_row(&last);
     say!(

@@ -279,6 +279,56 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         num(c_prev.horizontal)
     );
 
+    // Smooth transitions: closure against rate and sub-samples.
+    say!("validate: closure against rate and sub-samples, with and without smoothing");
+    let rates = [100.0, 125.0, 150.0, 200.0, 256.0, 333.0, 500.0, 1000.0];
+    let variants: Vec<(String, NavConfig)> = (1..=6usize)
+        .map(|n| {
+            (
+                format!("N = {n}"),
+                NavConfig {
+                    subsamples: n,
+                    one_plus_previous: false,
+                    ..exact
+                },
+            )
+        })
+        .chain(std::iter::once(("1 + previous".to_string(), one_prev)))
+        .collect();
+    let mut smoothed = paper.clone();
+    smoothed.motion.smoothing_s = 0.5;
+    let head: Vec<String> = rates.iter().map(|r| format!("{} Hz", num(*r))).collect();
+    let _ = writeln!(
+        md,
+        "### Closure against rate and sub-samples: instantaneous and smoothed transitions
+
+         Largest horizontal error [m] over the paper flight on exact data, exact rotation term. The paper's          motion changes Euler-angle rates and acceleration instantaneously; the multi-sample algorithms          assume smooth rates within an update, so a change that falls inside one makes a false coning and          sculling correction. At 200 Hz every boundary of the paper falls on an update with N = 1 or 2; at          other rates most do not. With `[motion] smoothing_s = 0.5` every change is spread over 0.5 s          (see [scenario.md](scenario.md#motion--smooth-transitions)): the errors then follow the algorithms'          own orders. Test: `crates/sinsim/tests/smoothing.rs` (the paper and an 86-segment flight, N = 2 and          one-plus-previous, 100 Hz to 1 kHz: at most 2 mm).
+"
+    );
+    for (label, scenario) in [
+        ("instantaneous (the paper's model)", &paper),
+        ("smoothing_s = 0.5", &smoothed),
+    ] {
+        let _ = writeln!(
+            md,
+            "**{label}**\n\n| | {} |\n| --- |{}",
+            head.join(" | "),
+            " --- |".repeat(rates.len())
+        );
+        for (name, config) in &variants {
+            let mut cells = Vec::new();
+            for &rate in &rates {
+                cells.push(num(run_closure(scenario, rate, Some(*config))?.horizontal));
+            }
+            let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(
+        md,
+        "Smoothed, N = 2 and the one-plus-previous update close to well under 2 mm at every rate. Two          limits remain, both the algorithms' own and not the motion's: the plain one-sample update (no          coning or sculling term) errs at first order wherever the rates vary, and N ≥ 3 loses to N = 2 at          the same IMU rate because its update is longer and its cross-product coefficients, optimal for          classical coning, are not exact for rates that vary polynomially within an update (for          ω = a + ct² the 3-sample coefficients 9/20, 27/20 give T⁴/10·a×c where the exact second-order term          is T⁴/12·a×c). Its error falls as T⁴: at 500 Hz and above every N closes to a few tenths of a          millimetre.\n"
+    );
+
     // 2. Coning and sculling.
     say!("validate: coning and sculling");
     let _ = writeln!(
