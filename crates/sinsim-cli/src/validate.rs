@@ -272,7 +272,8 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          sculling term, {} m with the previous sample's 1/12 cross products (\"one-plus-previous\", \
          pyins' algorithm). The latter assumes a body rate smooth across samples, and the motion model \
          changes rates abruptly at every phase boundary, where (T²/12)·ω₁×ω₂ is a false coning correction. \
-         Prefer `subsamples = 2` for such motion. Over long runs the free vertical channel, which grows as \
+         Prefer `subsamples = 2` for such motion, or smooth it: with `[motion] smoothing_s` the \
+         one-plus-previous update closes best of all (next table). Over long runs the free vertical channel, which grows as \
          e^(t·√(2g/R)) ≈ e^(t/570 s), lifts rounding-level differences; the 24-hour example uses the \
          damped channel.\n",
         num(c_one.horizontal),
@@ -300,10 +301,15 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     let head: Vec<String> = rates.iter().map(|r| format!("{} Hz", num(*r))).collect();
     let _ = writeln!(
         md,
-        "### Closure against rate and sub-samples: instantaneous and smoothed transitions
-
-         Largest horizontal error [m] over the paper flight on exact data, exact rotation term. The paper's          motion changes Euler-angle rates and acceleration instantaneously; the multi-sample algorithms          assume smooth rates within an update, so a change that falls inside one makes a false coning and          sculling correction. At 200 Hz every boundary of the paper falls on an update with N = 1 or 2; at          other rates most do not. With `[motion] smoothing_s = 0.5` every change is spread over 0.5 s          (see [scenario.md](scenario.md#motion--smooth-transitions)): the errors then follow the algorithms'          own orders. Test: `crates/sinsim/tests/smoothing.rs` (the paper and an 86-segment flight, N = 2 and          one-plus-previous, 100 Hz to 1 kHz: at most 2 mm).
-"
+        "### Closure against rate and sub-samples: instantaneous and smoothed transitions\n\n\
+         Largest horizontal error [m] over the paper flight on exact data, exact rotation term. The paper's \
+         motion changes Euler-angle rates and acceleration instantaneously; the multi-sample algorithms \
+         assume smooth rates within an update, so a change that falls inside one makes a false coning and \
+         sculling correction. At 200 Hz every boundary of the paper falls on an update with N = 1 or 2; at \
+         other rates most do not. With `[motion] smoothing_s = 0.5` every change is spread over 0.5 s \
+         (see [scenario.md](scenario.md#motion--smooth-transitions)): the errors then follow the algorithms' \
+         own orders. Test: `crates/sinsim/tests/smoothing.rs` (the paper and an 86-segment flight, N = 2 and \
+         one-plus-previous, 100 Hz to 1 kHz: at most 2 mm).\n"
     );
     for (label, scenario) in [
         ("instantaneous (the paper's model)", &paper),
@@ -326,7 +332,14 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     }
     let _ = writeln!(
         md,
-        "Smoothed, N = 2 and the one-plus-previous update close to well under 2 mm at every rate. Two          limits remain, both the algorithms' own and not the motion's: the plain one-sample update (no          coning or sculling term) errs at first order wherever the rates vary, and N ≥ 3 loses to N = 2 at          the same IMU rate because its update is longer and its cross-product coefficients, optimal for          classical coning, are not exact for rates that vary polynomially within an update (for          ω = a + ct² the 3-sample coefficients 9/20, 27/20 give T⁴/10·a×c where the exact second-order term          is T⁴/12·a×c). Its error falls as T⁴: at 500 Hz and above every N closes to a few tenths of a          millimetre.\n"
+        "Smoothed, N = 2 and the one-plus-previous update close to well under 2 mm at every rate. Two \
+         limits remain, both the algorithms' own and not the motion's: the plain one-sample update (no \
+         coning or sculling term) errs at first order wherever the rates vary, and N ≥ 3 loses to N = 2 at \
+         the same IMU rate because its update is longer and its cross-product coefficients, optimal for \
+         classical coning, are not exact for rates that vary polynomially within an update (for \
+         ω = a + ct² the 3-sample coefficients 9/20, 27/20 give T⁴/10·a×c where the exact second-order term \
+         is T⁴/12·a×c). Its error falls as T⁴: at 500 Hz and above every N from 2 to 6 closes to a few \
+         tenths of a millimetre.\n"
     );
 
     // 2. Coning and sculling.
