@@ -7,7 +7,7 @@ use sinsim::frames::{BodyVec, NavVec};
 use sinsim::io;
 use sinsim::io::ReadError;
 use sinsim::nav::coefficients::MAX_SUBSAMPLES;
-use sinsim::nav::{NavConfig, Strapdown, VelocityRotation};
+use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
 use sinsim::records::NavError;
 use sinsim::records::{NavState, TruthState};
 use sinsim::report::files::{CsvWriter, StagedDir};
@@ -41,6 +41,10 @@ pub struct NavArgs {
     /// IMU samples per update (1 to 6).
     #[arg(long, default_value_t = 2)]
     pub subsamples: usize,
+    /// The coning and sculling variant: multi (the N-sample coefficients) or one-plus-previous (with
+    /// --subsamples 1: the previous sample's 1/12 cross products).
+    #[arg(long, default_value = "multi")]
+    pub variant: String,
     /// Use the second-order velocity rotation term instead of the exact one.
     #[arg(long)]
     pub second_order: bool,
@@ -212,9 +216,22 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
             ))
         }
     };
+    let variant = Variant::from_name(&a.variant).ok_or_else(|| {
+        Failure::Input(format!(
+            "--variant {}: allowed {}",
+            a.variant,
+            Variant::allowed()
+        ))
+    })?;
+    if variant == Variant::OnePlusPrevious && a.subsamples != 1 {
+        return Err(Failure::Input(format!(
+            "--variant one-plus-previous needs --subsamples 1 (it is {})",
+            a.subsamples
+        )));
+    }
     let config = NavConfig {
         subsamples: a.subsamples,
-        one_plus_previous: false,
+        one_plus_previous: variant == Variant::OnePlusPrevious,
         velocity_rotation: if a.second_order {
             VelocityRotation::SecondOrder
         } else {
@@ -257,8 +274,9 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     let mut last_error: Option<NavError> = None;
     let mut prev = *navigator.state();
     let mut chunk = Vec::with_capacity(a.subsamples);
-    let (mut used, mut updates) = (0u64, 0u64);
-    for s in samples {
+    let (mut used, mut updates, mut short) = (0u64, 0u64, 0usize);
+    let mut samples = samples.peekable();
+    while let Some(s) = samples.next() {
         let mut s = s.map_err(input)?;
         // Navigate from the initial time on.
         if s.t <= start.t + 1e-9 {
@@ -268,8 +286,12 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         s.dvel -= ba * s.dt;
         used += 1;
         chunk.push(s);
-        if chunk.len() < a.subsamples {
+        // The samples at the end that do not fill an update are navigated as a shorter last update.
+        if chunk.len() < a.subsamples && samples.peek().is_some() {
             continue;
+        }
+        if chunk.len() < a.subsamples {
+            short = chunk.len();
         }
         navigator.update(&chunk);
         chunk.clear();
@@ -317,6 +339,8 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         "end_s": fin.t,
         "updates": updates,
         "subsamples": a.subsamples,
+        "last_update_subsamples": if short > 0 { short } else { a.subsamples },
+        "variant": variant.name(),
         "velocity_rotation": config.velocity_rotation.name(),
         "gyro_bias_removed_radps": bg.to_array(),
         "accel_bias_removed_mps2": ba.to_array(),
@@ -330,15 +354,23 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     drop(f);
     dir.commit()?;
 
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
     say!(
-        "{} ({}): {} samples from {} s to {} s, {} updates of {} sub-samples",
+        "{} ({}): {} samples from {} s to {} s, {} updates of {} sub-sample{} ({}){}",
         a.imu.display(),
         format.name(),
         used,
         start.t,
         fin.t,
         updates,
-        a.subsamples
+        a.subsamples,
+        plural(a.subsamples),
+        variant.name(),
+        if short > 0 {
+            format!(", the last of {short} sub-sample{}", plural(short))
+        } else {
+            String::new()
+        }
     );
     if a.truth.is_some() {
         say!(

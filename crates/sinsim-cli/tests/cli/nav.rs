@@ -396,3 +396,75 @@ fn nav_runs_the_real_laser_gyro_log_from_its_header() {
     assert_eq!(summary["updates"], 92_359);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Samples that do not fill a last update are navigated as a shorter one (and said so), not dropped:
+/// 7 s at 500 Hz with 3 sub-samples leaves one sample over. `--variant` selects one-plus-previous, which
+/// needs one sub-sample.
+#[test]
+fn nav_navigates_the_last_samples_and_takes_the_variant() {
+    let dir = tmp("navlast");
+    let (imu, truth) = ideal_car(&dir, 24.002);
+    let out = dir.join("nav");
+    let o = sinsim_ok(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+        "--subsamples",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // 24.002 s at 500 Hz: 12 001 samples = 4 000 updates of 3 and one of 1.
+    let summary = summary_json(&out);
+    assert_eq!(summary["updates"], 4001);
+    assert_eq!(summary["last_update_subsamples"], 1);
+    assert!((summary["end_s"].as_f64().unwrap() - 24.002).abs() < 1e-9);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("4001 updates of 3 sub-samples (multi), the last of 1 sub-sample"),
+        "{stdout}"
+    );
+    let last = summary["at_times"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    assert!(
+        (last["t_s"].as_f64().unwrap() - 24.002).abs() < 1e-9,
+        "{last}"
+    );
+    assert!(last["pos_horizontal_m"].as_f64().unwrap() < 1e-4, "{last}");
+    // One-plus-previous with one sub-sample closes too; with two it is refused.
+    sinsim_ok(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+        "--subsamples",
+        "1",
+        "--variant",
+        "one-plus-previous",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(summary_json(&out)["variant"], "one-plus-previous");
+    let o = sinsim(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--variant",
+        "one-plus-previous",
+        "--init",
+        "34,108,400,0,15,0,0,0,0",
+        "--out",
+        dir.join("refused").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("needs --subsamples 1 (it is 2)"));
+    assert!(!dir.join("refused").exists());
+    fs::remove_dir_all(&dir).unwrap();
+}

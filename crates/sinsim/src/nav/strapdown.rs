@@ -74,6 +74,8 @@ pub struct Strapdown {
     /// recomputed from scratch every `LOCAL_REFRESH` updates.
     carried: Option<(f64, f64, f64)>,
     updates: u64,
+    /// Kahan compensation of (φ, λ, h): the low-order bits lost in the last additions.
+    pos_comp: [f64; 3],
 }
 
 /// Updates between exact recomputations of the carried Earth quantities.
@@ -167,6 +169,7 @@ impl Strapdown {
             prev_sample: None,
             carried: None,
             updates: 0,
+            pos_comp: [0.0; 3],
         }
     }
 
@@ -195,8 +198,13 @@ impl Strapdown {
 
     /// One update from exactly `config.subsamples` consecutive IMU samples.
     pub fn update(&mut self, samples: &[ImuIncrement]) {
-        let n = self.config.subsamples;
-        assert_eq!(samples.len(), n, "one update takes `subsamples` samples");
+        let n = samples.len();
+        // Fewer samples than `subsamples` only for the last update of a file, whose samples do not fill
+        // one: the coefficients for that many samples serve.
+        assert!(
+            (1..=self.config.subsamples).contains(&n),
+            "one update takes 1 to `subsamples` samples"
+        );
         // Fixed-size buffers: no allocation per update.
         let mut dth_buf = [Vector3::zeros(); coefficients::MAX_SUBSAMPLES];
         let mut dvs_buf = [Vector3::zeros(); coefficients::MAX_SUBSAMPLES];
@@ -312,11 +320,23 @@ impl Strapdown {
         let dlat = rate[0] * t_step;
         let (s1, c1) = offset_sin_cos(sm, cm, dlat - dlat_mid);
         self.carried = Some((s1, c1, inv_m));
+        // Compensated (Kahan) summation: the small step added to the large coordinate would otherwise lose
+        // its low-order bits, and the rounding would walk the latitude by ~1e-10 m per update.
+        let mut pos = [s0.lat, s0.lon, s0.height];
+        for (c, d) in [dlat, rate[1] * t_step, rate[2] * t_step]
+            .into_iter()
+            .enumerate()
+        {
+            let y = d - self.pos_comp[c];
+            let sum = pos[c] + y;
+            self.pos_comp[c] = (sum - pos[c]) - y;
+            pos[c] = sum;
+        }
         self.state = NavState {
             t: samples[n - 1].t,
-            lat: s0.lat + dlat,
-            lon: s0.lon + rate[1] * t_step,
-            height: s0.height + rate[2] * t_step,
+            lat: pos[0],
+            lon: pos[1],
+            height: pos[2],
             vel: v_new,
             q,
         };
