@@ -6,7 +6,9 @@ use std::path::Path;
 
 pub fn check(path: &Path) -> Result<(), Failure> {
     let scenario = load_scenario(Some(path))?;
-    let plan = scenario.plan()?;
+    // What `run` would refuse (the rate, a scenario shorter than one sample, a pole on the way), refused
+    // here too, naming the segment.
+    let plan = sinsim::sim::Simulation::new(&scenario).preflight()?;
     let rate = scenario.imu.rate_hz;
     let duration = plan.duration();
     crate::warn_jumps_inside_updates(&plan, rate, scenario.nav.config.subsamples);

@@ -26,25 +26,6 @@ use sinsim::scenario::Scenario;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// The built-in copy of `examples/paper.toml`, run when `sinsim run` gets no scenario.
-pub const PAPER_TOML: &str = include_str!("../../../examples/paper.toml");
-
-/// Built-in examples: (name, text).
-pub const EXAMPLES: [(&str, &str); 6] = [
-    ("paper", PAPER_TOML),
-    ("car", include_str!("../../../examples/car.toml")),
-    ("ship", include_str!("../../../examples/ship.toml")),
-    ("static", include_str!("../../../examples/static.toml")),
-    (
-        "aerobatic",
-        include_str!("../../../examples/aerobatic.toml"),
-    ),
-    (
-        "tactical",
-        include_str!("../../../examples/tactical-flight.toml"),
-    ),
-];
-
 #[derive(Parser)]
 #[command(
     name = "sinsim",
@@ -124,9 +105,10 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
-    /// Print a built-in example scenario (paper, car, ship, static, aerobatic) to standard output.
+    /// Print a built-in example scenario to standard output, or list them.
     Example {
-        /// Example name; without it, the list.
+        /// Example name (the file's name in examples/); without it, the list.
+        #[arg(value_parser = clap::builder::PossibleValuesParser::new(sinsim::examples::names()))]
         name: Option<String>,
     },
     /// Measure the speed of every stage and of the whole pipeline (medians of several runs).
@@ -194,7 +176,7 @@ pub fn warn_jumps_inside_updates(plan: &sinsim::MotionPlan, rate_hz: f64, subsam
 pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
     match path {
         None => Ok(Scenario::from_toml_str(
-            PAPER_TOML,
+            sinsim::examples::text("paper").expect("the paper example is built in"),
             "<built-in examples/paper.toml>",
         )?),
         Some(p) => {
@@ -269,17 +251,22 @@ fn main() -> ExitCode {
 fn example(name: Option<&str>) -> Result<(), Failure> {
     match name {
         None => {
-            for (n, text) in EXAMPLES {
+            let width = sinsim::examples::names()
+                .iter()
+                .map(|n| n.len())
+                .max()
+                .unwrap_or(0);
+            for (n, text) in sinsim::examples::ALL {
                 let s = Scenario::from_toml_str(text, n)?;
                 say!(
-                    "{n:8} {}",
+                    "{n:width$}  {}",
                     s.description.as_deref().unwrap_or(s.name.as_str())
                 );
             }
             Ok(())
         }
-        Some(n) => match EXAMPLES.iter().find(|(k, _)| *k == n) {
-            Some((_, text)) => {
+        Some(n) => match sinsim::examples::text(n) {
+            Some(text) => {
                 use std::io::Write as _;
                 std::io::stdout()
                     .write_all(text.as_bytes())
@@ -288,7 +275,7 @@ fn example(name: Option<&str>) -> Result<(), Failure> {
             }
             None => Err(Failure::Input(format!(
                 "no built-in example `{n}`; available: {}",
-                EXAMPLES.map(|(k, _)| k).join(", ")
+                sinsim::examples::names().join(", ")
             ))),
         },
     }

@@ -3,7 +3,7 @@
 //! `DIR/validation/`. `sinsim validate --out docs` regenerates the committed `docs/validation.md`.
 
 use crate::covariance::{analyse, names, sigma_panels};
-use crate::{load_scenario, Failure, EXAMPLES};
+use crate::{load_scenario, Failure};
 use sinsim::nav::{NavConfig, VelocityRotation};
 use sinsim::report::files::StagedDir;
 use sinsim::report::plot::{figure, Panel};
@@ -21,8 +21,9 @@ use std::time::Instant;
 /// The options of `sinsim validate`.
 #[derive(clap::Args)]
 pub struct ValidateArgs {
-    /// Output directory: `validation.md` there, figures in its `validation/` folder.
-    #[arg(long, short, default_value = "validation")]
+    /// Output directory: `validation.md` there, figures in its `validation/` folder (the layout of
+    /// `docs/`; default the current directory).
+    #[arg(long, short, default_value = ".")]
     pub out: PathBuf,
     /// Monte Carlo runs for the comparison with the covariance analysis (≥ 2).
     #[arg(long, default_value_t = 200)]
@@ -226,17 +227,12 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
          | example | duration | rate | horizontal | vertical | \\|δv\\| | \\|φ\\| |\n\
          | --- | --- | --- | --- | --- | --- | --- |"
     );
-    let mut examples: Vec<(String, Scenario)> = EXAMPLES
+    // The 24-hour example takes most of a minute: not in a quick report.
+    let examples: Vec<(String, Scenario)> = sinsim::examples::ALL
         .iter()
+        .filter(|(n, _)| !(a.quick && *n == "ship-24h"))
         .map(|(n, text)| Ok((n.to_string(), Scenario::from_toml_str(text, n)?)))
         .collect::<Result<_, Failure>>()?;
-    if !a.quick {
-        let text = include_str!("../../../examples/ship-24h.toml");
-        examples.push((
-            "ship-24h".into(),
-            Scenario::from_toml_str(text, "ship-24h")?,
-        ));
-    }
     for (name, s) in &examples {
         say!("validate: closure of {name}");
         let c = run_closure(s, s.imu.rate_hz, None)?;

@@ -48,6 +48,7 @@
 pub mod analysis;
 pub mod attitude;
 pub mod earth;
+pub mod examples;
 pub mod frames;
 pub mod imu;
 pub mod io;

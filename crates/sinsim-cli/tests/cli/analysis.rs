@@ -196,7 +196,7 @@ fn validate_writes_the_report() {
         "## 3. The velocity algorithm under classical sculling",
         "## 4. Inertial error dynamics with closed forms",
         "## 5. Monte Carlo against the linear covariance analysis",
-        "| `tactical` |",
+        "| `tactical-flight` |",
         "Earth-rate coupling, Up gyro bias",
     ] {
         assert!(md.contains(section), "missing {section}");

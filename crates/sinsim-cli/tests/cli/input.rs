@@ -154,8 +154,29 @@ fn failure_mid_run_leaves_nothing_half_written() {
     let o = sinsim(&["run", &path, "--out", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("reaches latitude 89.99"), "{err}");
+    assert!(
+        err.contains("segment 1: the trajectory reaches latitude 89.99"),
+        "{err}"
+    );
     assert!(!out.exists(), "output directory left behind");
+    // `check` refuses it too, before anything runs (at the first of its 1 Hz samples past the limit).
+    let c = sinsim(&["check", &path]);
+    assert_eq!(c.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&c.stderr)
+        .contains("segment 1: the trajectory reaches latitude 89.99"));
+    // So is a scenario shorter than one sample interval.
+    let short = write(
+        &dir,
+        "[initial]\nlat_deg = 10\nlon_deg = 0\n[imu]\nrate_hz = 100\n[[segment]]\nkind = \"static\"\nduration_s = 0.005\n",
+    );
+    for cmd in ["run", "check"] {
+        let o = sinsim(
+            &[cmd, &short, "--out", out.to_str().unwrap()][..if cmd == "run" { 4 } else { 2 }],
+        );
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert!(String::from_utf8_lossy(&o.stderr)
+            .contains("lasts 0.005 s, shorter than one IMU sample interval (1/100 s)"));
+    }
     // An existing directory keeps its earlier files and gets no partial ones.
     fs::create_dir_all(&out).unwrap();
     fs::write(out.join("truth.csv"), "old").unwrap();

@@ -340,10 +340,8 @@ pub fn covariance(
     let mut updates = 0u64;
     let mut updates_in_step = 0u64;
     for sample in gen {
-        let sample = sample.map_err(|error| SimError::Trajectory {
-            origin: scenario.origin.clone(),
-            error,
-        })?;
+        let sample =
+            sample.map_err(|e| crate::sim::trajectory_error(&scenario.origin, &plan, e))?;
         let (imu, truth) = (&sample.imu, &sample.truth);
         let dt = imu.dt;
         let c = *truth.attitude.to_dcm().matrix();

@@ -88,6 +88,8 @@ pub enum SimError {
     Trajectory {
         /// Where the scenario came from.
         origin: String,
+        /// The 1-based segment being flown when it happened.
+        segment: usize,
         /// What happened.
         error: TrajectoryError,
     },
@@ -109,7 +111,11 @@ impl fmt::Display for SimError {
                 f,
                 "{origin}: the scenario lasts {duration_s} s, shorter than one IMU sample interval (1/{rate_hz} s)"
             ),
-            SimError::Trajectory { origin, error } => write!(f, "{origin}: {error}"),
+            SimError::Trajectory {
+                origin,
+                segment,
+                error,
+            } => write!(f, "{origin}: segment {segment}: {error}"),
         }
     }
 }
@@ -119,6 +125,20 @@ impl std::error::Error for SimError {}
 impl From<ScenarioError> for SimError {
     fn from(e: ScenarioError) -> Self {
         SimError::Scenario(e)
+    }
+}
+
+/// A generator error with the segment being flown.
+pub(crate) fn trajectory_error(
+    origin: &str,
+    plan: &MotionPlan,
+    error: TrajectoryError,
+) -> SimError {
+    let TrajectoryError::NearPole { t, .. } = error;
+    SimError::Trajectory {
+        origin: origin.to_string(),
+        segment: plan.phases[plan.phase_index(t)].segment + 1,
+        error,
     }
 }
 
@@ -160,6 +180,22 @@ impl<'a> Simulation<'a> {
     pub fn ideal_imu(mut self, ideal: bool) -> Self {
         self.ideal = ideal;
         self
+    }
+
+    /// Everything [`Simulation::run`] would refuse, found without running at the IMU rate: the rate, a
+    /// scenario shorter than one sample, and a trajectory that reaches a pole (flown at 1 Hz, which
+    /// gives the same truth as any rate: the generator's truth does not depend on its rate).
+    pub fn preflight(&self) -> Result<MotionPlan, SimError> {
+        let run = self.run()?;
+        let plan = run.plan;
+        // About 1 Hz, with the last sample at the end of the run.
+        let d = plan.duration();
+        for sample in TruthGenerator::new(&plan, d.ceil().max(1.0) / d) {
+            if let Err(e) = sample {
+                return Err(trajectory_error(&self.scenario.origin, &plan, e));
+            }
+        }
+        Ok(plan)
     }
 
     /// Plans the motion and starts the stream.
@@ -281,12 +317,7 @@ impl Iterator for Run {
     fn next(&mut self) -> Option<Self::Item> {
         let sample = match self.generator.next()? {
             Ok(s) => s,
-            Err(error) => {
-                return Some(Err(SimError::Trajectory {
-                    origin: self.origin.clone(),
-                    error,
-                }))
-            }
+            Err(error) => return Some(Err(trajectory_error(&self.origin, &self.plan, error))),
         };
         let measured = self.injector.apply(&sample.imu);
         self.buffer.push(measured);
