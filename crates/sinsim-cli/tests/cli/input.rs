@@ -16,7 +16,10 @@ fn bad_inputs_exit_2_with_location_and_rule() {
     bad(
         "key",
         &BASE.replace("roll_s = 1.0", "roll_s = 1.0\nbank_deg = 20"),
-        &[":18:1:", "unknown field `bank_deg`", "expected one of"],
+        &[
+            ":18:1: segment 2:",
+            "key `bank_deg` does not apply to a `turn` segment; its keys are: kind, label, direction",
+        ],
     );
     bad(
         "missing",
@@ -26,7 +29,7 @@ fn bad_inputs_exit_2_with_location_and_rule() {
     bad(
         "type",
         &BASE.replace("duration_s = 3.0", "duration_s = \"3\""),
-        &[":16:", "invalid type: string \"3\", expected f64"],
+        &[":16:", "(turn) `duration_s` must be a number, not the string \"3\""],
     );
     bad(
         "negative",

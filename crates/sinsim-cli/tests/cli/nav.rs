@@ -26,7 +26,7 @@ fn nav_and_output_keys_through_the_cli() {
     bad(
         "nav-key",
         &with("[nav]\nsub_samples = 2\n"),
-        &["unknown field `sub_samples`"],
+        &["unknown key `sub_samples` in [nav]", "did you mean `subsamples`?"],
     );
     bad(
         "times",
@@ -36,7 +36,7 @@ fn nav_and_output_keys_through_the_cli() {
     bad(
         "initial-error",
         &with("[nav.initial_error]\nvelocity_mps = [0.1, 0.2]\n"),
-        &["invalid length 2, expected an array of length 3"],
+        &["`velocity_mps` has 2 values; it needs 3 numbers in [ … ]"],
     );
 }
 

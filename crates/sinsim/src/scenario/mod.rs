@@ -7,6 +7,7 @@
 //! same error type (a [`MotionError`] turned into a [`ScenarioError`]). Every error names the origin (file), the line, the segment number where there is one,
 //! and what is allowed. The keys are documented in `docs/scenario.md`.
 
+mod explain;
 mod output;
 mod parse;
 mod raw;

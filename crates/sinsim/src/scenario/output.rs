@@ -37,8 +37,13 @@ impl Named for OutputFormat {
 impl OutputFormat {
     /// The format named `name`, or an error message listing the allowed names.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::from_name(name)
-            .ok_or_else(|| format!("format `{name}` is unknown; allowed: {}", Self::allowed()))
+        Self::from_name(name).ok_or_else(|| {
+            format!(
+                "format `{}` is unknown; allowed: {}",
+                super::explain::shown(name),
+                Self::allowed()
+            )
+        })
     }
 }
 

@@ -1,6 +1,7 @@
 //! Parsing and validating a scenario's TOML text: every key, type, range and combination is checked,
 //! and every error names the origin, the line, the segment and what is allowed.
 
+use super::explain::{shown, suggestion};
 use super::raw::{RawNav, RawScenario, RawSegment};
 use super::{
     ImuSettings, MotionSettings, OutputFile, OutputFormat, OutputSettings, Scenario, ScenarioError,
@@ -38,7 +39,7 @@ pub(super) fn header_line(text: &str, name: &str) -> Option<usize> {
 }
 
 /// Converts a byte offset into a 1-based (line, column).
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(super) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text[..offset];
     let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
@@ -93,22 +94,11 @@ impl Scenario {
     /// Parses and validates a scenario from TOML text. `origin` names the text in messages (usually the
     /// file path).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
-                Some(s) => {
-                    let (l, c) = line_col(text, s.start);
-                    (Some(l), Some(c))
-                }
-                None => (None, None),
-            };
-            ScenarioError {
-                origin: origin.to_string(),
-                line,
-                column,
-                segment: None,
-                message: e.message().trim().replace('\n', "; "),
-            }
-        })?;
+        if let Some(e) = super::explain::cr_only(text, origin) {
+            return Err(e);
+        }
+        let raw: RawScenario =
+            toml::from_str(text).map_err(|e| super::explain::explain(&e, text, origin))?;
         Self::from_raw(raw, text, origin)
     }
 
@@ -234,9 +224,10 @@ impl Scenario {
                             line_of(p.span().start),
                             None,
                             format!(
-                                "unknown IMU preset `{}`; allowed: {}",
-                                p.get_ref(),
-                                Preset::allowed()
+                                "unknown IMU preset `{}`; allowed: {}{}",
+                                shown(p.get_ref()),
+                                Preset::allowed(),
+                                suggestion(p.get_ref(), &Preset::names())
                             ),
                         )
                     })?,
@@ -357,8 +348,10 @@ impl Scenario {
                                     l,
                                     None,
                                     format!(
-                                        "[output] `files` names `{n}`; allowed: {}",
-                                        OutputFile::allowed()
+                                        "[output] `files` names `{}`; allowed: {}{}",
+                                        shown(n),
+                                        OutputFile::allowed(),
+                                        suggestion(n, &OutputFile::names())
                                     ),
                                 )
                             })
@@ -413,8 +406,10 @@ fn parse_segment(
             line,
             seg,
             format!(
-                "unknown kind `{kind}`; allowed kinds: {}",
-                SegmentKind::allowed()
+                "unknown kind `{}`; allowed kinds: {}{}",
+                shown(&kind),
+                SegmentKind::allowed(),
+                suggestion(&kind, &SegmentKind::names())
             ),
         ));
     };
@@ -529,7 +524,9 @@ fn parse_segment(
                         line,
                         seg,
                         format!(
-                            "`direction` = \"{other}\" is not allowed; use \"left\" or \"right\""
+                            "`direction` = \"{}\" is not allowed; use {}",
+                            shown(other),
+                            TurnDirection::choices()
                         ),
                     ))
                 }
@@ -634,7 +631,8 @@ impl RawNav {
                 None => Ok(default),
                 Some(v) => T::from_name(v).ok_or_else(|| {
                     format!(
-                        "[nav] `{key}` = \"{v}\" is not allowed; use {}",
+                        "[nav] `{key}` = \"{}\" is not allowed; use {}",
+                        super::explain::shown(v),
                         T::choices()
                     )
                 }),

@@ -83,13 +83,46 @@ fn errors_name_line_segment_and_rule() {
     assert_eq!(e.line, Some(23));
     assert!(e.message.contains("unknown kind `loop`") && e.message.contains("climb"));
 
+    // A key of no kind: the segment, its kind, only that kind's keys.
     let e = err(&GOOD.replace("roll_s = 3", "roll_s = 3\nbank = 4"));
     assert_eq!(e.line, Some(23));
-    assert!(e.message.contains("unknown field `bank`"), "{e}");
-
+    assert_eq!(e.segment, Some(3));
+    assert!(
+        e.message.contains("key `bank` does not apply to a `turn` segment; its keys are: kind, label, direction, angle_deg, duration_s, roll_s"),
+        "{e}"
+    );
+    // A misspelt key: the nearest one.
+    let e = err(&GOOD.replace("roll_s = 3", "rol_s = 3"));
+    assert!(e.message.ends_with("did you mean `roll_s`?"), "{e}");
+    // Types in user words, with the key.
     let e = err(&GOOD.replace("angle_deg = 90", "angle_deg = \"90\""));
-    assert!(e.message.contains("invalid type"), "{e}");
     assert_eq!(e.line, Some(20));
+    assert_eq!(e.segment, Some(3));
+    assert!(
+        e.message
+            .contains("(turn) `angle_deg` must be a number, not the string \"90\""),
+        "{e}"
+    );
+    assert!(!e.message.contains("f64"), "{e}");
+    let e = err(&GOOD.replace("euler_rate_dps = [1, 0, -2]", "euler_rate_dps = [1, 0]"));
+    assert!(
+        e.message
+            .contains("`euler_rate_dps` has 2 values; it needs 3 numbers"),
+        "{e}"
+    );
+    // A long user string is cut.
+    let e = err(&GOOD.replace(
+        "kind = \"custom\"",
+        &format!("kind = \"{}\"", "z".repeat(500)),
+    ));
+    assert!(e.to_string().len() < 250, "{e}");
+    assert!(e.message.contains("zzzz…"), "{e}");
+    // Lines ending in a lone CR.
+    let e = err(&GOOD.replace('\n', "\r"));
+    assert!(e.message.contains("carriage return alone"), "{e}");
+    // A misspelt kind: the nearest one.
+    let e = err(&GOOD.replace("kind = \"custom\"", "kind = \"custon\""));
+    assert!(e.message.ends_with("did you mean `custom`?"), "{e}");
 
     let e = err(&GOOD.replace("lat_deg = 34.0", "lat_deg = 90.0"));
     assert!(e.message.contains("-90 < lat_deg < 90"), "{e}");
@@ -213,7 +246,11 @@ fn sub_tables_without_their_parent_table() {
         "x.toml",
     )
     .unwrap_err();
-    assert!(e.message.contains("unknown field `speed`"), "{e}");
+    assert!(
+        e.message
+            .contains("unknown key `speed` in [nav.initial_error]; allowed: attitude_arcsec"),
+        "{e}"
+    );
     assert_eq!(header_line(text, "nav"), Some(6));
     assert_eq!(header_line(text, "imu"), Some(4));
 }
