@@ -176,31 +176,62 @@ impl FigureSeries {
             dir,
             "errors",
             format!("{name}: navigation errors (navigation − truth)"),
-            vec![
-                panel(
-                    "Attitude",
-                    "time [s]",
-                    "error [°]",
-                    xyz(self.att, ["pitch", "roll", "yaw"]),
-                    true,
-                ),
-                panel(
-                    "Velocity",
-                    "time [s]",
-                    "error [m/s]",
-                    xyz(self.vel, ["East", "North", "Up"]),
-                    true,
-                ),
-                panel(
-                    "Position",
-                    "time [s]",
-                    "error [m]",
-                    xyz(self.pos, ["East", "North", "Up"]),
-                    true,
-                ),
-            ],
+            {
+                // The vertical channel apart: a free one grows to kilometres and would flatten the
+                // horizontal curves beside it.
+                let [pitch, roll, yaw] = self.att;
+                let [ve, vn, vu] = self.vel;
+                let [pe, pn, pu] = self.pos;
+                let named = |v: Vec<(&str, Vec<(f64, f64)>)>| {
+                    v.into_iter().map(|(n, s)| (n.to_string(), s)).collect()
+                };
+                vec![
+                    panel(
+                        "Attitude: pitch and roll",
+                        "time [s]",
+                        "error [°]",
+                        named(vec![("pitch", pitch), ("roll", roll)]),
+                        true,
+                    ),
+                    panel(
+                        "Attitude: yaw",
+                        "time [s]",
+                        "error [°]",
+                        named(vec![("yaw", yaw)]),
+                        true,
+                    ),
+                    panel(
+                        "Velocity: East and North",
+                        "time [s]",
+                        "error [m/s]",
+                        named(vec![("East", ve), ("North", vn)]),
+                        true,
+                    ),
+                    panel(
+                        "Velocity: Up",
+                        "time [s]",
+                        "error [m/s]",
+                        named(vec![("Up", vu)]),
+                        true,
+                    ),
+                    panel(
+                        "Position: East and North",
+                        "time [s]",
+                        "error [m]",
+                        named(vec![("East", pe), ("North", pn)]),
+                        true,
+                    ),
+                    panel(
+                        "Position: Up",
+                        "time [s]",
+                        "error [m]",
+                        named(vec![("Up", pu)]),
+                        true,
+                    ),
+                ]
+            },
             3,
-            (1500, 1200),
+            (1600, 1200),
         )?;
         Ok(written)
     }

@@ -140,7 +140,14 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if lo > hi {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-12 * hi.abs().max(1e-30));
+    let size = lo.abs().max(hi.abs());
+    // A series constant to rounding (a height held at 380 m, an error that is exactly 0) gets an axis
+    // of ±1 % around it (±1 at zero), so that its ticks are distinct numbers.
+    if hi - lo <= 1e-9 * size {
+        let pad = if size > 0.0 { 0.01 * size } else { 1.0 };
+        return (lo - pad, hi + pad);
+    }
+    let pad = (hi - lo) * 0.05;
     (lo - pad, hi + pad)
 }
 
@@ -157,6 +164,11 @@ fn draw_panel<DB: DrawingBackend>(
     };
     let (mut x0, mut x1) = span(pts().map(|q| q.0));
     let (mut y0, mut y1) = span(pts().map(|q| q.1));
+    let legend = p.series.len() > 1 || !p.series.first().is_some_and(|s| s.0.is_empty());
+    if legend && !p.equal_axes {
+        // Headroom above the curves for the legend in the upper left, so it covers none of them.
+        y1 += 0.08 * (y1 - y0) * (p.series.len() as f64 + 1.0);
+    }
     if p.equal_axes {
         let (w, h) = area.dim_in_pixel();
         let (dx, dy) = (x1 - x0, y1 - y0);
@@ -221,7 +233,7 @@ fn draw_panel<DB: DrawingBackend>(
             .draw_series(p.dots.iter().map(|&q| Circle::new(q, 3, BLACK.filled())))
             .map_err(|e| err(&e))?;
     }
-    if p.series.len() > 1 || !p.series.first().is_some_and(|s| s.0.is_empty()) {
+    if legend {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)

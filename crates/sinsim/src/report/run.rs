@@ -95,13 +95,16 @@ pub fn write_run(
     // Thinning of the stored series: every n-th sample (the IMU files sum the increments over the
     // skipped samples, so they stay exact increment files at the lower rate) and every m-th update.
     // The error table and the final errors use every sample.
+    let sample_every = o.every(rate);
     let mut rec = Recorder::new(&run, &o.times_s)
-        .samples_every(o.every(rate))
+        .samples_every(sample_every)
         .updates_every(o.every(run.update_rate_hz()))
         .errors_at_rows(errors_w.is_some());
+    // The figures show what the files hold: with thinned series, the IMU rates of the thinned rows (the
+    // increments summed over each row's interval), not of single samples.
     let mut figures = options
         .figures
-        .then(|| FigureSeries::new(n, run.update_count(), &initial));
+        .then(|| FigureSeries::new(n / sample_every, run.update_count(), &initial));
     let turn_on = run.turn_on_biases();
     for step in run.by_ref() {
         let step = step?;
@@ -126,7 +129,9 @@ pub fn write_run(
             }
         }
         if let Some(f) = figures.as_mut() {
-            f.sample(&step.sample.truth, &step.measured);
+            if let Some((_, measured)) = &r.sample {
+                f.sample(&step.sample.truth, measured);
+            }
             if let Some(u) = &step.update {
                 if f.error_due() {
                     f.error(&r.error.unwrap_or_else(|| u.error()));
