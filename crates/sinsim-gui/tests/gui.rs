@@ -438,3 +438,56 @@ fn table_2_at_chosen_times() {
         .message()
         .contains("`times_s` = \"soon\" is not a number"));
 }
+
+/// Typing a whole value, one key per frame, into a field while the error banner above comes and goes
+/// (an emptied field is invalid, a full one valid again) keeps the focus in that field: "17.0" into
+/// *Steady turn* stays there (it used to put "7.0" into *Roll-in*), and "2,77" into *Table 2 times* too.
+#[test]
+fn typing_keeps_the_focus_while_the_error_banner_comes_and_goes() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("2. turn left 90°, 30 s").click();
+    h.run_steps(2);
+    let type_slowly = |h: &mut Harness<'static, SinsimApp>, label: &str, text: &str| {
+        h.get_by_label(label).click();
+        h.run_steps(1);
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.run_steps(1);
+        h.key_press(Key::Backspace);
+        h.run_steps(2);
+        for c in text.chars() {
+            h.event(egui::Event::Text(c.to_string()));
+            h.run_steps(2);
+        }
+    };
+    type_slowly(&mut h, "Steady turn", "17.0");
+    let app = h.state();
+    assert_eq!(app.draft.segments[1].values["duration_s"], "17.0");
+    assert_eq!(app.draft.segments[1].values["roll_s"], "3");
+    type_slowly(&mut h, "Table 2 times", "2,77");
+    assert_eq!(h.state().draft.times, "2,77");
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+}
+
+/// In live mode the keys fly the vehicle only while no text field has the focus: "w" typed into
+/// *Export to* is a letter of the path, not a throttle command; outside the field W throttles up.
+#[test]
+fn live_keys_do_not_fire_while_typing() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("Live").click();
+    h.run_steps(2);
+    h.get_by_label("Export to").click();
+    h.run_steps(1);
+    h.key_press(Key::W);
+    h.event(egui::Event::Text("w".into()));
+    h.run_steps(2);
+    assert_eq!(h.state().live.as_ref().unwrap().command, "Cruise");
+    assert_eq!(h.state().export_dir, "outw");
+    // Away from the field (Escape leaves it), W is the throttle again.
+    h.key_press(Key::Escape);
+    h.run_steps(1);
+    h.key_press(Key::W);
+    h.run_steps(1);
+    assert_eq!(h.state().live.as_ref().unwrap().command, "Throttle up");
+}

@@ -29,7 +29,10 @@ fn bad_inputs_exit_2_with_location_and_rule() {
     bad(
         "type",
         &BASE.replace("duration_s = 3.0", "duration_s = \"3\""),
-        &[":16:", "(turn) `duration_s` must be a number, not the string \"3\""],
+        &[
+            ":16:",
+            "(turn) `duration_s` must be a number, not the string \"3\"",
+        ],
     );
     bad(
         "negative",

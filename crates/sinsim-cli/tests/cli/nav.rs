@@ -26,7 +26,10 @@ fn nav_and_output_keys_through_the_cli() {
     bad(
         "nav-key",
         &with("[nav]\nsub_samples = 2\n"),
-        &["unknown key `sub_samples` in [nav]", "did you mean `subsamples`?"],
+        &[
+            "unknown key `sub_samples` in [nav]",
+            "did you mean `subsamples`?",
+        ],
     );
     bad(
         "times",

@@ -11,8 +11,14 @@ impl SinsimApp {
     /// The editor; returns whether anything changed.
     pub(super) fn editor(&mut self, ui: &mut egui::Ui) -> bool {
         let mut changed = false;
-        if let Some(e) = &self.error {
-            ui.colored_label(Color32::from_rgb(220, 50, 50), format!("Not valid: {e}"));
+        // The banner's line is always there, so the fields below do not move when it comes and goes.
+        match &self.error {
+            Some(e) => {
+                ui.colored_label(Color32::from_rgb(220, 50, 50), format!("Not valid: {e}"));
+            }
+            None => {
+                ui.weak("Valid scenario");
+            }
         }
         egui::CollapsingHeader::new("Scenario")
             .default_open(true)
@@ -56,7 +62,11 @@ impl SinsimApp {
                         let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
                         for (axis, t) in ["x", "y", "z"].iter().zip(texts.iter_mut()) {
                             let r = ui
-                                .add(egui::TextEdit::singleline(t).desired_width(50.0))
+                                .add(
+                                    egui::TextEdit::singleline(t)
+                                        .desired_width(50.0)
+                                        .id_salt(("sensor", triad, key, *axis)),
+                                )
                                 .labelled_by(l.id)
                                 .on_hover_text(format!("{label} {axis} [{unit}]"));
                             changed |= r.changed();

@@ -33,11 +33,13 @@ impl SinsimApp {
             return;
         };
         let mut stop = false;
+        // Keys fly the vehicle only when no text field has the focus ("w" typed into a path is a "w").
+        let keys = !ui.ctx().egui_wants_keyboard_input();
         ui.horizontal(|ui| {
             ui.label(RichText::new(format!("LIVE  t = {:.1} s", live.t)).strong());
             for (label, key) in COMMANDS {
                 let active = live.command == label;
-                let pressed = ui.input(|i| i.key_pressed(key));
+                let pressed = keys && ui.input(|i| i.key_pressed(key));
                 if ui
                     .selectable_label(active, format!("{label} ({key:?})"))
                     .clicked()

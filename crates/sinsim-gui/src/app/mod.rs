@@ -342,7 +342,13 @@ fn field(ui: &mut egui::Ui, label: &str, unit: &str, text: &mut String) -> bool 
     ui.horizontal(|ui| {
         let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
         c = ui
-            .add(egui::TextEdit::singleline(text).desired_width(110.0))
+            .add(
+                egui::TextEdit::singleline(text)
+                    .desired_width(110.0)
+                    // A fixed id, not one counted from the widgets above: the error banner coming and
+                    // going above would otherwise hand the focus to another field mid-typing.
+                    .id_salt(("field", label)),
+            )
             .labelled_by(l.id)
             .changed();
         ui.label(unit);
