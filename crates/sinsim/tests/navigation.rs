@@ -436,3 +436,19 @@ fn damped_vertical_channel_follows_its_closed_form() {
         assert_closed_form(&c, 2e-3);
     }
 }
+
+/// The signs of `[nav.initial_error]` as docs/scenario.md works them through: navigation minus truth,
+/// φ_U = +60″ makes the navigator's (counter-clockwise) yaw 60″ smaller.
+#[test]
+fn initial_error_signs_as_documented() {
+    let text = "[initial]\nlat_deg = 34\nlon_deg = 108\nspeed_mps = 10\n[nav.initial_error]\n\
+                attitude_arcsec = [0, 0, 60]\nposition_m = [0, 10, 0]\nvelocity_mps = [0.1, 0, 0]\n\
+                [[segment]]\nkind = \"uniform\"\nduration_s = 1\n";
+    let s = Scenario::from_toml_str(text, "signs").unwrap();
+    let e = Simulation::new(&s).run().unwrap().initial_error();
+    let arcsec = std::f64::consts::PI / 648_000.0;
+    assert!((e.attitude[2] + 60.0 * arcsec).abs() < 1e-12, "{:?}", e.attitude);
+    assert!((e.misalignment[2] - 60.0 * arcsec).abs() < 1e-12, "{:?}", e.misalignment);
+    assert!((e.position[1] - 10.0).abs() < 1e-6 && e.position[0].abs() < 1e-9);
+    assert!((e.velocity[0] - 0.1).abs() < 1e-12);
+}
