@@ -1,6 +1,7 @@
 //! `sinsim check`: validate a scenario and print its segment timeline.
 
 use crate::{load_scenario, Failure};
+use sinsim::imu::spec::{effective, Sensor};
 use sinsim::names::Named;
 use std::path::Path;
 
@@ -54,6 +55,28 @@ pub fn check(path: &Path) -> Result<(), Failure> {
             s.height.1,
             notes.join("; ")
         );
+    }
+    // The error model the run uses: the preset with the file's keys, as keys.
+    let model = &scenario.imu.errors;
+    if model.is_ideal() {
+        say!("IMU errors: none (ideal)");
+    } else {
+        say!(
+            "IMU errors: preset {} with the file's keys, in effect:",
+            scenario.imu.preset.name()
+        );
+        for sensor in [Sensor::Gyro, Sensor::Accel] {
+            let terms: Vec<String> = effective(model, sensor)
+                .into_iter()
+                .map(|(k, v)| {
+                    let v: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+                    format!("{k} = [{}]", v.join(", "))
+                })
+                .collect();
+            if !terms.is_empty() {
+                say!("  {} {}", sensor.section(), terms.join("; "));
+            }
+        }
     }
     say!("ok");
     Ok(())

@@ -447,8 +447,16 @@ fn initial_error_signs_as_documented() {
     let s = Scenario::from_toml_str(text, "signs").unwrap();
     let e = Simulation::new(&s).run().unwrap().initial_error();
     let arcsec = std::f64::consts::PI / 648_000.0;
-    assert!((e.attitude[2] + 60.0 * arcsec).abs() < 1e-12, "{:?}", e.attitude);
-    assert!((e.misalignment[2] - 60.0 * arcsec).abs() < 1e-12, "{:?}", e.misalignment);
+    assert!(
+        (e.attitude[2] + 60.0 * arcsec).abs() < 1e-12,
+        "{:?}",
+        e.attitude
+    );
+    assert!(
+        (e.misalignment[2] - 60.0 * arcsec).abs() < 1e-12,
+        "{:?}",
+        e.misalignment
+    );
     assert!((e.position[1] - 10.0).abs() < 1e-6 && e.position[0].abs() < 1e-9);
     assert!((e.velocity[0] - 0.1).abs() < 1e-12);
 }

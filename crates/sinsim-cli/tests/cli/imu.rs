@@ -131,3 +131,38 @@ fn allan_reads_the_real_data_sets() {
     assert!(z1 > 1.0 && z1 < 30.0, "gyro_z σ(1 s) = {z1} °/h");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The error model in effect (the preset with the file's keys) is shown by `check`, as keys, and written
+/// to `summary.json`: the paper preset's 0.1 °/√h ARW replaced by the file's 0.2.
+#[test]
+fn effective_sensor_terms_in_check_and_summary() {
+    let dir = tmp("effective");
+    let text = BASE.replace(
+        "rate_hz = 100.0",
+        "rate_hz = 100.0\npreset = \"paper\"\n[imu.gyro]\narw_dpsh = 0.2",
+    );
+    let path = write(&dir, &text);
+    let o = sinsim_ok(&["check", &path]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("IMU errors: preset paper with the file's keys, in effect:"),
+        "{out}"
+    );
+    assert!(
+        out.contains("[imu.gyro] bias_dph = [0.85, -0.5, 0.75]; arw_dpsh = [0.2, 0.2, 0.2]"),
+        "{out}"
+    );
+    assert!(out.contains("[imu.accel] bias_mg = [1, 0.8, 1.2]"), "{out}");
+    let run = dir.join("run");
+    sinsim_ok(&["run", &path, "--no-plots", "--out", run.to_str().unwrap()]);
+    let effective = &summary_json(&run)["imu_errors"]["effective"];
+    assert_eq!(
+        effective["gyro"]["arw_dpsh"],
+        serde_json::json!([0.2, 0.2, 0.2])
+    );
+    assert_eq!(
+        effective["accel"]["vrw_mg_psqrthz"],
+        serde_json::json!([0.1, 0.1, 0.1])
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}

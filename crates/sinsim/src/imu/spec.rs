@@ -273,3 +273,83 @@ pub fn apply(model: &mut ImuErrorModel, sensor: Sensor, table: &KeyTable) -> Res
     }
     Ok(())
 }
+
+/// The terms of `model` that `sensor` has, as the keys that would set them (each quantity under its
+/// first key, in that key's unit): what a run uses, preset and overrides together, written so that it can
+/// be pasted into a `[imu.gyro]` or `[imu.accel]` table, to 12 significant digits. Terms that are off
+/// (zero, or an infinite range) are left out.
+pub fn effective(model: &ImuErrorModel, sensor: Sensor) -> Vec<(&'static str, Vec<f64>)> {
+    let t: &TriadErrors = match sensor {
+        Sensor::Gyro => &model.gyro,
+        Sensor::Accel => &model.accel,
+    };
+    let mut out = Vec::new();
+    let mut seen = Vec::new();
+    for k in sensor.keys() {
+        if seen.contains(&k.1) {
+            continue;
+        }
+        seen.push(k.1);
+        let si: Vec<f64> = match k.1 {
+            Quantity::Bias => t.bias.to_vec(),
+            Quantity::TurnOn => t.turn_on_sigma.to_vec(),
+            Quantity::Scale => t.scale.to_vec(),
+            Quantity::Misalign => t.misalign.to_vec(),
+            Quantity::White => t.white.to_vec(),
+            Quantity::GmSigma => t.gm_sigma.to_vec(),
+            // The correlation time matters only with a bias instability.
+            Quantity::GmTau if t.gm_sigma.iter().all(|x| *x == 0.0) => continue,
+            Quantity::GmTau => t.gm_tau.to_vec(),
+            Quantity::RandomWalk => t.random_walk.to_vec(),
+            Quantity::Lsb => t.lsb.to_vec(),
+            Quantity::Range if t.range.iter().all(|x| x.is_infinite()) => continue,
+            Quantity::Range => t.range.to_vec(),
+            // Row by row, as the key reads nine values.
+            Quantity::GSensitivity => model.g_sensitivity.transpose().iter().copied().collect(),
+        };
+        if si.iter().all(|x| *x == 0.0) {
+            continue;
+        }
+        // To 12 significant digits: the unit conversions leave binary noise (500.00000000000006 ppm).
+        let round = |x: f64| format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+        out.push((k.0, si.iter().map(|x| round(x / k.2)).collect()));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::imu::presets::Preset;
+
+    /// The effective terms of a preset read back through `apply` give the same model.
+    #[test]
+    fn effective_terms_round_trip_through_the_keys() {
+        for preset in [Preset::Paper, Preset::Tactical, Preset::Consumer] {
+            let model = preset.model();
+            let mut back = ImuErrorModel::default();
+            for sensor in [Sensor::Gyro, Sensor::Accel] {
+                let table: KeyTable = effective(&model, sensor)
+                    .into_iter()
+                    .map(|(k, v)| {
+                        let arr = Value::Array(v.into_iter().map(Value::Float).collect());
+                        (k.to_string(), Spanned::new(0..0, arr))
+                    })
+                    .collect();
+                apply(&mut back, sensor, &table).unwrap();
+            }
+            let close = |a: &[f64], b: &[f64]| {
+                a.iter()
+                    .zip(b)
+                    .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(1e-30) || x == y)
+            };
+            assert!(close(&model.gyro.bias, &back.gyro.bias), "{preset:?}");
+            assert!(close(&model.gyro.white, &back.gyro.white), "{preset:?}");
+            assert!(
+                close(&model.accel.gm_sigma, &back.accel.gm_sigma),
+                "{preset:?}"
+            );
+            assert!(close(&model.accel.range, &back.accel.range), "{preset:?}");
+        }
+    }
+}

@@ -96,6 +96,22 @@ struct ImuErrorsJson {
     ideal: bool,
     turn_on_bias_gyro_dph: [f64; 3],
     turn_on_bias_accel_mg: [f64; 3],
+    /// The terms the run used (preset and overrides), as `[imu.gyro]` and `[imu.accel]` keys.
+    effective: serde_json::Value,
+}
+
+/// The effective error terms as `{"gyro": {key: values}, "accel": {...}}`.
+fn effective_json(model: &crate::imu::ImuErrorModel) -> serde_json::Value {
+    use crate::imu::spec::{effective, Sensor};
+    let table = |sensor| {
+        serde_json::Value::Object(
+            effective(model, sensor)
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+                .collect(),
+        )
+    };
+    serde_json::json!({ "gyro": table(Sensor::Gyro), "accel": table(Sensor::Accel) })
 }
 
 /// The whole of `summary.json`.
@@ -177,6 +193,7 @@ impl Summary {
                 ideal: s.imu.errors.is_ideal(),
                 turn_on_bias_gyro_dph: g.map(|x| x / DEG_PER_HOUR),
                 turn_on_bias_accel_mg: a.map(|x| x / MILLI_G),
+                effective: effective_json(&s.imu.errors),
             },
             files: i.files,
             timeline: i
