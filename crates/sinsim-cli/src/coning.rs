@@ -62,8 +62,12 @@ impl MotionArgs {
 
     fn describe(&self, what: &str, updates: u64, extra: &str) -> String {
         format!(
-            "{what} {}°, {} Hz, sampled at {} Hz, {} sub-samples{extra}, {updates} updates",
-            self.half_angle_deg, self.freq_hz, self.rate_hz, self.subsamples
+            "{what} {}°, {} Hz, sampled at {} Hz, {} sub-sample{}{extra}, {updates} updates",
+            self.half_angle_deg,
+            self.freq_hz,
+            self.rate_hz,
+            self.subsamples,
+            if self.subsamples == 1 { "" } else { "s" }
         )
     }
 }

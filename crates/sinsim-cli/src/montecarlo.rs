@@ -40,6 +40,9 @@ pub struct McArgs {
     /// Do not draw the figure.
     #[arg(long)]
     pub no_plots: bool,
+    /// The seed the runs' seeds derive from, instead of the scenario's.
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// The columns `t_s`, then `<name>_mean` and `<name>_std` for each of `names`.
@@ -77,7 +80,10 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
         )));
     }
     positive("stat-rate-hz", a.stat_rate_hz)?;
-    let scenario = load_scenario(a.scenario.as_deref())?;
+    let mut scenario = load_scenario(a.scenario.as_deref())?;
+    if let Some(seed) = a.seed {
+        scenario.seed = seed;
+    }
     scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let update_hz = rate / scenario.nav.config.subsamples as f64;

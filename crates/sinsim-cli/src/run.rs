@@ -93,9 +93,11 @@ fn print_table2(scenario: &Scenario, at: &[NavError], last: &NavError) -> Result
             format!("end {} s", last.t)
         )))
         .collect();
+    let n = scenario.nav.config.subsamples;
     say!(
-        "  navigation error (nav − truth), {} sub-samples, {} velocity rotation:",
-        scenario.nav.config.subsamples,
+        "  navigation error (nav − truth), {n} sub-sample{} per update ({}), {} velocity rotation:",
+        if n == 1 { "" } else { "s" },
+        sinsim::nav::Variant::of(&scenario.nav.config).name(),
         scenario.nav.config.velocity_rotation.name()
     );
     say!("  {:<24}{}", "time", head.join(""));
