@@ -4,7 +4,7 @@
 use crate::Failure;
 use anyhow::Context;
 use serde::Serialize;
-use sinsim::analysis::allan::{cluster_sizes, fit, overlapping_adev, AllanFit};
+use sinsim::analysis::allan::{at_rounding_level, cluster_sizes, fit, overlapping_adev, AllanFit};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_HOUR_PER_SQRT_HOUR, DEG_PER_SQRT_HOUR, MICRO_G};
 use sinsim::io::imu_file::{self, ImuFileFormat, ImuReader};
 use sinsim::records::ImuIncrement;
@@ -56,6 +56,9 @@ const CHANNELS: [&str; 6] = [
 
 #[derive(Serialize)]
 struct ChannelJson {
+    /// Why the terms are missing when none can be read from the data.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    not_identifiable: Option<String>,
     /// Gyros: ARW [°/√h]; accelerometers: VRW [m/s/√h].
     #[serde(skip_serializing_if = "Option::is_none")]
     random_walk_of_increments: Option<f64>,
@@ -104,6 +107,7 @@ fn channel_json(fit: &AllanFit, gyro: bool, adev1: Option<f64>) -> ChannelJson {
         (1.0 / 60.0, MICRO_G, ACCEL_DISPLAY, MICRO_G)
     };
     ChannelJson {
+        not_identifiable: None,
         random_walk_of_increments: fit.white.map(|w| w.0 / white_unit),
         noise_density: fit.white.map(|w| w.0 / density_unit),
         white_slope: fit.white.map(|w| w.1),
@@ -157,7 +161,35 @@ pub fn allan(path: &Path, out: &Path, format: Option<&str>) -> Result<(), Failur
             .collect();
         adev.push(overlapping_adev(&x, tau0, &ms));
     }
-    let fits: Vec<AllanFit> = adev.iter().map(|a| fit(&taus, a)).collect();
+    let mut fits: Vec<AllanFit> = adev.iter().map(|a| fit(&taus, a)).collect();
+    // A channel whose deviation is at the rounding level of its mean rate carries no sensor noise (ideal
+    // data): no term is read from it, and the output says so.
+    let mut rounding = [false; 6];
+    for c in 0..6 {
+        let mean = samples
+            .iter()
+            .map(|s| {
+                let v = if c < 3 {
+                    s.dtheta.to_array()[c]
+                } else {
+                    s.dvel.to_array()[c - 3]
+                };
+                v / s.dt
+            })
+            .sum::<f64>()
+            / n as f64;
+        if adev[c].first().is_none_or(|a| at_rounding_level(*a, mean)) {
+            rounding[c] = true;
+            fits[c] = AllanFit {
+                white: None,
+                bias_instability: None,
+                random_walk: None,
+            };
+        }
+    }
+    const ROUNDING_NOTE: &str =
+        "the deviation is at the rounding level of the mean rate (below 1e-9 of it): \
+                                 the data carry no sensor noise (an ideal IMU?)";
 
     let mut dir = StagedDir::create(out)?;
     let mut csv = CsvWriter::new(
@@ -186,7 +218,10 @@ pub fn allan(path: &Path, out: &Path, format: Option<&str>) -> Result<(), Failur
     };
     let mut channels = serde_json::Map::new();
     for c in 0..6 {
-        let j = channel_json(&fits[c], c < 3, at_1s(&adev[c]));
+        let mut j = channel_json(&fits[c], c < 3, at_1s(&adev[c]));
+        if rounding[c] {
+            j.not_identifiable = Some(ROUNDING_NOTE.into());
+        }
         channels.insert(
             CHANNELS[c].into(),
             serde_json::to_value(j).context("allan.json")?,
@@ -280,6 +315,10 @@ pub fn allan(path: &Path, out: &Path, format: Option<&str>) -> Result<(), Failur
         );
     }
     say!("  gyros: ARW °/√h, density °/h/√Hz, B °/h, K °/h/√h; accels: VRW m/s/√h, density µg/√Hz, B µg, K µg/√s");
+    say!("  —: not identifiable (no region of the slope it needs; for B, a minimum inside the τ range)");
+    for c in (0..6).filter(|c| rounding[*c]) {
+        say!("  {}: not identifiable: {ROUNDING_NOTE}", CHANNELS[c]);
+    }
     say!(
         "  wrote allan.csv, allan.json, allan.png in {}",
         out.display()

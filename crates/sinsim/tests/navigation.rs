@@ -264,7 +264,10 @@ euler_rate_dps = [0, 0, 20]
 /// damped loop does not overshoot it.
 #[test]
 fn damped_vertical_channel_stays_bounded() {
-    let base = include_str!("../../../examples/static.toml").replace("3600.0", "3000.0");
+    // The static example without its tactical IMU: the one deliberate bias alone.
+    let base = include_str!("../../../examples/static.toml")
+        .replace("3600.0", "3000.0")
+        .replace("preset = \"tactical\"", "preset = \"ideal\"");
     let with_bias = format!("{base}\n[imu.accel]\nbias_ug = [0, 0, 100]\n");
     let free = closure(&with_bias, false, None, None);
     let damped_text =
@@ -299,8 +302,9 @@ fn an_hour_at_200_hz_runs_in_bounded_memory() {
         eprintln!("skipped: no /proc/self/status");
         return;
     };
-    let text = include_str!("../../../examples/static.toml")
-        .replace("rate_hz = 100.0", "rate_hz = 200.0\npreset = \"tactical\"");
+    // The static example carries a tactical IMU already; the run here is at 200 Hz.
+    let text =
+        include_str!("../../../examples/static.toml").replace("rate_hz = 100.0", "rate_hz = 200.0");
     let s = Scenario::from_toml_str(&text, "hour").unwrap();
     let mut count = 0u64;
     for step in Simulation::new(&s).rate_hz(200.0).run().unwrap() {

@@ -59,7 +59,8 @@ pub struct AllanFit {
     /// `None` when no such region comes before the curve's minimum.
     pub white: Option<(f64, f64)>,
     /// Bias instability B = σ_min/√(2 ln 2/π) = σ_min/0.664 [rate], with the τ of the minimum; `None` when
-    /// the curve still falls at the longest τ (the value would only be an upper bound).
+    /// the curve still falls at the longest τ (the value would only be an upper bound) or rises from the
+    /// shortest (no flat bottom after a falling part: nothing in the data looks like a bias instability).
     pub bias_instability: Option<(f64, f64)>,
     /// Rate random walk K [rate/√s]: σ(τ) = K·√(τ/3) over the first run after the minimum whose slope is
     /// within ±0.15 of +½, weighted as for N; with its mean slope. `None` when there is none.
@@ -109,6 +110,17 @@ fn weighted(
     (num / den, slope / run.len() as f64)
 }
 
+/// The relative level below which an Allan deviation is the data's own rounding, not a sensor's noise:
+/// σ(τ₀) below 1e-9 of the mean rate (the quietest navigation-grade gyro is some 1e-4 of the Earth rate
+/// at 100 Hz; an ideal simulated IMU is 1e-12 of it).
+pub const ROUNDING_LEVEL: f64 = 1e-9;
+
+/// Whether a channel's deviation at the shortest τ is at the rounding level of its mean rate (so no noise
+/// term can be read from it).
+pub fn at_rounding_level(adev_tau0: f64, mean_rate: f64) -> bool {
+    adev_tau0 <= ROUNDING_LEVEL * mean_rate.abs()
+}
+
 /// Reads N, B and K off an Allan-deviation curve.
 pub fn fit(tau: &[f64], adev: &[f64]) -> AllanFit {
     let n = tau.len();
@@ -124,7 +136,7 @@ pub fn fit(tau: &[f64], adev: &[f64]) -> AllanFit {
     let white = first_run(&s, 0..imin.max(1), -0.5)
         .map(|r| weighted(r, tau, &s, |i| adev[i] * tau[i].sqrt()));
     let b_factor = (2.0 * std::f64::consts::LN_2 / std::f64::consts::PI).sqrt();
-    let bias_instability = (imin + 1 < n).then(|| (adev[imin] / b_factor, tau[imin]));
+    let bias_instability = (imin > 0 && imin + 1 < n).then(|| (adev[imin] / b_factor, tau[imin]));
     let random_walk = first_run(&s, imin..n, 0.5)
         .map(|r| weighted(r, tau, &s, |i| adev[i] * (3.0 / tau[i]).sqrt()));
     AllanFit {
