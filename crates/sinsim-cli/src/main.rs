@@ -19,6 +19,7 @@ mod imu;
 mod montecarlo;
 mod nav;
 mod run;
+mod table;
 mod validate;
 
 use clap::{Parser, Subcommand};

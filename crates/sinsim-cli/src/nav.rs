@@ -10,6 +10,7 @@ use sinsim::nav::coefficients::MAX_SUBSAMPLES;
 use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
 use sinsim::records::NavError;
 use sinsim::records::{NavState, TruthState};
+use sinsim::report::figures::FigureSeries;
 use sinsim::report::files::{CsvWriter, StagedDir};
 use sinsim::report::resources::peak_rss_bytes;
 use sinsim::report::rows::{error_json, error_row, truth_row, ERROR_COLUMNS, TRUTH_COLUMNS};
@@ -58,6 +59,9 @@ pub struct NavArgs {
     /// (C^ref_imu = exp([μ×])).
     #[arg(long, allow_hyphen_values = true)]
     pub mount: Option<String>,
+    /// Do not draw the figures (trajectory, imu, and errors with a reference; PNG and SVG).
+    #[arg(long)]
+    pub no_plots: bool,
     /// Times after the start [s] at which to print the errors.
     #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,30,50,100")]
     pub times: Vec<f64>,
@@ -273,6 +277,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     let mut at: Vec<Option<NavError>> = vec![None; a.times.len()];
     let mut last_error: Option<NavError> = None;
     let mut prev = *navigator.state();
+    let mut figures = (!a.no_plots).then(|| FigureSeries::streaming(&start));
     let mut chunk = Vec::with_capacity(a.subsamples);
     let (mut used, mut updates, mut short) = (0u64, 0u64, 0usize);
     let mut samples = samples.peekable();
@@ -285,6 +290,9 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         s.dtheta -= bg * s.dt;
         s.dvel -= ba * s.dt;
         used += 1;
+        if let Some(f) = figures.as_mut() {
+            f.sample(&prev.as_truth(), &s);
+        }
         chunk.push(s);
         // The samples at the end that do not fill an update are navigated as a shorter last update.
         if chunk.len() < a.subsamples && samples.peek().is_some() {
@@ -308,6 +316,11 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                     *slot = Some(e);
                 }
             }
+            if let Some(f) = figures.as_mut() {
+                if f.error_due() {
+                    f.error(&e);
+                }
+            }
             last_error = Some(e);
         }
         prev = cur;
@@ -324,12 +337,25 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         w.finish()?;
     }
     let fin = *navigator.state();
-    let mut at: Vec<NavError> = at.into_iter().flatten().collect();
+    let at_times: Vec<NavError> = at.into_iter().flatten().collect();
+    let mut at = at_times.clone();
     // And the last comparison, when it is not already there.
     if let Some(last) = last_error {
         if at.last().is_none_or(|e| e.t < last.t) {
             at.push(last);
         }
+    }
+    let mut files = vec!["nav.csv".to_string()];
+    if truth.is_some() {
+        files.push("errors.csv".into());
+    }
+    files.push("summary.json".into());
+    if let Some(f) = figures {
+        let name = a
+            .imu
+            .file_stem()
+            .map_or_else(|| "nav".into(), |n| n.to_string_lossy().into_owned());
+        files.extend(f.write(&mut dir, None, &name)?);
     }
     let summary = serde_json::json!({
         "imu": a.imu.display().to_string(),
@@ -372,40 +398,9 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
             String::new()
         }
     );
-    if a.truth.is_some() {
-        say!(
-            "  {:>8} {:>12} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
-            "t − t0 [s]",
-            "horiz. [m]",
-            "vE [m/s]",
-            "vN [m/s]",
-            "vU [m/s]",
-            "pitch [°]",
-            "roll [°]",
-            "yaw [°]"
-        );
-        for e in &at {
-            say!(
-                "  {:>10.2} {:>12.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
-                e.t - start.t,
-                e.horizontal,
-                e.velocity[0],
-                e.velocity[1],
-                e.velocity[2],
-                e.attitude[0].to_degrees(),
-                e.attitude[1].to_degrees(),
-                e.attitude[2].to_degrees()
-            );
-        }
+    if let Some(last) = &last_error {
+        crate::table::print_errors(&crate::table::algorithm(&config), &at_times, last, start.t)?;
     }
-    say!(
-        "  wrote nav.csv{}, summary.json in {}",
-        if a.truth.is_some() {
-            ", errors.csv"
-        } else {
-            ""
-        },
-        a.out.display()
-    );
+    say!("  wrote {} in {}", files.join(", "), a.out.display());
     Ok(())
 }

@@ -2,11 +2,9 @@
 
 use crate::{load_scenario, Failure};
 use sinsim::names::Named;
-use sinsim::records::NavError;
 use sinsim::report::rows::truth_row;
 use sinsim::report::{write_run, RunOptions};
-use sinsim::scenario::{OutputFormat, Scenario};
-use sinsim::sim::TABLE_ROWS;
+use sinsim::scenario::OutputFormat;
 use std::path::Path;
 
 /// Command-line settings that replace the scenario's own.
@@ -61,7 +59,12 @@ pub fn run(
         last.vel.norm(),
         fin[9]
     );
-    print_table2(&scenario, &r.summary.table.at, &r.summary.table.last)?;
+    crate::table::print_errors(
+        &crate::table::algorithm(&scenario.nav.config),
+        &r.summary.table.at,
+        &r.summary.table.last,
+        0.0,
+    )?;
     say!(
         "  IMU errors: preset {}{}, seed {}",
         scenario.imu.preset.name(),
@@ -78,39 +81,5 @@ pub fn run(
         r.dir.display(),
         r.wall_s
     );
-    Ok(())
-}
-
-/// Prints the navigation errors at the output times (the paper's Table 2) and at the end.
-fn print_table2(scenario: &Scenario, at: &[NavError], last: &NavError) -> Result<(), Failure> {
-    let mut cols: Vec<&NavError> = at.iter().collect();
-    cols.push(last);
-    let head: Vec<String> = at
-        .iter()
-        .map(|e| format!("{:>12}", format!("{} s", e.t)))
-        .chain(std::iter::once(format!(
-            "{:>14}",
-            format!("end {} s", last.t)
-        )))
-        .collect();
-    let n = scenario.nav.config.subsamples;
-    say!(
-        "  navigation error (nav − truth), {n} sub-sample{} per update ({}), {} velocity rotation:",
-        if n == 1 { "" } else { "s" },
-        sinsim::nav::Variant::of(&scenario.nav.config).name(),
-        scenario.nav.config.velocity_rotation.name()
-    );
-    say!("  {:<24}{}", "time", head.join(""));
-    for (label, f) in TABLE_ROWS {
-        let cells: Vec<String> = cols
-            .iter()
-            .enumerate()
-            .map(|(i, e)| {
-                let w = if i + 1 == cols.len() { 14 } else { 12 };
-                format!("{:>w$.3e}", f(e))
-            })
-            .collect();
-        say!("  {label:<24}{}", cells.join(""));
-    }
     Ok(())
 }

@@ -11,8 +11,18 @@ use crate::records::{Geodetic, ImuIncrement, NavError, TruthState};
 /// Points kept per series.
 const POINTS: u64 = 3000;
 
+/// Keeps every other point (the first, the third, …).
+fn halve(v: &mut Vec<(f64, f64)>) {
+    let mut i = 0;
+    v.retain(|_| {
+        i += 1;
+        i % 2 == 1
+    });
+}
+
 /// Collects decimated series during a run.
 pub struct FigureSeries {
+    adaptive: bool,
     every_sample: u64,
     every_update: u64,
     samples: u64,
@@ -30,9 +40,23 @@ pub struct FigureSeries {
 impl FigureSeries {
     /// A recorder for a run of `samples` IMU samples and `updates` navigation updates starting at `start`.
     pub fn new(samples: u64, updates: u64, start: &TruthState) -> Self {
+        Self::with_strides((samples / POINTS).max(1), (updates / POINTS).max(1), start)
+    }
+
+    /// A recorder for a stream of unknown length (an external file): it keeps every point until a series
+    /// holds twice [`POINTS`], then drops every other one and keeps every second from then on, so memory
+    /// stays bounded whatever the length.
+    pub fn streaming(start: &TruthState) -> Self {
+        let mut f = Self::with_strides(1, 1, start);
+        f.adaptive = true;
+        f
+    }
+
+    fn with_strides(every_sample: u64, every_update: u64, start: &TruthState) -> Self {
         Self {
-            every_sample: (samples / POINTS).max(1),
-            every_update: (updates / POINTS).max(1),
+            adaptive: false,
+            every_sample,
+            every_update,
             samples: 0,
             updates: 0,
             origin: start.position(),
@@ -62,6 +86,18 @@ impl FigureSeries {
                 self.gyro[a].push((imu.t, (w[a] / imu.dt).to_degrees()));
                 self.accel[a].push((imu.t, f[a] / imu.dt));
             }
+            if self.adaptive && self.height.len() as u64 >= 2 * POINTS {
+                for v in self
+                    .map
+                    .iter_mut()
+                    .chain([&mut self.height])
+                    .chain(&mut self.gyro)
+                    .chain(&mut self.accel)
+                {
+                    halve(v);
+                }
+                self.every_sample *= 2;
+            }
         }
         self.samples += 1;
     }
@@ -81,11 +117,32 @@ impl FigureSeries {
             self.vel[a].push((e.t, e.velocity[a]));
             self.pos[a].push((e.t, e.position[a]));
         }
+        if self.adaptive && self.att[0].len() as u64 >= 2 * POINTS {
+            for v in self
+                .att
+                .iter_mut()
+                .chain(&mut self.vel)
+                .chain(&mut self.pos)
+            {
+                halve(v);
+            }
+            self.every_update *= 2;
+        }
     }
 
-    /// Writes trajectory, imu and errors figures (PNG and SVG) into `dir`.
-    pub fn write(self, dir: &mut StagedDir, plan: &MotionPlan, name: &str) -> Result<Vec<String>> {
-        let boundaries: Vec<f64> = plan.segments.iter().skip(1).map(|s| s.t_start).collect();
+    /// Writes trajectory, imu and errors figures (PNG and SVG) into `dir`, with the segment boundaries of
+    /// `plan` marked (none for a navigation of external data), and the errors figure only when errors
+    /// were recorded.
+    pub fn write(
+        self,
+        dir: &mut StagedDir,
+        plan: Option<&MotionPlan>,
+        name: &str,
+    ) -> Result<Vec<String>> {
+        let boundaries: Vec<f64> = plan
+            .map(|p| p.segments.iter().skip(1).map(|s| s.t_start).collect())
+            .unwrap_or_default();
+        let with_errors = !self.att[0].is_empty();
         // Segment boundaries on the map: the recorded point nearest each boundary time.
         let dots: Vec<(f64, f64)> = boundaries
             .iter()
@@ -172,6 +229,9 @@ impl FigureSeries {
             2,
             (1500, 900),
         )?;
+        if !with_errors {
+            return Ok(written);
+        }
         out(
             dir,
             "errors",

@@ -158,7 +158,7 @@ pub fn write_run(
         .chain(std::iter::once("summary.json".to_string()))
         .collect();
     if let Some(f) = figures {
-        files.extend(f.write(&mut dir, &plan, &scenario.name)?);
+        files.extend(f.write(&mut dir, Some(&plan), &scenario.name)?);
     }
     let json = Summary::new(SummaryInputs {
         scenario,
