@@ -21,3 +21,60 @@ pub fn coning(n: usize) -> &'static [f64] {
 
 /// Largest supported number of sub-samples.
 pub const MAX_SUBSAMPLES: usize = 6;
+
+/// The antisymmetric coefficients A of the polynomial multi-sample algorithm for `n` sub-samples: the
+/// body rate and the specific force are taken as polynomials of degree n − 1 through the n increments,
+/// and the second-order terms integrated exactly for them, so that the coning term is
+/// β = Σ_{i<j} A_ij Δθ_i × Δθ_j and the sculling term Σ_{i,j} A_ij Δθ_i × Δv_j.
+///
+/// With unit sample interval, ω(t) = Σ_k a_k t^k on [0, n]: Δθ_i = Σ_k M_ik a_k with
+/// M_ik = (i^{k+1} − (i−1)^{k+1})/(k+1); the form Q(x, y) = ½∫X × y dt (X = ∫x) is Σ_kl P_kl x̂_k × ŷ_l with
+/// P_kl = ½ n^{k+l+2}/((k+1)(k+l+2)), i.e. G = M⁻ᵀ P M⁻¹ in the increments, and A = G − Gᵀ (the sample
+/// interval cancels). For n = 2 this is the classical 2/3.
+pub fn polynomial(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
+    use nalgebra::DMatrix;
+    let mut out = [[0.0; MAX_SUBSAMPLES]; MAX_SUBSAMPLES];
+    if !(2..=MAX_SUBSAMPLES).contains(&n) {
+        return out;
+    }
+    let m = DMatrix::from_fn(n, n, |i, k| {
+        let (i, k) = ((i + 1) as f64, k as i32);
+        (i.powi(k + 1) - (i - 1.0).powi(k + 1)) / (k + 1) as f64
+    });
+    let minv = m.try_inverse().expect("the moment matrix is invertible");
+    let nf = n as f64;
+    let p = DMatrix::from_fn(n, n, |k, l| {
+        let (k, l) = (k as i32, l as i32);
+        0.5 * nf.powi(k + l + 2) / (((k + 1) * (k + l + 2)) as f64)
+    });
+    let g = minv.transpose() * p * &minv;
+    for i in 0..n {
+        for j in 0..n {
+            out[i][j] = g[(i, j)] - g[(j, i)];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polynomial_coefficients_are_the_classical_ones_for_two_samples() {
+        let a = polynomial(2);
+        assert!((a[0][1] - 2.0 / 3.0).abs() < 1e-12, "{}", a[0][1]);
+        assert!((a[1][0] + 2.0 / 3.0).abs() < 1e-12);
+        // For ω = a + c·t² the exact second-order term is T⁴/12·a×c (T = 3 samples of unit length).
+        let a3 = polynomial(3);
+        let th = |i: f64| [1.0, (i.powi(3) - (i - 1.0).powi(3)) / 3.0]; // [a part, c part]
+        let mut beta = 0.0; // coefficient of a × c
+        for i in 0..3 {
+            for j in i + 1..3 {
+                let (x, y) = (th((i + 1) as f64), th((j + 1) as f64));
+                beta += a3[i][j] * (x[0] * y[1] - x[1] * y[0]);
+            }
+        }
+        assert!((beta - 81.0 / 12.0).abs() < 1e-9, "{beta}");
+    }
+}
