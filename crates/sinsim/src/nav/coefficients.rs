@@ -61,6 +61,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // i, j index the coefficient matrix and the samples alike
     fn polynomial_coefficients_are_the_classical_ones_for_two_samples() {
         let a = polynomial(2);
         assert!((a[0][1] - 2.0 / 3.0).abs() < 1e-12, "{}", a[0][1]);
