@@ -14,10 +14,11 @@ pub fn check(path: &Path) -> Result<(), Failure> {
     let duration = plan.duration();
     crate::warn_jumps_inside_updates(&plan, rate, scenario.nav.config.subsamples);
     say!(
-        "{}: \"{}\" — {} segments, {} s, {} samples at {} Hz, {:.3} km",
+        "{}: \"{}\" — {} segment{}, {} s, {} samples at {} Hz, {:.3} km",
         scenario.origin,
         scenario.name,
         plan.segments.len(),
+        if plan.segments.len() == 1 { "" } else { "s" },
         duration,
         sinsim::trajectory::TruthGenerator::new(&plan, rate).sample_count(),
         rate,

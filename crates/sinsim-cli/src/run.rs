@@ -39,10 +39,11 @@ pub fn run(
     let last = r.summary.last_truth;
     let fin = truth_row(&last);
     say!(
-        "{} ({}): {} segments, {} s, {} samples at {} Hz, {:.3} km travelled",
+        "{} ({}): {} segment{}, {} s, {} samples at {} Hz, {:.3} km travelled",
         scenario.name,
         scenario.origin,
         r.plan.segments.len(),
+        if r.plan.segments.len() == 1 { "" } else { "s" },
         last.t,
         r.summary.samples,
         r.rate_hz,
