@@ -6,7 +6,7 @@
 use crate::{load_scenario, Failure};
 use sinsim::imu::units::*;
 use sinsim::imu::{ErrorInjector, ImuErrorModel};
-use sinsim::nav::{NavConfig, Strapdown, VelocityRotation};
+use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
 use sinsim::records::{NavState, Sample};
 use sinsim::report::files::{CsvWriter, ParquetTable};
 use sinsim::report::rows::{imu_row, truth_row, IMU_COLUMNS, TRUTH_COLUMNS};
@@ -40,7 +40,7 @@ fn full_model() -> ImuErrorModel {
 const BLOCK: usize = 60 * 1024;
 
 /// The stages, in the order printed.
-const STAGES: [&str; 7] = [
+const STAGES: [&str; 8] = [
     "truth + ideal IMU generation",
     "CSV encoding of truth + ideal IMU",
     "Parquet encoding of truth + ideal IMU",
@@ -48,6 +48,7 @@ const STAGES: [&str; 7] = [
     "error injection, full model",
     "navigation, exact rotation",
     "navigation, second-order rotation",
+    "navigation, polynomial variant",
 ];
 
 fn timed(total: &mut Duration, f: impl FnOnce() -> Result<(), Failure>) -> Result<(), Failure> {
@@ -108,6 +109,13 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
         let mut all_terms = ErrorInjector::new(&full, scenario.seed);
         let mut nav_exact = Strapdown::new(start, nav_config(VelocityRotation::Exact));
         let mut nav_second = Strapdown::new(start, nav_config(VelocityRotation::SecondOrder));
+        let mut nav_poly = Strapdown::new(
+            start,
+            NavConfig {
+                variant: Variant::Polynomial,
+                ..nav_config(VelocityRotation::Exact)
+            },
+        );
         let mut generator = TruthGenerator::new(&plan, rate);
         let mut block: Vec<Sample> = Vec::with_capacity(BLOCK);
         let mut ideal = Vec::with_capacity(BLOCK);
@@ -143,7 +151,11 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
                     Ok(())
                 })?;
             }
-            for (k, nav) in [(5, &mut nav_exact), (6, &mut nav_second)] {
+            for (k, nav) in [
+                (5, &mut nav_exact),
+                (6, &mut nav_second),
+                (7, &mut nav_poly),
+            ] {
                 timed(&mut spent[k], || {
                     for chunk in ideal.chunks_exact(n_sub) {
                         nav.update(chunk);
@@ -157,7 +169,7 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             imu_pq.finish()?;
             Ok(())
         })?;
-        checksum += nav_exact.state().lat + nav_second.state().lat;
+        checksum += nav_exact.state().lat + nav_second.state().lat + nav_poly.state().lat;
         for k in 1..STAGES.len() {
             let count = if k >= 5 { n / n_sub as u64 } else { n };
             stage_rates[k].push(count as f64 / spent[k].as_secs_f64());

@@ -235,7 +235,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     }
     let config = NavConfig {
         subsamples: a.subsamples,
-        one_plus_previous: variant == Variant::OnePlusPrevious,
+        variant,
         velocity_rotation: if a.second_order {
             VelocityRotation::SecondOrder
         } else {

@@ -4,7 +4,7 @@
 
 use crate::covariance::{analyse, names, sigma_panels};
 use crate::{load_scenario, Failure};
-use sinsim::nav::{NavConfig, VelocityRotation};
+use sinsim::nav::{NavConfig, Variant, VelocityRotation};
 use sinsim::report::files::StagedDir;
 use sinsim::report::plot::{figure, Panel};
 use sinsim::scenario::Scenario;
@@ -253,11 +253,11 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     }
     let one = NavConfig {
         subsamples: 1,
-        one_plus_previous: false,
+        variant: Variant::Multi,
         ..exact
     };
     let one_prev = NavConfig {
-        one_plus_previous: true,
+        variant: Variant::OnePlusPrevious,
         ..one
     };
     let c_one = run_closure(&paper, 200.0, Some(one))?;
@@ -285,7 +285,7 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
                 format!("N = {n}"),
                 NavConfig {
                     subsamples: n,
-                    one_plus_previous: false,
+                    variant: Variant::Multi,
                     ..exact
                 },
             )

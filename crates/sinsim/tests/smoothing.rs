@@ -3,7 +3,7 @@
 //! navigator closes on ideal data at rates where instantaneous changes fall inside its updates.
 
 use sinsim::motion::MotionPlan;
-use sinsim::nav::{NavConfig, VelocityRotation};
+use sinsim::nav::{NavConfig, Variant, VelocityRotation};
 use sinsim::scenario::Scenario;
 use sinsim::validation::closure::closure;
 
@@ -203,7 +203,11 @@ fn close(s: &Scenario, rate: f64, n: usize, one_plus_previous: bool) -> f64 {
     let mut s = s.clone();
     s.nav.config = NavConfig {
         subsamples: n,
-        one_plus_previous,
+        variant: if one_plus_previous {
+            Variant::OnePlusPrevious
+        } else {
+            Variant::Multi
+        },
         velocity_rotation: VelocityRotation::Exact,
     };
     closure(&s, rate, true).unwrap().horizontal

@@ -56,6 +56,24 @@ pub fn polynomial(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
     out
 }
 
+/// M⁻¹ of [`polynomial`]'s moment matrix for `n` samples (unit interval): the coefficients a_k of the
+/// polynomial rate Σ a_k t^k whose integrals over the n intervals are the n increments, a = M⁻¹θ.
+pub fn moment_inverse(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
+    use nalgebra::DMatrix;
+    let m = DMatrix::from_fn(n, n, |i, k| {
+        let (i, k) = ((i + 1) as f64, k as i32);
+        (i.powi(k + 1) - (i - 1.0).powi(k + 1)) / (k + 1) as f64
+    });
+    let minv = m.try_inverse().expect("the moment matrix is invertible");
+    let mut out = [[0.0; MAX_SUBSAMPLES]; MAX_SUBSAMPLES];
+    for k in 0..n {
+        for i in 0..n {
+            out[k][i] = minv[(k, i)];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

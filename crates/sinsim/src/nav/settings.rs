@@ -54,23 +54,23 @@ pub enum Variant {
     Multi,
     /// One sample per update plus the previous sample's cross products (1/12).
     OnePlusPrevious,
+    /// The rate and force through the update's samples as polynomials, integrated along them: exact for
+    /// polynomial rates and forces of degree N − 1, however they turn (for manoeuvres; slower).
+    Polynomial,
 }
 
 impl Named for Variant {
     const ALL: &'static [(&'static str, Self)] = &[
         ("multi", Variant::Multi),
         ("one-plus-previous", Variant::OnePlusPrevious),
+        ("polynomial", Variant::Polynomial),
     ];
 }
 
 impl Variant {
     /// The variant of a navigator's settings.
     pub fn of(config: &NavConfig) -> Self {
-        if config.one_plus_previous {
-            Variant::OnePlusPrevious
-        } else {
-            Variant::Multi
-        }
+        config.variant
     }
 }
 

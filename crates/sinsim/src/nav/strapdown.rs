@@ -16,7 +16,8 @@
 //! bias the Coriolis term.
 
 use super::coefficients;
-use crate::attitude::rotation_vector_to_quaternion;
+use super::settings::Variant;
+use crate::attitude::{quaternion_to_rotation_vector, rotation_vector_to_quaternion};
 use crate::earth::{offset_sin_cos, Local};
 use crate::frames::{BodyVec, NavVec};
 use crate::names::Named;
@@ -37,8 +38,8 @@ pub enum VelocityRotation {
 pub struct NavConfig {
     /// IMU samples per update, 1…6.
     pub subsamples: usize,
-    /// With one sub-sample: add the coning and sculling terms from the previous sample (1/12 factor).
-    pub one_plus_previous: bool,
+    /// The coning and sculling algorithm.
+    pub variant: Variant,
     /// The velocity rotation term.
     pub velocity_rotation: VelocityRotation,
 }
@@ -54,7 +55,7 @@ impl Default for NavConfig {
     fn default() -> Self {
         Self {
             subsamples: 2,
-            one_plus_previous: false,
+            variant: Variant::Multi,
             velocity_rotation: VelocityRotation::Exact,
         }
     }
@@ -155,6 +156,68 @@ pub fn body_increments(
     (phi, nu + rot + scul)
 }
 
+/// The body increments of one update by the polynomial algorithm: the body rate and the specific force
+/// taken as the polynomials of degree N − 1 whose integrals over the N sample intervals are the N
+/// increments, and the attitude (q̇ = ½ q ⊗ ω) and the body-frame velocity increment (∫ C(t) f dt) integrated
+/// along them by classical Runge–Kutta, four steps per sample. Exact for rates and forces that are
+/// polynomials of degree N − 1 within the update (to the Runge–Kutta error, ~(ωh/4)⁵), whatever their
+/// direction; the coning-optimal cross-product coefficients are not, for N ≥ 3. Time is counted in samples
+/// (the increments fix the path, not its pace), so the sample interval drops out. Returns the rotation
+/// vector, the velocity increment over the update and the velocity increment over its first `j` samples.
+fn polynomial_increments(
+    dth: &[Vector3<f64>],
+    dvs: &[Vector3<f64>],
+    j: usize,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let n = dth.len();
+    let minv = coefficients::moment_inverse(n);
+    // Polynomial coefficients a_k (rate) and b_k (force): a_k = Σ_i M⁻¹_ki θ_i.
+    let mut a = [Vector3::zeros(); coefficients::MAX_SUBSAMPLES];
+    let mut b = [Vector3::zeros(); coefficients::MAX_SUBSAMPLES];
+    for k in 0..n {
+        for i in 0..n {
+            a[k] += dth[i] * minv[k][i];
+            b[k] += dvs[i] * minv[k][i];
+        }
+    }
+    let eval = |c: &[Vector3<f64>], s: f64| {
+        let mut v = Vector3::zeros();
+        for ck in c[..n].iter().rev() {
+            v = v * s + ck;
+        }
+        v
+    };
+    // State: the attitude of the body relative to its start, and the velocity increment in the start frame.
+    let deriv = |q: &UnitQuaternion<f64>, s: f64| {
+        let w = eval(&a, s);
+        let f = eval(&b, s);
+        let dq = q.into_inner() * nalgebra::Quaternion::from_imag(w) * 0.5;
+        (dq, q * f)
+    };
+    const STEPS_PER_SAMPLE: usize = 4;
+    let h = 1.0 / STEPS_PER_SAMPLE as f64;
+    let mut q = UnitQuaternion::identity();
+    let mut v = Vector3::zeros();
+    let mut v_j = Vector3::zeros();
+    for step in 0..n * STEPS_PER_SAMPLE {
+        let s = step as f64 * h;
+        let advance = |q: &UnitQuaternion<f64>, dq: nalgebra::Quaternion<f64>, k: f64| {
+            UnitQuaternion::new_unchecked(q.into_inner() + dq * k)
+        };
+        let (k1q, k1v) = deriv(&q, s);
+        let (k2q, k2v) = deriv(&advance(&q, k1q, 0.5 * h), s + 0.5 * h);
+        let (k3q, k3v) = deriv(&advance(&q, k2q, 0.5 * h), s + 0.5 * h);
+        let (k4q, k4v) = deriv(&advance(&q, k3q, h), s + h);
+        let dq = (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
+        q = UnitQuaternion::new_normalize(q.into_inner() + dq);
+        v += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
+        if step + 1 == j * STEPS_PER_SAMPLE {
+            v_j = v;
+        }
+    }
+    (quaternion_to_rotation_vector(&q), v, v_j)
+}
+
 impl Strapdown {
     /// A navigator starting from `initial` with `config`.
     pub fn new(initial: NavState, config: NavConfig) -> Self {
@@ -214,23 +277,26 @@ impl Strapdown {
         }
         let (dth, dvs) = (&dth_buf[..n], &dvs_buf[..n]);
         let t_step: f64 = samples.iter().map(|s| s.dt).sum();
-        let prev = if self.config.one_plus_previous {
+        let prev = if self.config.variant == Variant::OnePlusPrevious {
             self.prev_sample
         } else {
             None
         };
         let rotation = self.config.velocity_rotation;
-        let (phi, dv_b) = body_increments(dth, dvs, rotation, prev);
-        self.prev_sample = Some((dth[n - 1], dvs[n - 1]));
-        let dv_body = BodyVec::from_vector(dv_b);
         // The velocity after the first j = ⌊N/2⌋ samples (fraction s of the step), for a three-point
         // position quadrature; none with one sub-sample.
         let j = n / 2;
-        let partial = (j > 0).then(|| {
-            let (_, dv_j) = body_increments(&dth[..j], &dvs[..j], rotation, prev);
-            let t_j: f64 = samples[..j].iter().map(|s| s.dt).sum();
-            (BodyVec::from_vector(dv_j), t_j / t_step)
-        });
+        let t_j: f64 = samples[..j].iter().map(|s| s.dt).sum();
+        let (phi, dv_b, dv_j) = if self.config.variant == Variant::Polynomial {
+            polynomial_increments(dth, dvs, j)
+        } else {
+            let (phi, dv_b) = body_increments(dth, dvs, rotation, prev);
+            let dv_j = (j > 0).then(|| body_increments(&dth[..j], &dvs[..j], rotation, prev).1);
+            (phi, dv_b, dv_j.unwrap_or_default())
+        };
+        self.prev_sample = Some((dth[n - 1], dvs[n - 1]));
+        let dv_body = BodyVec::from_vector(dv_b);
+        let partial = (j > 0).then(|| (BodyVec::from_vector(dv_j), t_j / t_step));
 
         let s0 = self.state;
         let cnb0 = s0.cnb();

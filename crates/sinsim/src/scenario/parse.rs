@@ -638,15 +638,14 @@ impl RawNav {
                 }),
             }
         }
-        if named("variant", self.variant.as_deref(), Variant::Multi)? == Variant::OnePlusPrevious {
-            if s.config.subsamples != 1 {
-                return Err(format!(
-                    "[nav] `variant` = \"one-plus-previous\" needs `subsamples` = 1 (it is {})",
-                    s.config.subsamples
-                ));
-            }
-            s.config.one_plus_previous = true;
+        let variant = named("variant", self.variant.as_deref(), Variant::Multi)?;
+        if variant == Variant::OnePlusPrevious && s.config.subsamples != 1 {
+            return Err(format!(
+                "[nav] `variant` = \"one-plus-previous\" needs `subsamples` = 1 (it is {})",
+                s.config.subsamples
+            ));
         }
+        s.config.variant = variant;
         s.config.velocity_rotation = named(
             "velocity_rotation",
             self.velocity_rotation.as_deref(),
