@@ -42,8 +42,9 @@ pub struct NavArgs {
     /// IMU samples per update (1 to 6).
     #[arg(long, default_value_t = 2)]
     pub subsamples: usize,
-    /// The coning and sculling variant: multi (the N-sample coefficients) or one-plus-previous (with
-    /// --subsamples 1: the previous sample's 1/12 cross products).
+    /// The coning and sculling variant: multi (the N-sample coefficients), one-plus-previous (with
+    /// --subsamples 1: the previous sample's 1/12 cross products) or polynomial (integrated along the
+    /// polynomials through each update's samples; for manoeuvres).
     #[arg(long, default_value = "multi")]
     pub variant: String,
     /// Use the second-order velocity rotation term instead of the exact one.

@@ -291,6 +291,16 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
             )
         })
         .chain(std::iter::once(("1 + previous".to_string(), one_prev)))
+        .chain((2..=6usize).map(|n| {
+            (
+                format!("polynomial, N = {n}"),
+                NavConfig {
+                    subsamples: n,
+                    variant: Variant::Polynomial,
+                    ..exact
+                },
+            )
+        }))
         .collect();
     let mut smoothed = paper.clone();
     smoothed.motion.smoothing_s = 0.5;
@@ -328,14 +338,20 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     }
     let _ = writeln!(
         md,
-        "Smoothed, N = 2 and the one-plus-previous update close to well under 2 mm at every rate. Two \
-         limits remain, both the algorithms' own and not the motion's: the plain one-sample update (no \
-         coning or sculling term) errs at first order wherever the rates vary, and N ≥ 3 loses to N = 2 at \
-         the same IMU rate because its update is longer and its cross-product coefficients, optimal for \
-         classical coning, are not exact for rates that vary polynomially within an update (for \
-         ω = a + ct² the 3-sample coefficients 9/20, 27/20 give T⁴/10·a×c where the exact second-order term \
-         is T⁴/12·a×c). Its error falls as T⁴: at 500 Hz and above every N from 2 to 6 closes to a few \
-         tenths of a millimetre.\n"
+        "Smoothed, N = 2 and the one-plus-previous update close to well under 2 mm at every rate with the \
+         multi variant's coefficients; N ≥ 3 does not at low rates: its update is longer and its \
+         cross-product coefficients, optimal for classical coning, are not exact for rates that vary \
+         polynomially within an update (for ω = a + ct² the 3-sample coefficients 9/20, 27/20 give \
+         T⁴/10·a×c where the exact second-order term is T⁴/12·a×c); its error falls as T⁴. The **polynomial** \
+         variant (`[nav] variant = \"polynomial\"`) takes the rate and the specific force through an update's \
+         N increments as polynomials of degree N − 1 and integrates the attitude and the velocity along them \
+         (Runge–Kutta, four steps per sample): exact for polynomial motion of that degree whatever its \
+         direction, it closes smoothed motion to under half a millimetre with any N from 2 to 6 at \
+         every rate (test `the_polynomial_variant_closes_with_any_number_of_sub_samples`), at about a fifth of \
+         the multi variant's speed ([benchmarks.md](benchmarks.md)). On the instantaneous changes it is no \
+         cure: a jump inside an update is no polynomial. One sample per update (N = 1, no coning or sculling \
+         term) errs at first order wherever the rates vary; there the one-plus-previous update is the one to \
+         use.\n"
     );
 
     // 2. Coning and sculling.
