@@ -29,10 +29,14 @@ pub fn imu(
             .map_or("imu.csv".into(), |n| n.to_string_lossy())
     ));
     let mut count = 0u64;
+    let interrupt = crate::interrupt::Interrupt::install();
     let result = (|| -> anyhow::Result<()> {
         let f = File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
         let mut csv = CsvWriter::new(BufWriter::new(f), &IMU_COLUMNS)?;
         for s in reader {
+            if count.is_multiple_of(4096) && interrupt.pending() {
+                anyhow::bail!("interrupted");
+            }
             let s = s.map_err(|e| Bad(e.to_string()))?;
             csv.row(&imu_row(&inj.apply(&s)))?;
             count += 1;
@@ -43,6 +47,9 @@ pub fn imu(
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
+        if let Some(f) = interrupt.failure() {
+            return Err(f);
+        }
         return Err(match e.downcast::<Bad>() {
             Ok(Bad(m)) => Failure::Input(m),
             Err(e) => e.into(),

@@ -16,6 +16,7 @@ mod check;
 mod coning;
 mod covariance;
 mod imu;
+mod interrupt;
 mod montecarlo;
 mod nav;
 mod run;
@@ -128,6 +129,8 @@ pub enum Failure {
     Input(String),
     /// Anything else: exit code 1.
     Other(anyhow::Error),
+    /// Stopped by a signal (its name and the exit code, 130 or 143), after removing what it wrote.
+    Interrupted(&'static str, u8),
 }
 
 impl From<anyhow::Error> for Failure {
@@ -152,6 +155,7 @@ impl From<sinsim::report::ReportError> for Failure {
     fn from(e: sinsim::report::ReportError) -> Self {
         match e {
             sinsim::report::ReportError::Sim(e) => e.into(),
+            sinsim::report::ReportError::BadOutput(m) => Failure::Input(format!("--out {m}")),
             other => Failure::Other(anyhow::Error::new(other)),
         }
     }
@@ -181,6 +185,16 @@ pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure
             "<built-in examples/paper.toml>",
         )?),
         Some(p) => {
+            // Refused before reading: a file of gigabytes is no scenario.
+            if let Ok(m) = std::fs::metadata(p) {
+                if m.len() > sinsim::scenario::MAX_SCENARIO_BYTES as u64 {
+                    return Err(Failure::Input(format!(
+                        "{}: {}",
+                        p.display(),
+                        sinsim::scenario::too_large(m.len())
+                    )));
+                }
+            }
             let text = std::fs::read_to_string(p)
                 .map_err(|e| Failure::Input(format!("{}: cannot read: {e}", p.display())))?;
             Ok(Scenario::from_toml_str(&text, &p.display().to_string())?)
@@ -245,6 +259,10 @@ fn main() -> ExitCode {
         Err(Failure::Other(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(signal, code)) => {
+            eprintln!("interrupted by {signal}: stopped, and removed what this run had written");
+            ExitCode::from(code)
         }
     }
 }

@@ -282,7 +282,13 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     let mut chunk = Vec::with_capacity(a.subsamples);
     let (mut used, mut updates, mut short) = (0u64, 0u64, 0usize);
     let mut samples = samples.peekable();
+    let interrupt = crate::interrupt::Interrupt::install();
     while let Some(s) = samples.next() {
+        if used.is_multiple_of(4096) {
+            if let Some(f) = interrupt.failure() {
+                return Err(f); // the staged directory removes what was written
+            }
+        }
         let mut s = s.map_err(input)?;
         // Navigate from the initial time on.
         if s.t <= start.t + 1e-9 {

@@ -34,7 +34,11 @@ pub fn run(
         seed: overrides.seed,
         figures: plots,
     };
-    let r = write_run(&scenario, options, out, &mut |_, _| true)?;
+    let interrupt = crate::interrupt::Interrupt::install();
+    let r = match write_run(&scenario, options, out, &mut |_, _| !interrupt.pending()) {
+        Ok(r) => r,
+        Err(e) => return Err(interrupt.failure().unwrap_or_else(|| e.into())),
+    };
     crate::warn_jumps_inside_updates(&r.plan, r.rate_hz, scenario.nav.config.subsamples);
     let last = r.summary.last_truth;
     let fin = truth_row(&last);

@@ -230,3 +230,124 @@ fn imu_error_keys_through_the_cli() {
         &["[imu.gyro] `misalign_arcsec` has 3 values; allowed: a number or an array of 6 numbers"],
     );
 }
+
+/// SIGINT and SIGTERM stop a run that writes as it goes: exit 130 and 143, a line on stderr, and nothing
+/// left of this run — neither the partial files nor the directories it created for them.
+#[test]
+fn interrupts_stop_and_remove_the_partial_output() {
+    if !Path::new("/bin/kill").exists() && !Path::new("/usr/bin/kill").exists() {
+        eprintln!("skipped: no kill command");
+        return;
+    }
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = tmp(&format!("interrupt-{signal}"));
+        // Two hours at 1 kHz: seconds of work, so the signal comes mid-run.
+        let scen = write(
+            &dir,
+            "[initial]\nlat_deg = 30\nlon_deg = 100\nspeed_mps = 20\n[imu]\nrate_hz = 1000\n\
+             [[segment]]\nkind = \"uniform\"\nduration_s = 7200\n",
+        );
+        let out = dir.join("nest").join("out");
+        let child = Command::new(env!("CARGO_BIN_EXE_sinsim"))
+            .args(["run", &scen, "--no-plots", "--out", out.to_str().unwrap()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the run is writing its partial files.
+        let started = std::time::Instant::now();
+        while !out.join(".partial.truth.csv").exists() {
+            assert!(
+                started.elapsed().as_secs() < 20,
+                "the run did not start writing"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let sent = Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{signal}: {err}");
+        assert!(
+            err.contains(&format!("interrupted by SIG{signal}")),
+            "{err}"
+        );
+        assert!(
+            !dir.join("nest").exists(),
+            "{signal}: the directories it created are left"
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// Bad output paths and absurd work are bad arguments (exit 2, one line); a failing run removes every
+/// directory it created, not only the last; `--seed` is the seed the summary reports everywhere.
+#[test]
+fn bad_output_paths_work_ceilings_and_the_seed() {
+    let dir = tmp("outpaths");
+    let scen = write(&dir, BASE);
+    // An existing file, and /dev/null, where the output directory should be.
+    let file = dir.join("a-file");
+    fs::write(&file, "x").unwrap();
+    for out in [file.to_str().unwrap(), "/dev/null"] {
+        let o = sinsim(&["run", &scen, "--out", out]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{out}: {err}");
+        assert!(err.contains("exists and is not a directory"), "{err}");
+    }
+    assert_eq!(fs::read_to_string(&file).unwrap(), "x");
+    // A run that fails mid-way (the pole) removes nest/a/b/c and the parents it made.
+    let pole = write(
+        &tmp("outpaths-pole"),
+        "[initial]\nlat_deg = 89.98\nlon_deg = 0\nspeed_mps = 300\n[[segment]]\nkind = \"uniform\"\nduration_s = 60\n",
+    );
+    let nested = dir.join("nest/a/b/c");
+    let o = sinsim(&["run", &pole, "--out", nested.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.join("nest").exists());
+    // Work beyond any real use is refused before anything is written.
+    let endless = write(
+        &tmp("outpaths-endless"),
+        "[initial]\nlat_deg = 10\nlon_deg = 0\n[[segment]]\nkind = \"static\"\nduration_s = 1e308\n",
+    );
+    for cmd in ["check", "run"] {
+        let o = sinsim(
+            &[
+                cmd,
+                &endless,
+                "--out",
+                dir.join("endless").to_str().unwrap(),
+            ][..if cmd == "run" { 4 } else { 2 }],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+        assert!(err.contains("IMU samples; allowed: at most 1e10"), "{err}");
+    }
+    assert!(!dir.join("endless").exists());
+    // A scenario file too large to be one.
+    let big = dir.join("big.toml");
+    fs::write(&big, " ".repeat(17 << 20)).unwrap();
+    let o = sinsim(&["check", big.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("allowed: at most 16 MB"));
+    // --seed: one seed in the summary.
+    let out = dir.join("seeded");
+    sinsim_ok(&[
+        "run",
+        &scen,
+        "--seed",
+        "99",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = summary_json(&out);
+    assert_eq!(s["seed"], 99);
+    assert_eq!(s["imu_errors"]["seed"], 99);
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -118,30 +118,45 @@ pub fn monte_carlo(
     progress: &(dyn Fn() + Sync),
 ) -> Result<McStats, SimError> {
     assert!(runs >= 2 && every >= 1);
-    let blocks: Vec<u64> = (0..runs.div_ceil(BLOCK as u64)).collect();
+    let per_run = scenario.plan()?.duration() * rate_hz;
+    if runs as f64 * per_run > crate::sim::MAX_MONTE_CARLO_SAMPLES {
+        return Err(SimError::TooMuchWork {
+            origin: scenario.origin.clone(),
+            samples: runs as f64 * per_run,
+            allowed: crate::sim::MAX_MONTE_CARLO_SAMPLES,
+        });
+    }
+    // Blocks are run a wave at a time and merged in block order as each wave ends, so memory holds one
+    // wave's sums (not every block's to the end), and the result is the same whatever the thread count.
+    let n_blocks = runs.div_ceil(BLOCK as u64);
+    let wave = (4 * rayon::current_num_threads()).max(1) as u64;
     let mut times = Vec::new();
-    let partial: Vec<Result<(Vec<f64>, Sums), SimError>> = blocks
-        .par_iter()
-        .map(|&b| {
-            let mut sums: Option<Sums> = None;
-            let mut t = Vec::new();
-            for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
-                let (ti, series) = one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
-                let s = sums.get_or_insert_with(|| Sums::new(series.len()));
-                s.add_run(&series);
-                t = ti;
-                progress();
-            }
-            Ok((t, sums.expect("a block has at least one run")))
-        })
-        .collect();
     let mut total: Option<Sums> = None;
-    for r in partial {
-        let (t, s) = r?;
-        times = t;
-        match total.as_mut() {
-            None => total = Some(s),
-            Some(tot) => tot.merge(&s),
+    for first in (0..n_blocks).step_by(wave as usize) {
+        let blocks: Vec<u64> = (first..(first + wave).min(n_blocks)).collect();
+        let partial: Vec<Result<(Vec<f64>, Sums), SimError>> = blocks
+            .par_iter()
+            .map(|&b| {
+                let mut sums: Option<Sums> = None;
+                let mut t = Vec::new();
+                for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
+                    let (ti, series) =
+                        one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
+                    let s = sums.get_or_insert_with(|| Sums::new(series.len()));
+                    s.add_run(&series);
+                    t = ti;
+                    progress();
+                }
+                Ok((t, sums.expect("a block has at least one run")))
+            })
+            .collect();
+        for r in partial {
+            let (t, s) = r?;
+            times = t;
+            match total.as_mut() {
+                None => total = Some(s),
+                Some(tot) => tot.merge(&s),
+            }
         }
     }
     let tot = total.expect("at least one block");

@@ -19,21 +19,28 @@ use std::sync::Arc;
 /// created it), so a failed run leaves nothing half-written.
 pub struct StagedDir {
     dir: PathBuf,
-    created: bool,
+    /// The directories this run created (the output directory and any missing parents), innermost first.
+    created: Vec<PathBuf>,
     files: Vec<(PathBuf, PathBuf)>,
     committed: bool,
 }
 
 impl StagedDir {
-    /// Opens (creating if needed) the directory `dir`.
+    /// Opens (creating if needed, with its missing parents) the directory `dir`. A `dir` that exists and
+    /// is not a directory is a [`ReportError::BadOutput`].
     pub fn create(dir: &Path) -> Result<Self> {
         if dir.exists() && !dir.is_dir() {
-            return Err(ReportError::Write(format!(
-                "{}: exists and is not a directory",
+            return Err(ReportError::BadOutput(format!(
+                "{}: exists and is not a directory; allowed: a directory, or a path to create one at",
                 dir.display()
             )));
         }
-        let created = !dir.exists();
+        let mut created = Vec::new();
+        let mut d = Some(dir);
+        while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+            created.push(p.to_path_buf());
+            d = p.parent();
+        }
         fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output directory {}", dir.display()))?;
         Ok(Self {
@@ -84,8 +91,9 @@ impl Drop for StagedDir {
         for (tmp, _) in &self.files {
             let _ = fs::remove_file(tmp);
         }
-        if self.created {
-            let _ = fs::remove_dir(&self.dir);
+        // The directories it made, innermost first (each only if empty: nothing else is touched).
+        for d in &self.created {
+            let _ = fs::remove_dir(d);
         }
     }
 }
@@ -203,11 +211,14 @@ impl<W: Write + Send> ParquetTable<W> {
     }
 }
 
-/// A series file in the format the scenario asked for.
-pub enum TableWriter {
-    /// `.csv`.
+/// A series file in the format the scenario asked for; its errors name the file.
+pub struct TableWriter {
+    name: String,
+    inner: Table,
+}
+
+enum Table {
     Csv(CsvWriter<BufWriter<File>>),
-    /// `.parquet`.
     Parquet(Box<ParquetTable<BufWriter<File>>>),
 }
 
@@ -219,29 +230,44 @@ impl TableWriter {
         format: OutputFormat,
         columns: &[&str],
     ) -> Result<Self> {
-        let out = dir.file(&format!("{stem}.{}", format.name()))?;
-        Ok(match format {
-            OutputFormat::Csv => TableWriter::Csv(CsvWriter::new(out, columns)?),
+        let name = format!("{stem}.{}", format.name());
+        let out = dir.file(&name)?;
+        let path = dir.path(&name).display().to_string();
+        let inner = match format {
+            OutputFormat::Csv => Table::Csv(CsvWriter::new(out, columns).context(&path)?),
             OutputFormat::Parquet => {
-                TableWriter::Parquet(Box::new(ParquetTable::new(out, columns)?))
+                Table::Parquet(Box::new(ParquetTable::new(out, columns).context(&path)?))
             }
-        })
+        };
+        Ok(Self { name: path, inner })
     }
 
     /// Writes one row.
     #[inline]
     pub fn row(&mut self, values: &[f64]) -> Result<()> {
-        match self {
-            TableWriter::Csv(w) => w.row(values),
-            TableWriter::Parquet(w) => w.row(values),
-        }
+        let r = match &mut self.inner {
+            Table::Csv(w) => w.row(values),
+            Table::Parquet(w) => w.row(values),
+        };
+        r.map_err(|e| self.named(e))
     }
 
     /// Completes the file.
     pub fn finish(self) -> Result<()> {
-        match self {
-            TableWriter::Csv(w) => w.finish().map(drop),
-            TableWriter::Parquet(w) => w.finish(),
+        let r = match self.inner {
+            Table::Csv(w) => w.finish().map(drop),
+            Table::Parquet(w) => w.finish(),
+        };
+        r.map_err(|e| match e {
+            ReportError::Write(m) => ReportError::Write(format!("writing {}: {m}", self.name)),
+            other => other,
+        })
+    }
+
+    fn named(&self, e: ReportError) -> ReportError {
+        match e {
+            ReportError::Write(m) => ReportError::Write(format!("writing {}: {m}", self.name)),
+            other => other,
         }
     }
 }

@@ -24,6 +24,8 @@ pub enum ReportError {
     Cancelled,
     /// A file could not be written or drawn: which, and why.
     Write(String),
+    /// The output path cannot take the output (a file where a directory is needed): a bad argument.
+    BadOutput(String),
 }
 
 impl fmt::Display for ReportError {
@@ -31,7 +33,7 @@ impl fmt::Display for ReportError {
         match self {
             ReportError::Sim(e) => write!(f, "{e}"),
             ReportError::Cancelled => write!(f, "cancelled"),
-            ReportError::Write(m) => write!(f, "{m}"),
+            ReportError::Write(m) | ReportError::BadOutput(m) => write!(f, "{m}"),
         }
     }
 }

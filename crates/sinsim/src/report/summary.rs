@@ -172,7 +172,7 @@ impl Summary {
         Self {
             name: s.name.clone(),
             scenario: s.origin.clone(),
-            seed: s.seed,
+            seed: i.seed,
             duration_s: i.run.last_truth.t,
             samples: i.run.samples,
             segments: i.plan.segments.len(),

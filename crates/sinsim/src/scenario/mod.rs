@@ -15,7 +15,7 @@ mod raw;
 mod tests;
 
 pub use output::{OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
-pub use parse::MAX_RATE_HZ;
+pub use parse::{too_large, MAX_RATE_HZ, MAX_SCENARIO_BYTES};
 
 use crate::imu::presets::Preset;
 use crate::imu::ImuErrorModel;

@@ -21,6 +21,19 @@ use std::collections::BTreeMap;
 /// Keys every segment may carry.
 const COMMON_KEYS: [&str; 2] = ["kind", "label"];
 
+/// Largest scenario text [bytes] read: a scenario of 100 000 segments is about 5 MB, and the TOML reader
+/// needs some hundred times a file's size for a file of one huge array.
+pub const MAX_SCENARIO_BYTES: usize = 16 << 20;
+
+/// The message for a scenario of `bytes` bytes, over [`MAX_SCENARIO_BYTES`].
+pub fn too_large(bytes: u64) -> String {
+    format!(
+        "the file is {:.1} MB; allowed: at most {} MB (a scenario of 100 000 segments is about 5 MB)",
+        bytes as f64 / 1e6,
+        MAX_SCENARIO_BYTES >> 20
+    )
+}
+
 /// Largest IMU rate [Hz] a scenario or `--rate-hz` may ask for.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
 
@@ -94,6 +107,15 @@ impl Scenario {
     /// Parses and validates a scenario from TOML text. `origin` names the text in messages (usually the
     /// file path).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        if text.len() > MAX_SCENARIO_BYTES {
+            return Err(ScenarioError {
+                origin: origin.to_string(),
+                line: None,
+                column: None,
+                segment: None,
+                message: too_large(text.len() as u64),
+            });
+        }
         if let Some(e) = super::explain::cr_only(text, origin) {
             return Err(e);
         }
@@ -110,7 +132,18 @@ impl Scenario {
         origin: &str,
     ) -> Result<Self, ScenarioError> {
         let ctx = Ctx { origin };
-        let line_of = |start: usize| (!text.is_empty()).then(|| line_col(text, start).0);
+        // Line numbers by binary search in the newlines' offsets, found once: counting from the start for
+        // every segment made parsing quadratic (85 s for 100 000 segments).
+        let newlines: Vec<usize> = text
+            .bytes()
+            .enumerate()
+            .filter(|(_, b)| *b == b'\n')
+            .map(|(i, _)| i)
+            .collect();
+        let line_of = |start: usize| {
+            (!text.is_empty())
+                .then(|| newlines.partition_point(|&nl| nl < start.min(text.len())) + 1)
+        };
 
         let initial_sp = raw.initial.ok_or_else(|| {
             ctx.err(

@@ -35,6 +35,13 @@ use crate::scenario::{Scenario, ScenarioError, MAX_RATE_HZ};
 use crate::trajectory::{TrajectoryError, TruthGenerator};
 use std::fmt;
 
+/// The most IMU samples one run may take: about an hour of work at a few million samples per second (the
+/// 24-hour example at 1 kHz takes 8.6e7).
+pub const MAX_SAMPLES: f64 = 1e10;
+
+/// The most IMU samples a Monte Carlo may take over all its runs.
+pub const MAX_MONTE_CARLO_SAMPLES: f64 = 1e11;
+
 /// A navigation update: the solution and the truth at the same time.
 #[derive(Debug, Clone, Copy)]
 pub struct Update {
@@ -84,6 +91,15 @@ pub enum SimError {
         /// The rate [Hz].
         rate_hz: f64,
     },
+    /// The run would take more samples than one run may (a duration or rate far beyond any real use).
+    TooMuchWork {
+        /// Where the scenario came from.
+        origin: String,
+        /// The samples it would take.
+        samples: f64,
+        /// The most one run (or one Monte Carlo) may take.
+        allowed: f64,
+    },
     /// The trajectory left the region the generator can handle (near a pole).
     Trajectory {
         /// Where the scenario came from.
@@ -111,6 +127,22 @@ impl fmt::Display for SimError {
                 f,
                 "{origin}: the scenario lasts {duration_s} s, shorter than one IMU sample interval (1/{rate_hz} s)"
             ),
+            SimError::TooMuchWork {
+                origin,
+                samples,
+                allowed,
+            } => {
+                let n = if samples.is_finite() {
+                    format!("{samples:.3e}")
+                } else {
+                    "endlessly many".into()
+                };
+                write!(
+                    f,
+                    "{origin}: the run would take {n} IMU samples; allowed: at most {allowed:.0e} \
+                     (about an hour of work; shorten the scenario or lower the rate)"
+                )
+            }
             SimError::Trajectory {
                 origin,
                 segment,
@@ -209,6 +241,14 @@ impl<'a> Simulation<'a> {
             });
         }
         let plan = s.plan()?;
+        let samples = plan.duration() * r;
+        if !(samples <= MAX_SAMPLES) {
+            return Err(SimError::TooMuchWork {
+                origin: s.origin.clone(),
+                samples,
+                allowed: MAX_SAMPLES,
+            });
+        }
         let generator = TruthGenerator::new(&plan, r);
         if generator.sample_count() == 0 {
             return Err(SimError::TooShort {
