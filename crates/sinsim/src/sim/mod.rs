@@ -242,7 +242,7 @@ impl<'a> Simulation<'a> {
         }
         let plan = s.plan()?;
         let samples = plan.duration() * r;
-        if !(samples <= MAX_SAMPLES) {
+        if samples.is_nan() || samples > MAX_SAMPLES {
             return Err(SimError::TooMuchWork {
                 origin: s.origin.clone(),
                 samples,
