@@ -137,8 +137,13 @@ pub fn allan(path: &Path, out: &Path, format: Option<&str>) -> Result<(), Failur
             path.display()
         )));
     }
-    // The mean spacing is more exact than any single difference of rounded time stamps.
-    let tau0 = (samples[n - 1].t - samples[0].t) / (n - 1) as f64;
+    // The mean spacing is more exact than any single difference of rounded time stamps, but only when
+    // every interval is regular: one jump would stretch it (a 1e6 s jump once made 0.01 s into 38.7 s).
+    let tau0 = if irregular == 0 {
+        (samples[n - 1].t - samples[0].t) / (n - 1) as f64
+    } else {
+        tau0
+    };
     let ms = cluster_sizes(n, 10);
     if ms.len() < 3 {
         return Err(Failure::Input(format!(

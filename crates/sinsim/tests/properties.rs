@@ -99,9 +99,10 @@ fn read(text: &str, format: Option<ImuFileFormat>) -> Result<Vec<ImuIncrement>, 
         .map_err(|e| e.to_string())
 }
 
-/// Random increment rows: times with random steps, values of any size.
+/// Random increment rows: times with random steps (within the readers' gap limit of 100 times the first
+/// interval), values of any size.
 fn rows() -> impl Strategy<Value = Vec<(f64, [f64; 6])>> {
-    prop::collection::vec((1e-4f64..0.1, prop::array::uniform6(-1e3f64..1e3)), 2..60).prop_map(
+    prop::collection::vec((1e-3f64..0.05, prop::array::uniform6(-1e3f64..1e3)), 2..60).prop_map(
         |v| {
             let mut t = 0.0;
             v.into_iter()

@@ -28,7 +28,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
         line,
         message,
     };
-    let mut lines = text.lines().enumerate();
+    let mut lines = super::strip_bom(text).lines().enumerate();
     let header = lines
         .next()
         .ok_or_else(|| err(None, "empty file; expected a header row".into()))?
@@ -85,6 +85,12 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
             }
         }
         if let Some((t_prev, _)) = rows.last() {
+            if rows.len() >= 2 {
+                let first = rows[1].0 - rows[0].0;
+                if let Some(m) = super::gap(v[0], v[0] - t_prev, first) {
+                    return Err(err(Some(line_no), m));
+                }
+            }
             if v[0] <= *t_prev {
                 return Err(err(
                     Some(line_no),

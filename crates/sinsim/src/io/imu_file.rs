@@ -167,6 +167,8 @@ pub struct ImuReader<R: BufRead> {
     /// The second row's increment, given out after the first's.
     queued: Option<ImuIncrement>,
     prev_t: Option<f64>,
+    /// The second row's time minus the first's: the reference for gaps.
+    first_interval: Option<f64>,
     count: u64,
     done: bool,
     header_skipped: bool,
@@ -175,15 +177,7 @@ pub struct ImuReader<R: BufRead> {
 /// Lines read ahead to detect a format.
 const DETECT_LINES: usize = 40;
 
-fn numbers(line: &str) -> Result<Vec<f64>, String> {
-    line.split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|f| !f.is_empty())
-        .map(|w| {
-            w.parse::<f64>()
-                .map_err(|_| format!("`{w}` is not a number"))
-        })
-        .collect()
-}
+use super::finite_numbers as numbers;
 
 /// Opens `path` as an IMU file, in `format` or (when `None`) the one its content shows.
 pub fn open(
@@ -219,7 +213,13 @@ impl<R: BufRead> ImuReader<R> {
                     if n == 0 {
                         break;
                     }
-                    pending.push_back(s.trim_end_matches(['\n', '\r']).to_string());
+                    let l = s.trim_end_matches(['\n', '\r']);
+                    let l = if pending.is_empty() {
+                        super::strip_bom(l)
+                    } else {
+                        l
+                    };
+                    pending.push_back(l.to_string());
                 }
                 let head: Vec<String> = pending.iter().cloned().collect();
                 ImuFileFormat::detect(&head).ok_or_else(|| {
@@ -244,6 +244,7 @@ impl<R: BufRead> ImuReader<R> {
             first: None,
             queued: None,
             prev_t: None,
+            first_interval: None,
             count: 0,
             done: false,
             header_skipped: false,
@@ -281,6 +282,11 @@ impl<R: BufRead> ImuReader<R> {
     fn next_line(&mut self) -> Result<Option<(usize, String)>, ReadError> {
         self.line_no += 1;
         if let Some(l) = self.pending.pop_front() {
+            let l = if self.line_no == 1 {
+                super::strip_bom(&l).to_string()
+            } else {
+                l
+            };
             return Ok(Some((self.line_no, l)));
         }
         self.line.clear();
@@ -291,8 +297,13 @@ impl<R: BufRead> ImuReader<R> {
         if n == 0 {
             return Ok(None);
         }
-        let l = self.line.trim_end_matches(['\n', '\r']).to_string();
-        Ok(Some((self.line_no, l)))
+        let l = self.line.trim_end_matches(['\n', '\r']);
+        let l = if self.line_no == 1 {
+            super::strip_bom(l)
+        } else {
+            l
+        };
+        Ok(Some((self.line_no, l.to_string())))
     }
 
     fn csv_header(&mut self) -> Result<Rows, ReadError> {
@@ -414,13 +425,11 @@ impl<R: BufRead> ImuReader<R> {
                     }
                     let v = match numbers(t) {
                         Ok(v) => v,
-                        Err(_) if n == 1 && !self.header_skipped => {
+                        Err(_) if n == 1 && !self.header_skipped && super::is_header(t) => {
                             self.header_skipped = true;
                             continue; // a header
                         }
-                        Err(_) => {
-                            return Err(self.err(Some(n), format!("a field is not a number: `{t}`")))
-                        }
+                        Err(m) => return Err(self.err(Some(n), format!("{m}: `{t}`"))),
                     };
                     if v.len() < 7 {
                         let cols = if layout == ImuFileFormat::KfGins {
@@ -430,9 +439,6 @@ impl<R: BufRead> ImuReader<R> {
                         };
                         let m = format!("{} fields; a row has 7 ({cols})", v.len());
                         return Err(self.err(Some(n), m));
-                    }
-                    if v.iter().any(|x| !x.is_finite()) {
-                        return Err(self.err(Some(n), "a field is not a finite number".into()));
                     }
                     return Ok(Some(if layout == ImuFileFormat::KfGins {
                         (v[0], [v[2], v[1], -v[3], v[5], v[4], -v[6]])
@@ -507,6 +513,11 @@ impl<R: BufRead> ImuReader<R> {
             return Ok(None);
         };
         if let Some(p) = self.prev_t {
+            if let Some(first) = self.first_interval {
+                if let Some(m) = super::gap(t, t - p, first) {
+                    return Err(self.err(Some(self.line_no), m));
+                }
+            }
             if t <= p {
                 let m = format!("time {t} s does not increase (previous row {p} s)");
                 return Err(self.err(Some(self.line_no), m));
@@ -523,6 +534,7 @@ impl<R: BufRead> ImuReader<R> {
             (2, Some(t0)) => {
                 let (_, d0) = self.first.take().expect("the first row is held");
                 let spacing = t - t0;
+                self.first_interval = Some(spacing);
                 // A CSV that starts at its own spacing began at t = 0 (as sinsim's files do).
                 let first_dt = match self.format {
                     ImuFileFormat::Csv if (t0 - spacing).abs() <= 1e-6 * spacing => t0,

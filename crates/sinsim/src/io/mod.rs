@@ -47,3 +47,44 @@ fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
         }),
     }
 }
+
+/// The longest interval a reader takes, as a multiple of the file's first interval: a longer one is a gap
+/// (a logger's dropout, a wrong time column) that would be integrated as one huge step.
+pub const MAX_GAP_FACTOR: f64 = 100.0;
+
+/// The message for an interval of `dt` seconds ending at `t` after a first interval of `first`, when it
+/// is more than [`MAX_GAP_FACTOR`] times that.
+pub(crate) fn gap(t: f64, dt: f64, first: f64) -> Option<String> {
+    (dt > MAX_GAP_FACTOR * first).then(|| {
+        format!(
+            "a gap of {dt} s before t = {t} s, {:.0} times the first interval ({first} s); allowed: intervals up \
+             to {MAX_GAP_FACTOR} times the first (split the file at the gap)",
+            dt / first
+        )
+    })
+}
+
+/// `s` without a leading byte-order mark (editors on Windows write one; it is invisible in messages).
+pub(crate) fn strip_bom(s: &str) -> &str {
+    s.strip_prefix('\u{feff}').unwrap_or(s)
+}
+
+/// The numbers of a line of whitespace- or comma-separated fields, each finite, or what is wrong.
+pub(crate) fn finite_numbers(line: &str) -> Result<Vec<f64>, String> {
+    line.split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|f| !f.is_empty())
+        .map(|w| match w.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(format!("`{w}` is not a finite number")),
+            Err(_) => Err(format!("`{w}` is not a number")),
+        })
+        .collect()
+}
+
+/// Whether a first line is a header of names: none of its fields is a number. (A line with numbers and a
+/// typo is a bad row, not a header to skip.)
+pub(crate) fn is_header(line: &str) -> bool {
+    line.split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|f| !f.is_empty())
+        .all(|w| w.parse::<f64>().is_err())
+}

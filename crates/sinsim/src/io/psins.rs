@@ -29,14 +29,7 @@ pub struct PsinsLog {
     pub samples: Vec<ImuIncrement>,
 }
 
-fn numbers(line: &str) -> Result<Vec<f64>, String> {
-    line.split_whitespace()
-        .map(|w| {
-            w.parse::<f64>()
-                .map_err(|_| format!("`{w}` is not a number"))
-        })
-        .collect()
-}
+use super::finite_numbers as numbers;
 
 /// Parses a PSINS IMU log.
 pub fn parse(text: &str, origin: &str) -> Result<PsinsLog, ReadError> {
@@ -45,7 +38,7 @@ pub fn parse(text: &str, origin: &str) -> Result<PsinsLog, ReadError> {
         line,
         message,
     };
-    let mut rows = text
+    let mut rows = super::strip_bom(text)
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim_start().starts_with('%') && !l.trim().is_empty());

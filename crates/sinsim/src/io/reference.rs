@@ -64,6 +64,7 @@ pub struct ReferenceReader<R: BufRead> {
     line_no: usize,
     line: String,
     rows: u64,
+    prev_t: Option<f64>,
     done: bool,
 }
 
@@ -82,7 +83,10 @@ impl<R: BufRead> ReferenceReader<R> {
         if n == 0 {
             return Err(err(None, "empty file".into()));
         }
-        let names: Vec<&str> = header.trim_end().split(',').map(str::trim).collect();
+        let names: Vec<&str> = super::strip_bom(header.trim_end())
+            .split(',')
+            .map(str::trim)
+            .collect();
         let need = |cols: [&str; 10]| -> Option<[usize; 10]> {
             let mut ix = [0usize; 10];
             for (i, c) in cols.iter().enumerate() {
@@ -116,6 +120,7 @@ impl<R: BufRead> ReferenceReader<R> {
             line_no: 1,
             line: String::new(),
             rows: 0,
+            prev_t: None,
             done: false,
         })
     }
@@ -161,6 +166,25 @@ impl<R: BufRead> ReferenceReader<R> {
             }
             let deg = self.layout.degrees;
             let a = |x: f64| if deg { x.to_radians() } else { x };
+            let lat = a(v[1]);
+            if lat.abs() >= std::f64::consts::FRAC_PI_2 {
+                return Err(self.err(
+                    Some(self.line_no),
+                    format!(
+                        "latitude {}° out of range; allowed: -90 < latitude < 90",
+                        lat.to_degrees()
+                    ),
+                ));
+            }
+            if let Some(p) = self.prev_t {
+                if v[0] <= p {
+                    return Err(self.err(
+                        Some(self.line_no),
+                        format!("time {} s does not increase (previous row {p} s)", v[0]),
+                    ));
+                }
+            }
+            self.prev_t = Some(v[0]);
             self.rows += 1;
             return Ok(Some(TruthState {
                 t: v[0],

@@ -30,20 +30,15 @@ pub fn parse(text: &str, origin: &str, layout: Layout) -> Result<Vec<ImuIncremen
         message,
     };
     let mut rows: Vec<(usize, [f64; 7])> = Vec::new();
-    for (n, line) in text.lines().enumerate() {
+    for (n, line) in super::strip_bom(text).lines().enumerate() {
         let t = line.trim();
         if t.is_empty() || t.starts_with('%') || t.starts_with('#') {
             continue;
         }
-        let fields: Vec<&str> = t
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|f| !f.is_empty())
-            .collect();
-        let parsed: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-        let v = match parsed {
+        let v = match super::finite_numbers(t) {
             Ok(v) => v,
-            Err(_) if rows.is_empty() && n == 0 => continue, // a header
-            Err(_) => return Err(err(Some(n + 1), format!("a field is not a number: `{t}`"))),
+            Err(_) if rows.is_empty() && n == 0 && super::is_header(t) => continue, // a header
+            Err(m) => return Err(err(Some(n + 1), format!("{m}: `{t}`"))),
         };
         if v.len() < 7 {
             return Err(err(
@@ -58,14 +53,17 @@ pub fn parse(text: &str, origin: &str, layout: Layout) -> Result<Vec<ImuIncremen
                 ),
             ));
         }
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(err(Some(n + 1), "a field is not a finite number".into()));
-        }
         let r = match layout {
             Layout::PsinsWmVm => [v[6], v[0], v[1], v[2], v[3], v[4], v[5]],
             Layout::KfGins => [v[0], v[2], v[1], -v[3], v[5], v[4], -v[6]],
         };
         if let Some((_, p)) = rows.last() {
+            if rows.len() >= 2 {
+                let first = rows[1].1[0] - rows[0].1[0];
+                if let Some(m) = super::gap(r[0], r[0] - p[0], first) {
+                    return Err(err(Some(n + 1), m));
+                }
+            }
             if r[0] <= p[0] {
                 return Err(err(
                     Some(n + 1),

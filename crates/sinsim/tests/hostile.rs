@@ -1,0 +1,169 @@
+//! Hostile input for the readers: non-finite values, gaps, times that go back, out-of-range positions,
+//! byte-order marks, a typo in a first line — each refused with its line, or read as meant — and random
+//! mutations of valid files, on which the streaming reader and the whole-file parser never panic and agree.
+
+use proptest::prelude::*;
+use sinsim::io::imu_file::{ImuFileFormat, ImuReader};
+use sinsim::io::{imu_csv, psins, reference, text_imu};
+
+fn stream(text: &str, format: Option<ImuFileFormat>) -> Result<usize, String> {
+    ImuReader::new(text.as_bytes(), "f", format)
+        .map_err(|e| e.to_string())?
+        .collect::<Result<Vec<_>, _>>()
+        .map(|v| v.len())
+        .map_err(|e| e.to_string())
+}
+
+const LOG_HEAD: &str = "0 0 -90 0 0 0\n34 108 380 0 10 9.78\n0.1 0.1 0.1 125 125 125\n";
+
+#[test]
+fn non_finite_values_are_refused_with_their_line() {
+    for bad in ["nan 0 0 0 0 0", "0 inf 0 0 0 0", "0 0 1e400 0 0 0"] {
+        let log = format!("{LOG_HEAD}1 2 3 4 5 6\n{bad}\n");
+        let e = psins::parse(&log, "x.imu").unwrap_err();
+        assert_eq!(e.line, Some(5), "{e}");
+        assert!(e.message.contains("not a finite number"), "{e}");
+        let s = stream(&log, Some(ImuFileFormat::PsinsLog)).unwrap_err();
+        assert!(
+            s.starts_with("f:5:") && s.contains("not a finite number"),
+            "{s}"
+        );
+    }
+    // A header value too: t0 = nan.
+    let log = LOG_HEAD.replace("380 0 10", "380 nan 10") + "1 2 3 4 5 6\n";
+    assert!(psins::parse(&log, "x.imu")
+        .unwrap_err()
+        .message
+        .contains("`nan` is not a finite number"));
+    assert!(stream(&log, Some(ImuFileFormat::PsinsLog))
+        .unwrap_err()
+        .contains("not a finite number"));
+}
+
+#[test]
+fn gaps_and_times_that_go_back_are_refused() {
+    let head = imu_csv::COLUMNS.join(",");
+    let csv = format!(
+        "{head}\n0.01,0,0,0,0,0,0\n0.02,0,0,0,0,0,0\n0.03,0,0,0,0,0,0\n1000000,0,0,0,0,0,0\n"
+    );
+    let e = imu_csv::parse(&csv, "g.csv").unwrap_err();
+    assert_eq!(e.line, Some(5));
+    assert!(
+        e.message.contains("a gap of") && e.message.contains("100 times the first"),
+        "{e}"
+    );
+    assert!(stream(&csv, None).unwrap_err().starts_with("f:5: a gap of"));
+    let kf = "100.00 0 0 0 0 0 0\n100.01 0 0 0 0 0 0\n100.02 0 0 0 0 0 0\n500 0 0 0 0 0 0\n";
+    assert!(text_imu::parse(kf, "k", text_imu::Layout::KfGins)
+        .unwrap_err()
+        .message
+        .contains("a gap of"));
+    assert!(stream(kf, Some(ImuFileFormat::KfGins))
+        .unwrap_err()
+        .contains("a gap of"));
+}
+
+#[test]
+fn a_first_line_with_a_typo_is_an_error_not_a_header() {
+    // "1OO.00" (letter O): once silently dropped as a header, so three rows became two.
+    let kf = "1OO.00 0 0 0 0 0 0\n100.01 0 0 0 0 0 0\n100.02 0 0 0 0 0 0\n";
+    let e = text_imu::parse(kf, "k", text_imu::Layout::KfGins).unwrap_err();
+    assert_eq!(e.line, Some(1), "{e}");
+    assert!(stream(kf, Some(ImuFileFormat::KfGins))
+        .unwrap_err()
+        .starts_with("f:1:"));
+    // A real header is still skipped.
+    let with_header = format!("t wx wy wz vx vy vz\n{}", &kf[kf.find('\n').unwrap() + 1..]);
+    assert_eq!(
+        text_imu::parse(&with_header, "k", text_imu::Layout::KfGins)
+            .unwrap()
+            .len(),
+        2
+    );
+}
+
+#[test]
+fn byte_order_marks_are_read_as_meant() {
+    let csv = format!(
+        "\u{feff}{}\n0.01,1,2,3,4,5,6\n0.02,1,2,3,4,5,6\n",
+        imu_csv::COLUMNS.join(",")
+    );
+    assert_eq!(imu_csv::parse(&csv, "b.csv").unwrap().len(), 2);
+    assert_eq!(stream(&csv, None).unwrap(), 2);
+    let kf = "\u{feff}100.00 0 0 0 0 0 0\n100.01 0 0 0 0 0 0\n100.02 0 0 0 0 0 0\n";
+    assert_eq!(
+        text_imu::parse(kf, "k", text_imu::Layout::KfGins)
+            .unwrap()
+            .len(),
+        3
+    );
+    assert_eq!(stream(kf, Some(ImuFileFormat::KfGins)).unwrap(), 3);
+    let log = format!("\u{feff}% log\n{LOG_HEAD}1 2 3 4 5 6\n");
+    assert_eq!(psins::parse(&log, "x.imu").unwrap().samples.len(), 1);
+    let r = "\u{feff}t_s,lat_deg,lon_deg,h_m,vE_mps,vN_mps,vU_mps,pitch_deg,roll_deg,yaw_deg\n0,34,108,0,0,0,0,0,0,0\n";
+    assert_eq!(reference::parse(r, "r.csv").unwrap().len(), 1);
+}
+
+#[test]
+fn references_out_of_range_or_out_of_order_are_refused() {
+    let head = "t_s,lat_deg,lon_deg,h_m,vE_mps,vN_mps,vU_mps,pitch_deg,roll_deg,yaw_deg\n";
+    let e = reference::parse(&format!("{head}0,95,108,0,0,0,0,0,0,0\n"), "r.csv").unwrap_err();
+    assert_eq!(e.line, Some(2));
+    assert!(e.message.contains("allowed: -90 < latitude < 90"), "{e}");
+    let e = reference::parse(
+        &format!("{head}1,34,108,0,0,0,0,0,0,0\n0.5,34,108,0,0,0,0,0,0,0\n"),
+        "r.csv",
+    )
+    .unwrap_err();
+    assert_eq!(e.line, Some(3));
+    assert!(e.message.contains("does not increase"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Random byte edits of a valid IMU CSV and a valid count log: no panic, and the streaming reader
+    /// and the whole-file parser agree on whether the file is good and on what it holds.
+    #[test]
+    fn mutated_files_never_panic_and_both_readers_agree(
+        edits in prop::collection::vec((0usize..400, prop::sample::select(vec![
+            "", "x", "nan", "inf", "-", ",", "\n", "\r", "1e400", "\u{feff}", "0", " ", "%",
+        ])), 1..4),
+        which in 0usize..2,
+    ) {
+        let mut text = if which == 0 {
+            let mut t = imu_csv::COLUMNS.join(",") + "\n";
+            for k in 1..12 {
+                t += &format!("{},1e-4,2e-4,3e-4,0.01,0.02,0.098\n", k as f64 * 0.01);
+            }
+            t
+        } else {
+            let mut t = LOG_HEAD.to_string();
+            for _ in 0..10 {
+                t += "1 2 3 4 5 6\n";
+            }
+            t
+        };
+        for (pos, s) in edits {
+            let mut at = pos.min(text.len());
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            let end = text[at..].chars().next().map_or(at, |c| at + c.len_utf8());
+            text.replace_range(at..end, s);
+        }
+        let (format, whole) = if which == 0 {
+            (ImuFileFormat::Csv, imu_csv::parse(&text, "f").map(|v| v.len()).map_err(|e| e.to_string()))
+        } else {
+            (ImuFileFormat::PsinsLog, psins::parse(&text, "f").map(|l| l.samples.len()).map_err(|e| e.to_string()))
+        };
+        let streamed = stream(&text, Some(format));
+        prop_assert_eq!(whole.is_ok(), streamed.is_ok(), "{:?} vs {:?}", whole, streamed);
+        if let (Ok(a), Ok(b)) = (&whole, &streamed) {
+            prop_assert_eq!(a, b);
+        }
+        if let Err(e) = &whole {
+            prop_assert!(!e.contains("panicked"));
+        }
+    }
+}
