@@ -46,6 +46,36 @@ impl MotionArgs {
                 return Err(Failure::Input(format!("--{name} {v}: allowed > 0")));
             }
         }
+        if self.half_angle_deg >= 90.0 {
+            return Err(Failure::Input(format!(
+                "--half-angle-deg {}: allowed 0 < half-angle < 90",
+                self.half_angle_deg
+            )));
+        }
+        if self.rate_hz > sinsim::scenario::MAX_RATE_HZ {
+            return Err(Failure::Input(format!(
+                "--rate-hz {}: allowed at most {}",
+                self.rate_hz,
+                sinsim::scenario::MAX_RATE_HZ
+            )));
+        }
+        // The motion must be sampled: its frequency below the Nyquist frequency of the updates.
+        let nyquist = self.rate_hz / (2.0 * self.subsamples.max(1) as f64);
+        if self.freq_hz >= nyquist {
+            return Err(Failure::Input(format!(
+                "--freq-hz {}: allowed below {nyquist} Hz (half the update rate, {} Hz / {} sub-samples)",
+                self.freq_hz, self.rate_hz, self.subsamples
+            )));
+        }
+        // Bounded work: at most 1e8 samples.
+        if self.duration_s * self.rate_hz > 1e8 {
+            return Err(Failure::Input(format!(
+                "--duration-s {} at {} Hz is {:.2e} samples; allowed: at most 1e8",
+                self.duration_s,
+                self.rate_hz,
+                self.duration_s * self.rate_hz
+            )));
+        }
         if !(1..=MAX_SUBSAMPLES).contains(&self.subsamples) {
             return Err(Failure::Input(format!(
                 "--subsamples {}: allowed 1 to {MAX_SUBSAMPLES}",

@@ -6,6 +6,8 @@ use sinsim::attitude::{rotation_vector_to_quaternion, Euler};
 use sinsim::frames::{BodyVec, NavVec};
 use sinsim::io;
 use sinsim::io::ReadError;
+use sinsim::motion::{MAX_HEIGHT, MAX_SPEED, MIN_HEIGHT};
+use sinsim::names::shown_number;
 use sinsim::nav::coefficients::MAX_SUBSAMPLES;
 use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
 use sinsim::records::NavError;
@@ -155,17 +157,24 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         Some(Some(Err(e))) => return Err(input(e)),
         _ => None,
     };
-    let bias = |flag: &str, s: &Option<String>| -> Result<[f64; 3], Failure> {
-        match s {
-            None => Ok([0.0; 3]),
-            Some(s) => {
-                let v = numbers(flag, s, &["x", "y", "z"])?;
-                Ok([v[0], v[1], v[2]])
+    // Biases far beyond any real sensor's are typos or unit mix-ups: 10 rad/s, 1000 m/s².
+    let bias =
+        |flag: &str, s: &Option<String>, limit: f64, unit: &str| -> Result<[f64; 3], Failure> {
+            match s {
+                None => Ok([0.0; 3]),
+                Some(s) => {
+                    let v = numbers(flag, s, &["x", "y", "z"])?;
+                    if let Some(x) = v.iter().find(|x| x.abs() > limit) {
+                        return Err(Failure::Input(format!(
+                            "{flag}: {x} {unit} out of range; allowed: each within ±{limit} {unit}"
+                        )));
+                    }
+                    Ok([v[0], v[1], v[2]])
+                }
             }
-        }
-    };
-    let bg = BodyVec::from_array(bias("--gyro-bias", &a.gyro_bias)?);
-    let ba = BodyVec::from_array(bias("--accel-bias", &a.accel_bias)?);
+        };
+    let bg = BodyVec::from_array(bias("--gyro-bias", &a.gyro_bias, 10.0, "rad/s")?);
+    let ba = BodyVec::from_array(bias("--accel-bias", &a.accel_bias, 1000.0, "m/s²")?);
     let first = match samples.peek() {
         Some(Ok(s)) => *s,
         Some(Err(e)) => return Err(input(e.clone())),
@@ -184,6 +193,18 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
                 return Err(Failure::Input(format!(
                     "--init: latitude {}° out of range; allowed -90 < lat < 90",
                     v[0]
+                )));
+            }
+            if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&v[2]) {
+                return Err(Failure::Input(format!(
+                    "--init: height {} m out of range; allowed -10000 to 100000 m",
+                    shown_number(v[2])
+                )));
+            }
+            if let Some(x) = v[3..6].iter().find(|x| x.abs() > MAX_SPEED) {
+                return Err(Failure::Input(format!(
+                    "--init: velocity {} m/s out of range; allowed: each within ±{MAX_SPEED} m/s",
+                    shown_number(*x)
                 )));
             }
             TruthState {
@@ -249,6 +270,12 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         None => None,
         Some(m) => {
             let v = numbers("--mount", m, &["x", "y", "z"])?;
+            if let Some(x) = v.iter().find(|x| x.abs() > std::f64::consts::PI) {
+                return Err(Failure::Input(format!(
+                    "--mount: {} rad out of range; allowed: each within ±π rad",
+                    shown_number(*x)
+                )));
+            }
             Some(rotation_vector_to_quaternion(
                 NavVec::new(v[0], v[1], v[2]).vector(),
             ))

@@ -41,3 +41,14 @@ pub trait Named: Sized + Copy + PartialEq + 'static {
         }
     }
 }
+
+/// A number as a message shows it: plainly between 1e-4 and 1e9, else in exponent form (1e-320, 1e308),
+/// never as hundreds of digits.
+pub fn shown_number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}

@@ -351,3 +351,113 @@ fn bad_output_paths_work_ceilings_and_the_seed() {
     assert_eq!(s["imu_errors"]["seed"], 99);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Finite but absurd numbers (each once wrote NaN or 1e295 with exit 0) are refused with the range.
+#[test]
+fn absurd_numbers_are_refused_with_their_range() {
+    let with = |extra: &str| format!("{BASE}{extra}");
+    bad(
+        "tau",
+        &with("[nav]\nvertical = \"damped\"\nvertical_time_constant_s = 1e-320\n"),
+        &["`vertical_time_constant_s` = 1e-320 is out of range; allowed: 0.1 to 1e6 seconds"],
+    );
+    bad(
+        "initial-attitude",
+        &with("[nav.initial_error]\nattitude_arcsec = [1e308, 0, 0]\n"),
+        &["`attitude_arcsec` holds 1e308; allowed: each of [E, N, U] within ±648000"],
+    );
+    bad(
+        "scale",
+        &BASE.replace(
+            "rate_hz = 100.0",
+            "rate_hz = 100.0\n[imu.gyro]\nscale_ppm = 1e308",
+        ),
+        &["[imu.gyro] `scale_ppm` = 1e308 is out of range; allowed: |scale_ppm| <= 100000"],
+    );
+    let dir = tmp("absurd-flags");
+    let imu = dir.join("imu.csv");
+    fs::write(
+        &imu,
+        "t_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps\n0.01,0,0,0,0,0,0.098\n0.02,0,0,0,0,0,0.098\n",
+    )
+    .unwrap();
+    let imu = imu.to_str().unwrap();
+    let out = dir.join("o");
+    let out = out.to_str().unwrap();
+    for (flag, value, expect) in [
+        ("--init", "34,108,1e308,0,0,0,0,0,0", "height 100000000"),
+        ("--init", "34,108,0,1e308,0,0,0,0,0", "velocity"),
+        ("--gyro-bias", "1e308,0,0", "allowed: each within ±10 rad/s"),
+        (
+            "--accel-bias",
+            "0,1e308,0",
+            "allowed: each within ±1000 m/s²",
+        ),
+        ("--mount", "1e308,0,0", "allowed: each within ±π rad"),
+    ] {
+        let mut args = vec!["nav", "--imu", imu, "--out", out];
+        if flag != "--init" {
+            args.extend(["--init", "34,108,0,0,0,0,0,0,0"]);
+        }
+        let arg = format!("{flag}={value}");
+        args.push(&arg);
+        let o = sinsim(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
+        let expect = if expect.starts_with("height") {
+            "out of range; allowed -10000 to 100000 m"
+        } else {
+            expect
+        };
+        assert!(err.contains(expect), "{flag}: {err}");
+        assert!(!dir.join("o").exists());
+    }
+    for (cmd, args, expect) in [
+        (
+            "coning",
+            vec![
+                "--half-angle-deg",
+                "1e300",
+                "--freq-hz",
+                "10",
+                "--rate-hz",
+                "200",
+            ],
+            "allowed 0 < half-angle < 90",
+        ),
+        (
+            "sculling",
+            vec![
+                "--half-angle-deg",
+                "2",
+                "--freq-hz",
+                "1e9",
+                "--rate-hz",
+                "200",
+            ],
+            "allowed below",
+        ),
+        (
+            "coning",
+            vec![
+                "--half-angle-deg",
+                "2",
+                "--freq-hz",
+                "10",
+                "--rate-hz",
+                "200",
+                "--duration-s",
+                "1e9",
+            ],
+            "allowed: at most 1e8",
+        ),
+    ] {
+        let mut a = vec![cmd];
+        a.extend(args);
+        let o = sinsim(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+        assert!(err.contains(expect), "{cmd}: {err}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -54,6 +54,53 @@ impl Quantity {
         }
     }
 
+    /// The largest magnitude [SI] a value may have for `sensor`: far beyond any real sensor (a consumer
+    /// MEMS gyro's turn-on bias is ~0.3 rad/s), so that only a typo or a unit mix-up is refused, and every
+    /// later stage stays finite.
+    fn ceiling(self, sensor: Sensor) -> f64 {
+        let gyro = sensor == Sensor::Gyro;
+        match self {
+            // 10 rad/s (573 °/s) or 1000 m/s² (100 g).
+            Quantity::Bias | Quantity::TurnOn | Quantity::GmSigma => {
+                if gyro {
+                    10.0
+                } else {
+                    1000.0
+                }
+            }
+            // 10 % and 0.1 rad (5.7°).
+            Quantity::Scale | Quantity::Misalign => 0.1,
+            // 1 rad/√s or 100 m/s/√s of white noise; the same per √s of random walk.
+            Quantity::White | Quantity::RandomWalk => {
+                if gyro {
+                    1.0
+                } else {
+                    100.0
+                }
+            }
+            // Up to a year.
+            Quantity::GmTau => 3.2e7,
+            // 1 rad or 100 m/s per count.
+            Quantity::Lsb => {
+                if gyro {
+                    1.0
+                } else {
+                    100.0
+                }
+            }
+            // 1000 rad/s or 1e5 m/s².
+            Quantity::Range => {
+                if gyro {
+                    1000.0
+                } else {
+                    1e5
+                }
+            }
+            // 0.1 rad/s per m/s².
+            Quantity::GSensitivity => 0.1,
+        }
+    }
+
     /// Accepted array lengths (a scalar is always accepted and means every element).
     fn lengths(self) -> &'static [usize] {
         match self {
@@ -156,6 +203,12 @@ pub struct SpecError {
     pub message: String,
 }
 
+/// `x` to 5 significant digits, for a limit in a message.
+fn short(x: f64) -> String {
+    let r: f64 = format!("{x:.4e}").parse().unwrap_or(x);
+    format!("{r}")
+}
+
 fn number(v: &Value) -> Option<f64> {
     match v {
         Value::Float(f) => Some(*f),
@@ -228,6 +281,15 @@ pub fn apply(model: &mut ImuErrorModel, sensor: Sensor, table: &KeyTable) -> Res
             if !ok(*x) {
                 return Err(err(format!(
                     "{section} `{name}` = {x} is out of range; allowed: {rule}"
+                )));
+            }
+            let limit = key.1.ceiling(sensor) / key.2;
+            if x.abs() > limit {
+                return Err(err(format!(
+                    "{section} `{name}` = {} is out of range; allowed: |{name}| <= {} (larger than any \
+                     real sensor's: a typo or a unit?)",
+                    crate::names::shown_number(*x),
+                    short(limit)
                 )));
             }
         }

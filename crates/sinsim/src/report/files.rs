@@ -114,9 +114,15 @@ impl<W: Write> CsvWriter<W> {
         })
     }
 
-    /// Writes one row.
+    /// Writes one row; a NaN or an infinity is refused, not written.
     #[inline]
     pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(ReportError::Write(format!(
+                "a row holds {v}; nothing with a NaN or an infinity is written (an input out of range, or a \
+                 bug to report)"
+            )));
+        }
         for (i, v) in values.iter().enumerate() {
             if i > 0 {
                 self.out.write_all(b",")?;
@@ -214,6 +220,7 @@ impl<W: Write + Send> ParquetTable<W> {
 /// A series file in the format the scenario asked for; its errors name the file.
 pub struct TableWriter {
     name: String,
+    rows: u64,
     inner: Table,
 }
 
@@ -239,12 +246,28 @@ impl TableWriter {
                 Table::Parquet(Box::new(ParquetTable::new(out, columns).context(&path)?))
             }
         };
-        Ok(Self { name: path, inner })
+        Ok(Self {
+            name: path,
+            rows: 0,
+            inner,
+        })
     }
 
-    /// Writes one row.
+    /// Writes one row. A row with a NaN or an infinity is refused: no output file ever holds one (an input
+    /// in range cannot make one; if one appears, it is reported, not written).
     #[inline]
     pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        self.rows += 1;
+        if let Some(c) = values.iter().position(|v| !v.is_finite()) {
+            return Err(ReportError::Write(format!(
+                "{}: row {} has {} in column {}; nothing with a NaN or an infinity is written (an input \
+                 out of range, or a bug to report)",
+                self.name,
+                self.rows,
+                values[c],
+                c + 1
+            )));
+        }
         let r = match &mut self.inner {
             Table::Csv(w) => w.row(values),
             Table::Parquet(w) => w.row(values),

@@ -13,7 +13,7 @@ use crate::motion::{
     InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection, MAX_HEIGHT,
     MAX_SPEED, MIN_HEIGHT,
 };
-use crate::names::Named;
+use crate::names::{shown_number, Named};
 use crate::nav::coefficients::MAX_SUBSAMPLES;
 use crate::nav::{InitialError, NavSettings, Variant, VelocityRotation, Vertical, VerticalKind};
 use std::collections::BTreeMap;
@@ -90,14 +90,20 @@ fn check(
         return Err(ctx.err(
             line,
             segment,
-            format!("`{key}` = {v} is not a finite number; allowed: {allowed}"),
+            format!(
+                "`{key}` = {} is not a finite number; allowed: {allowed}",
+                shown_number(v)
+            ),
         ));
     }
     if !ok {
         return Err(ctx.err(
             line,
             segment,
-            format!("`{key}` = {v} is out of range; allowed: {allowed}"),
+            format!(
+                "`{key}` = {} is out of range; allowed: {allowed}",
+                shown_number(v)
+            ),
         ));
     }
     Ok(v)
@@ -694,9 +700,10 @@ impl RawNav {
                 }
             }
             VerticalKind::Damped => {
-                if !(tau.is_finite() && tau > 0.0) {
+                if !(tau.is_finite() && (0.1..=1e6).contains(&tau)) {
                     return Err(format!(
-                        "[nav] `vertical_time_constant_s` = {tau} is out of range; allowed: > 0 seconds"
+                        "[nav] `vertical_time_constant_s` = {} is out of range; allowed: 0.1 to 1e6 seconds",
+                        crate::names::shown_number(tau)
                     ));
                 }
                 s.vertical = Vertical::Damped {
@@ -705,15 +712,23 @@ impl RawNav {
             }
         }
         if let Some(ie) = &self.initial_error {
-            for (key, v) in [
-                ("attitude_arcsec", ie.attitude_arcsec),
-                ("velocity_mps", ie.velocity_mps),
-                ("position_m", ie.position_m),
+            // Initial errors a navigator can start from: a misalignment up to 180° (648 000″), a velocity
+            // error up to 1000 m/s, a position error up to 100 km.
+            for (key, v, limit) in [
+                ("attitude_arcsec", ie.attitude_arcsec, 648_000.0),
+                ("velocity_mps", ie.velocity_mps, 1000.0),
+                ("position_m", ie.position_m, 100_000.0),
             ] {
                 if let Some(a) = v {
                     if a.iter().any(|x| !x.is_finite()) {
                         return Err(format!(
                             "[nav.initial_error] `{key}` holds a non-finite number; allowed: finite [E, N, U]"
+                        ));
+                    }
+                    if let Some(x) = a.iter().find(|x| x.abs() > limit) {
+                        return Err(format!(
+                            "[nav.initial_error] `{key}` holds {}; allowed: each of [E, N, U] within ±{limit}",
+                            crate::names::shown_number(*x)
                         ));
                     }
                 }
