@@ -38,10 +38,12 @@ pub fn imu(
                 anyhow::bail!("interrupted");
             }
             let s = s.map_err(|e| Bad(e.to_string()))?;
-            csv.row(&imu_row(&inj.apply(&s)))?;
+            csv.row(&imu_row(&inj.apply(&s)))
+                .with_context(|| format!("writing {}", out.display()))?;
             count += 1;
         }
-        csv.finish()?;
+        csv.finish()
+            .with_context(|| format!("writing {}", out.display()))?;
         std::fs::rename(&tmp, out).with_context(|| format!("cannot write {}", out.display()))?;
         Ok(())
     })();

@@ -298,7 +298,15 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         Some(_) => Some(CsvWriter::new(dir.file("errors.csv")?, &ERROR_COLUMNS)?),
         None => None,
     };
-    nav_csv.row(&truth_row(&navigator.state().as_truth()))?;
+    // Errors of the writers name their file (a full disk, above all).
+    let (nav_path, err_path) = (dir.path("nav.csv"), dir.path("errors.csv"));
+    let wrote = |path: &std::path::Path| {
+        let path = path.display().to_string();
+        move |e: sinsim::report::ReportError| Failure::Other(anyhow::anyhow!("writing {path}: {e}"))
+    };
+    nav_csv
+        .row(&truth_row(&navigator.state().as_truth()))
+        .map_err(wrote(&nav_path))?;
     // Reference rows before the start are not compared.
     while pop_ref_if(&mut truth, |r| r.t < start.t - 1e-9)?.is_some() {}
     // The errors at the requested times (relative to the start) and the last, kept as they pass.
@@ -339,11 +347,13 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         chunk.clear();
         updates += 1;
         let cur = *navigator.state();
-        nav_csv.row(&truth_row(&cur.as_truth()))?;
+        nav_csv
+            .row(&truth_row(&cur.as_truth()))
+            .map_err(wrote(&nav_path))?;
         while let Some(r) = pop_ref_if(&mut truth, |r| r.t <= cur.t + 1e-9)? {
             let e = NavError::new(&unmount(interpolate(&prev, &cur, r.t)), &r);
             if let Some(w) = err_csv.as_mut() {
-                w.row(&error_row(&e))?;
+                w.row(&error_row(&e)).map_err(wrote(&err_path))?;
             }
             for (slot, t) in at.iter_mut().zip(&a.times) {
                 if slot.is_none() && e.t - start.t >= t - 1e-6 {
@@ -366,9 +376,9 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
             start.t
         )));
     }
-    nav_csv.finish()?;
+    nav_csv.finish().map_err(wrote(&nav_path))?;
     if let Some(w) = err_csv {
-        w.finish()?;
+        w.finish().map_err(wrote(&err_path))?;
     }
     let fin = *navigator.state();
     let at_times: Vec<NavError> = at.into_iter().flatten().collect();

@@ -461,3 +461,41 @@ fn absurd_numbers_are_refused_with_their_range() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A full disk (a 512 kB tmpfs, where the machine lets a root user mount one): exit 1, the file named in
+/// the message, and nothing left on the disk.
+#[test]
+fn a_full_disk_names_the_file_and_leaves_nothing() {
+    let dir = tmp("fulldisk");
+    let mnt = dir.join("tiny");
+    fs::create_dir_all(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=512k",
+            "tmpfs",
+            mnt.to_str().unwrap(),
+        ])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here (needs root and mount rights)");
+        fs::remove_dir_all(&dir).unwrap();
+        return;
+    }
+    let out = mnt.join("out");
+    let o = sinsim(&["run", "--no-plots", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    let left: Vec<_> = fs::read_dir(&mnt).unwrap().collect();
+    let _ = Command::new("umount").arg(&mnt).status();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!("writing {}", out.join("truth.csv").display())),
+        "{err}"
+    );
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(left.is_empty(), "left on the disk: {left:?}");
+    fs::remove_dir_all(&dir).unwrap();
+}
