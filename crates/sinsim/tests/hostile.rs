@@ -167,3 +167,68 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    /// Random hostile edits of the shipped examples (a number replaced by an absurd value, a line dropped
+    /// or doubled): the parser never panics; what it refuses names the origin and a line or a segment;
+    /// what it accepts plans or is refused by the planner naming the segment; and what plans runs its first
+    /// seconds with every truth, increment and navigation value finite.
+    #[test]
+    fn mutated_scenarios_are_refused_or_run_finite(
+        example in prop::sample::select(sinsim::examples::names()),
+        edits in prop::collection::vec((0usize..10_000, prop::sample::select(vec![
+            "1e308", "-1e308", "nan", "inf", "-inf", "0", "-1", "1e-320", "\"x\"", "[1, 2]", "1e9",
+            "DROP", "DOUBLE",
+        ])), 1..3),
+    ) {
+        use sinsim::scenario::Scenario;
+        use sinsim::sim::Simulation;
+        let mut lines: Vec<String> = sinsim::examples::text(example).unwrap().lines().map(String::from).collect();
+        for (pick, edit) in edits {
+            let k = pick % lines.len();
+            match edit {
+                "DROP" => { lines.remove(k); }
+                "DOUBLE" => { let l = lines[k].clone(); lines.insert(k, l); }
+                value => {
+                    // Replace the value of a `key = number` line.
+                    if let Some((key, v)) = lines[k].split_once('=') {
+                        if v.trim().starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '[') {
+                            lines[k] = format!("{key}= {value}");
+                        }
+                    }
+                }
+            }
+            if lines.is_empty() { break; }
+        }
+        let text = lines.join("\n") + "\n";
+        match Scenario::from_toml_str(&text, "mutated.toml") {
+            Err(e) => {
+                prop_assert_eq!(e.origin.as_str(), "mutated.toml");
+                prop_assert!(e.line.is_some() || e.segment.is_some() || e.message.contains("[initial]")
+                    || e.message.contains("[[segment]]"), "no place: {}", e);
+                prop_assert!(!e.message.contains("f64") && !e.message.contains("Raw"), "{}", e);
+            }
+            Ok(s) => {
+                let sim = Simulation::new(&s);
+                match sim.run() {
+                    Err(e) => prop_assert!(!e.to_string().is_empty()),
+                    Ok(run) => {
+                        for step in run.take(2000) {
+                            let Ok(step) = step else { break };
+                            let t = step.sample.truth;
+                            let m = step.measured;
+                            let mut v = vec![t.lat, t.lon, t.height, t.vel.norm(), t.attitude.yaw,
+                                m.dtheta.norm(), m.dvel.norm()];
+                            if let Some(u) = step.update {
+                                v.extend([u.nav.lat, u.nav.height, u.nav.vel.norm()]);
+                            }
+                            prop_assert!(v.iter().all(|x| x.is_finite()), "non-finite at {}: {:?}", t.t, v);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -183,7 +183,10 @@ fn a_window_longer_than_a_phase_allows_is_an_error() {
     assert!(e.message.contains("allowed: smoothing_s <= 0.6"), "{e}");
     // A negative width is refused by the parser.
     let e = Scenario::from_toml_str(&text.replace("1.0", "-1"), "neg.toml").unwrap_err();
-    assert!(e.message.contains("smoothing_s >= 0"), "{e}");
+    assert!(e.message.contains("or at least 0.001 s"), "{e}");
+    // So is a window too narrow to matter (it would need ever shorter quadrature steps).
+    let e = Scenario::from_toml_str(&text.replace("1.0", "1e-320"), "tiny.toml").unwrap_err();
+    assert!(e.message.contains("or at least 0.001 s"), "{e}");
 }
 
 /// Jumps inside navigation updates are counted for the warning; none when smoothed or when every

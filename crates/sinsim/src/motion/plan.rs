@@ -146,7 +146,9 @@ impl MotionPlan {
         smoothing_s: f64,
     ) -> Result<Self, MotionError> {
         let mut plan = Self::new(initial, segments)?;
-        if smoothing_s > 0.0 {
+        // Windows narrower than a millisecond would need ever shorter quadrature steps (the scenario
+        // parser refuses them; a plan built in code treats them as instantaneous).
+        if smoothing_s >= 1e-3 {
             plan.smooth(segments, smoothing_s)?;
         }
         Ok(plan)

@@ -34,6 +34,10 @@ pub fn too_large(bytes: u64) -> String {
     )
 }
 
+/// The narrowest smoothing window [s]: narrower ones would need ever shorter quadrature steps for no
+/// physical difference from an instantaneous change.
+pub const MIN_SMOOTHING_S: f64 = 1e-3;
+
 /// Largest IMU rate [Hz] a scenario or `--rate-hz` may ask for.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
 
@@ -323,8 +327,8 @@ impl Scenario {
                         None,
                         "smoothing_s",
                         w,
-                        w >= 0.0,
-                        "smoothing_s >= 0 seconds (0 = instantaneous changes, as in the paper)",
+                        w == 0.0 || w >= MIN_SMOOTHING_S,
+                        "smoothing_s = 0 (instantaneous changes, as in the paper) or at least 0.001 s",
                     )?,
                 }
             }
