@@ -120,7 +120,7 @@ fn references_out_of_range_or_out_of_order_are_refused() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(fixed(200))]
 
     /// Random byte edits of a valid IMU CSV and a valid count log: no panic, and the streaming reader
     /// and the whole-file parser agree on whether the file is good and on what it holds.
@@ -168,8 +168,18 @@ proptest! {
     }
 }
 
+/// A fixed seed, so that CI runs the same cases every time (`hostile_long` below draws new ones).
+fn fixed(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20_261_215),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(150))]
+    #![proptest_config(fixed(150))]
 
     /// Random hostile edits of the shipped examples (a number replaced by an absurd value, a line dropped
     /// or doubled): the parser never panics; what it refuses names the origin and a line or a segment;
@@ -178,57 +188,147 @@ proptest! {
     #[test]
     fn mutated_scenarios_are_refused_or_run_finite(
         example in prop::sample::select(sinsim::examples::names()),
-        edits in prop::collection::vec((0usize..10_000, prop::sample::select(vec![
-            "1e308", "-1e308", "nan", "inf", "-inf", "0", "-1", "1e-320", "\"x\"", "[1, 2]", "1e9",
-            "DROP", "DOUBLE",
-        ])), 1..3),
+        edits in prop::collection::vec((0usize..10_000, prop::sample::select(HOSTILE.to_vec())), 1..3),
     ) {
-        use sinsim::scenario::Scenario;
-        use sinsim::sim::Simulation;
-        let mut lines: Vec<String> = sinsim::examples::text(example).unwrap().lines().map(String::from).collect();
-        for (pick, edit) in edits {
-            let k = pick % lines.len();
-            match edit {
-                "DROP" => { lines.remove(k); }
-                "DOUBLE" => { let l = lines[k].clone(); lines.insert(k, l); }
-                value => {
-                    // Replace the value of a `key = number` line.
-                    if let Some((key, v)) = lines[k].split_once('=') {
-                        if v.trim().starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '[') {
-                            lines[k] = format!("{key}= {value}");
-                        }
+        check_mutated(example, &edits)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(5000))]
+
+    /// The same with new random cases each time, 5000 of them: `cargo test -p sinsim --test hostile --
+    /// --ignored` (about a minute; docs/guarantees.md).
+    #[test]
+    #[ignore]
+    fn hostile_long(
+        example in prop::sample::select(sinsim::examples::names()),
+        edits in prop::collection::vec((0usize..10_000, prop::sample::select(HOSTILE.to_vec())), 1..4),
+    ) {
+        check_mutated(example, &edits)?;
+    }
+}
+
+/// The values and line edits the scenario mutations draw from.
+const HOSTILE: [&str; 13] = [
+    "1e308", "-1e308", "nan", "inf", "-inf", "0", "-1", "1e-320", "\"x\"", "[1, 2]", "1e9", "DROP",
+    "DOUBLE",
+];
+
+fn check_mutated(example: &str, edits: &[(usize, &str)]) -> Result<(), TestCaseError> {
+    use sinsim::scenario::Scenario;
+    use sinsim::sim::Simulation;
+    let mut lines: Vec<String> = sinsim::examples::text(example)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    for &(pick, edit) in edits {
+        let k = pick % lines.len();
+        match edit {
+            "DROP" => {
+                lines.remove(k);
+            }
+            "DOUBLE" => {
+                let l = lines[k].clone();
+                lines.insert(k, l);
+            }
+            value => {
+                // Replace the value of a `key = number` line.
+                if let Some((key, v)) = lines[k].split_once('=') {
+                    if v.trim()
+                        .starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '[')
+                    {
+                        lines[k] = format!("{key}= {value}");
                     }
                 }
             }
-            if lines.is_empty() { break; }
         }
-        let text = lines.join("\n") + "\n";
-        match Scenario::from_toml_str(&text, "mutated.toml") {
-            Err(e) => {
-                prop_assert_eq!(e.origin.as_str(), "mutated.toml");
-                prop_assert!(e.line.is_some() || e.segment.is_some() || e.message.contains("[initial]")
-                    || e.message.contains("[[segment]]"), "no place: {}", e);
-                prop_assert!(!e.message.contains("f64") && !e.message.contains("Raw"), "{}", e);
-            }
-            Ok(s) => {
-                let sim = Simulation::new(&s);
-                match sim.run() {
-                    Err(e) => prop_assert!(!e.to_string().is_empty()),
-                    Ok(run) => {
-                        for step in run.take(2000) {
-                            let Ok(step) = step else { break };
-                            let t = step.sample.truth;
-                            let m = step.measured;
-                            let mut v = vec![t.lat, t.lon, t.height, t.vel.norm(), t.attitude.yaw,
-                                m.dtheta.norm(), m.dvel.norm()];
-                            if let Some(u) = step.update {
-                                v.extend([u.nav.lat, u.nav.height, u.nav.vel.norm()]);
-                            }
-                            prop_assert!(v.iter().all(|x| x.is_finite()), "non-finite at {}: {:?}", t.t, v);
+        if lines.is_empty() {
+            break;
+        }
+    }
+    let text = lines.join("\n") + "\n";
+    match Scenario::from_toml_str(&text, "mutated.toml") {
+        Err(e) => {
+            prop_assert_eq!(e.origin.as_str(), "mutated.toml");
+            prop_assert!(
+                e.line.is_some()
+                    || e.segment.is_some()
+                    || e.message.contains("[initial]")
+                    || e.message.contains("[[segment]]"),
+                "no place: {}",
+                e
+            );
+            prop_assert!(
+                !e.message.contains("f64") && !e.message.contains("Raw"),
+                "{}",
+                e
+            );
+        }
+        Ok(s) => {
+            let sim = Simulation::new(&s);
+            match sim.run() {
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+                Ok(run) => {
+                    for step in run.take(2000) {
+                        let Ok(step) = step else { break };
+                        let t = step.sample.truth;
+                        let m = step.measured;
+                        let mut v = vec![
+                            t.lat,
+                            t.lon,
+                            t.height,
+                            t.vel.norm(),
+                            t.attitude.yaw,
+                            m.dtheta.norm(),
+                            m.dvel.norm(),
+                        ];
+                        if let Some(u) = step.update {
+                            v.extend([u.nav.lat, u.nav.height, u.nav.vel.norm()]);
                         }
+                        prop_assert!(
+                            v.iter().all(|x| x.is_finite()),
+                            "non-finite at {}: {:?}",
+                            t.t,
+                            v
+                        );
                     }
                 }
             }
         }
     }
+    Ok(())
+}
+
+#[test]
+fn cr_only_line_endings_are_named() {
+    let csv = format!(
+        "{}\r0.01,1,2,3,4,5,6\r0.02,1,2,3,4,5,6\r",
+        imu_csv::COLUMNS.join(",")
+    );
+    assert!(imu_csv::parse(&csv, "cr.csv")
+        .unwrap_err()
+        .message
+        .contains("carriage return alone"));
+    assert!(stream(&csv, None)
+        .unwrap_err()
+        .contains("carriage return alone"));
+    assert!(stream(&csv, Some(ImuFileFormat::Csv))
+        .unwrap_err()
+        .contains("carriage return alone"));
+    let kf = "100.00 0 0 0 0 0 0\r100.01 0 0 0 0 0 0\r";
+    assert!(text_imu::parse(kf, "k", text_imu::Layout::KfGins)
+        .unwrap_err()
+        .message
+        .contains("carriage return alone"));
+    let r = "t_s,lat_deg,lon_deg,h_m,vE_mps,vN_mps,vU_mps,pitch_deg,roll_deg,yaw_deg\r0,34,108,0,0,0,0,0,0,0\r";
+    assert!(reference::parse(r, "r.csv")
+        .unwrap_err()
+        .message
+        .contains("carriage return alone"));
+    // CR LF is fine.
+    let crlf = csv.replace('\r', "\r\n");
+    assert_eq!(imu_csv::parse(&crlf, "crlf.csv").unwrap().len(), 2);
+    assert_eq!(stream(&crlf, None).unwrap(), 2);
 }

@@ -28,6 +28,13 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
         line,
         message,
     };
+    if super::cr_only(text.split('\n').next().unwrap_or("")) {
+        return Err(ReadError {
+            origin: origin.to_string(),
+            line: None,
+            message: super::CR_ONLY.into(),
+        });
+    }
     let mut lines = super::strip_bom(text).lines().enumerate();
     let header = lines
         .next()

@@ -213,6 +213,9 @@ impl<R: BufRead> ImuReader<R> {
                     if n == 0 {
                         break;
                     }
+                    if pending.is_empty() && super::cr_only(&s) {
+                        return Err(err(None, super::CR_ONLY.into()));
+                    }
                     let l = s.trim_end_matches(['\n', '\r']);
                     let l = if pending.is_empty() {
                         super::strip_bom(l)
@@ -296,6 +299,9 @@ impl<R: BufRead> ImuReader<R> {
             .map_err(|e| self.err(None, format!("cannot read: {e}")))?;
         if n == 0 {
             return Ok(None);
+        }
+        if self.line_no == 1 && super::cr_only(&self.line) {
+            return Err(self.err(None, super::CR_ONLY.into()));
         }
         let l = self.line.trim_end_matches(['\n', '\r']);
         let l = if self.line_no == 1 {

@@ -88,3 +88,13 @@ pub(crate) fn is_header(line: &str) -> bool {
         .filter(|f| !f.is_empty())
         .all(|w| w.parse::<f64>().is_err())
 }
+
+/// Whether a file's lines end in a lone carriage return (old Mac files): its first line (up to the first
+/// line feed) holds a CR before its end. Such a file reads as one long line.
+pub(crate) fn cr_only(first_line: &str) -> bool {
+    first_line.trim_end_matches(['\n', '\r']).contains('\r')
+}
+
+/// The message for [`cr_only`] files.
+pub(crate) const CR_ONLY: &str =
+    "the lines end in a carriage return alone (CR, old Mac style); save the file with LF or CR LF line endings";

@@ -38,6 +38,13 @@ pub fn parse(text: &str, origin: &str) -> Result<PsinsLog, ReadError> {
         line,
         message,
     };
+    if super::cr_only(text.split('\n').next().unwrap_or("")) {
+        return Err(ReadError {
+            origin: origin.to_string(),
+            line: None,
+            message: super::CR_ONLY.into(),
+        });
+    }
     let mut rows = super::strip_bom(text)
         .lines()
         .enumerate()

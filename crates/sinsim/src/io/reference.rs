@@ -83,6 +83,9 @@ impl<R: BufRead> ReferenceReader<R> {
         if n == 0 {
             return Err(err(None, "empty file".into()));
         }
+        if super::cr_only(&header) {
+            return Err(err(None, super::CR_ONLY.into()));
+        }
         let names: Vec<&str> = super::strip_bom(header.trim_end())
             .split(',')
             .map(str::trim)

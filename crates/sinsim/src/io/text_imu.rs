@@ -29,6 +29,13 @@ pub fn parse(text: &str, origin: &str, layout: Layout) -> Result<Vec<ImuIncremen
         line,
         message,
     };
+    if super::cr_only(text.split('\n').next().unwrap_or("")) {
+        return Err(ReadError {
+            origin: origin.to_string(),
+            line: None,
+            message: super::CR_ONLY.into(),
+        });
+    }
     let mut rows: Vec<(usize, [f64; 7])> = Vec::new();
     for (n, line) in super::strip_bom(text).lines().enumerate() {
         let t = line.trim();

@@ -378,7 +378,9 @@ impl Phase {
         let mut sum = 0.0;
         for piece in cuts.windows(2) {
             let (a, b) = (piece[0], piece[1]);
-            let panels = ((self.moving.pitch.abs() * (b - a) / 0.1).ceil() as usize).max(1);
+            // (At most a million panels: the planner keeps phases and rates within bounds.)
+            let panels =
+                ((self.moving.pitch.abs() * (b - a) / 0.1).ceil() as usize).clamp(1, 1_000_000);
             let h = (b - a) / panels as f64;
             let mut s = 0.0;
             for p in 0..panels {

@@ -37,6 +37,9 @@ impl fmt::Display for MotionError {
 
 impl std::error::Error for MotionError {}
 
+/// Longest phase [s] (about 30 years).
+pub const MAX_PHASE_S: f64 = 1e9;
+
 /// Largest bank angle of a coordinated turn [deg] (exclusive).
 pub const MAX_BANK_DEG: f64 = 80.0;
 
@@ -522,6 +525,13 @@ impl MotionPlan {
     ) -> Result<(), String> {
         if duration <= 0.0 {
             return Ok(());
+        }
+        // A phase of more than 30 years (e.g. reaching a speed at 1e-320 m/s²) is no motion to simulate.
+        if duration.is_nan() || duration > MAX_PHASE_S {
+            return Err(format!(
+                "would last {} s; allowed: at most {MAX_PHASE_S:e} s per phase",
+                crate::names::shown_number(duration)
+            ));
         }
         for (name, r) in [
             ("pitch", rates.pitch),
