@@ -313,7 +313,7 @@ fn bad_output_paths_work_ceilings_and_the_seed() {
     // Work beyond any real use is refused before anything is written.
     let endless = write(
         &tmp("outpaths-endless"),
-        "[initial]\nlat_deg = 10\nlon_deg = 0\n[[segment]]\nkind = \"static\"\nduration_s = 1e308\n",
+        "[initial]\nlat_deg = 10\nlon_deg = 0\n[[segment]]\nkind = \"static\"\nduration_s = 1e9\n",
     );
     for cmd in ["check", "run"] {
         let o = sinsim(
@@ -329,6 +329,14 @@ fn bad_output_paths_work_ceilings_and_the_seed() {
         assert!(err.contains("IMU samples; allowed: at most 1e10"), "{err}");
     }
     assert!(!dir.join("endless").exists());
+    // A phase of 1e308 s is refused by the planner already.
+    let forever = write(
+        &tmp("outpaths-forever"),
+        "[initial]\nlat_deg = 10\nlon_deg = 0\n[[segment]]\nkind = \"static\"\nduration_s = 1e308\n",
+    );
+    let o = sinsim(&["check", &forever]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("allowed: at most 1e9 s per phase"));
     // A scenario file too large to be one.
     let big = dir.join("big.toml");
     fs::write(&big, " ".repeat(17 << 20)).unwrap();
