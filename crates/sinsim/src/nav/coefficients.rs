@@ -37,11 +37,7 @@ pub fn polynomial(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
     if !(2..=MAX_SUBSAMPLES).contains(&n) {
         return out;
     }
-    let m = DMatrix::from_fn(n, n, |i, k| {
-        let (i, k) = ((i + 1) as f64, k as i32);
-        (i.powi(k + 1) - (i - 1.0).powi(k + 1)) / (k + 1) as f64
-    });
-    let minv = m.try_inverse().expect("the moment matrix is invertible");
+    let minv = moment_matrix_inverse(n);
     let nf = n as f64;
     let p = DMatrix::from_fn(n, n, |k, l| {
         let (k, l) = (k as i32, l as i32);
@@ -58,20 +54,33 @@ pub fn polynomial(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
 
 /// M⁻¹ of [`polynomial`]'s moment matrix for `n` samples (unit interval): the coefficients a_k of the
 /// polynomial rate Σ a_k t^k whose integrals over the n intervals are the n increments, a = M⁻¹θ.
-pub fn moment_inverse(n: usize) -> [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
-    use nalgebra::DMatrix;
-    let m = DMatrix::from_fn(n, n, |i, k| {
+/// Inverted once per process for every n and then shared, because the navigator needs it every update.
+pub fn moment_inverse(n: usize) -> &'static [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES] {
+    type Table = [[f64; MAX_SUBSAMPLES]; MAX_SUBSAMPLES];
+    static TABLES: std::sync::OnceLock<[Table; MAX_SUBSAMPLES + 1]> = std::sync::OnceLock::new();
+    let tables = TABLES.get_or_init(|| {
+        std::array::from_fn(|n| {
+            let minv = moment_matrix_inverse(n);
+            let mut out = [[0.0; MAX_SUBSAMPLES]; MAX_SUBSAMPLES];
+            for k in 0..n {
+                for i in 0..n {
+                    out[k][i] = minv[(k, i)];
+                }
+            }
+            out
+        })
+    });
+    &tables[n]
+}
+
+/// M⁻¹ with M_ik = (i^{k+1} − (i−1)^{k+1})/(k+1), i = 1…n, k = 0…n−1: shared by both coefficient sets so
+/// the rate fit and the coning form come from one matrix.
+fn moment_matrix_inverse(n: usize) -> nalgebra::DMatrix<f64> {
+    let m = nalgebra::DMatrix::from_fn(n, n, |i, k| {
         let (i, k) = ((i + 1) as f64, k as i32);
         (i.powi(k + 1) - (i - 1.0).powi(k + 1)) / (k + 1) as f64
     });
-    let minv = m.try_inverse().expect("the moment matrix is invertible");
-    let mut out = [[0.0; MAX_SUBSAMPLES]; MAX_SUBSAMPLES];
-    for k in 0..n {
-        for i in 0..n {
-            out[k][i] = minv[(k, i)];
-        }
-    }
-    out
+    m.try_inverse().expect("the moment matrix is invertible")
 }
 
 #[cfg(test)]
