@@ -55,7 +55,6 @@ pub fn analyse(
     step_s: f64,
     runs: u64,
 ) -> Result<Analysis, Failure> {
-    scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let update_hz = rate / scenario.nav.config.subsamples as f64;
     let every = ((update_hz / stat_rate_hz).round() as u64).max(1);

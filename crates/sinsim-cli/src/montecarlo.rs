@@ -84,6 +84,8 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     if let Some(seed) = a.seed {
         scenario.seed = seed;
     }
+    // A segment that cannot be flown is reported before the progress bar shows (the library checks it
+    // again when the runs start).
     scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let update_hz = rate / scenario.nav.config.subsamples as f64;
