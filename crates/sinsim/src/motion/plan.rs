@@ -37,6 +37,18 @@ impl fmt::Display for MotionError {
 
 impl std::error::Error for MotionError {}
 
+impl MotionError {
+    /// The error of `seg`, segment `index` (0-based): it names its number, line and kind.
+    fn at(index: usize, seg: &Segment, message: String) -> Self {
+        MotionError {
+            segment: index + 1,
+            line: seg.line,
+            kind: seg.motion.kind(),
+            message,
+        }
+    }
+}
+
 /// Longest phase [s] (about 30 years).
 pub const MAX_PHASE_S: f64 = 1e9;
 
@@ -186,12 +198,10 @@ impl MotionPlan {
             let needed =
                 0.5 * width * (blend_in.is_some() as u8 + blend_out.is_some() as u8) as f64;
             if phase.duration < needed - 1e-12 {
-                let seg = &segments[phase.segment];
-                return Err(MotionError {
-                    segment: phase.segment + 1,
-                    line: seg.line,
-                    kind: seg.motion.kind(),
-                    message: format!(
+                return Err(MotionError::at(
+                    phase.segment,
+                    &segments[phase.segment],
+                    format!(
                         "its {} lasts {} s, shorter than the {needed} s that `[motion] smoothing_s` = {width} \
                          needs for the smooth changes at its ends; allowed: smoothing_s <= {} here (or \
                          lengthen the segment)",
@@ -199,7 +209,7 @@ impl MotionPlan {
                         phase.duration,
                         phase.duration * width / needed
                     ),
-                });
+                ));
             }
             phase.set_blends(blend_in, blend_out);
         }
@@ -216,16 +226,14 @@ impl MotionPlan {
             }
             summary.height.1 = height;
             if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&height) {
-                let seg = &segments[summary.number - 1];
-                return Err(MotionError {
-                    segment: summary.number,
-                    line: seg.line,
-                    kind: seg.motion.kind(),
-                    message: format!(
+                return Err(MotionError::at(
+                    summary.number - 1,
+                    &segments[summary.number - 1],
+                    format!(
                         "with smoothing, would take the height to {height:.1} m; allowed: {MIN_HEIGHT} to \
                          {MAX_HEIGHT} m (the range of the normal gravity model)"
                     ),
-                });
+                ));
             }
         }
         Ok(())
@@ -276,12 +284,7 @@ impl MotionPlan {
         seg: &Segment,
         cur: &mut Cursor,
     ) -> Result<(), MotionError> {
-        let fail = |message: String| MotionError {
-            segment: idx + 1,
-            line: seg.line,
-            kind: seg.motion.kind(),
-            message,
-        };
+        let fail = |message: String| MotionError::at(idx, seg, message);
         let start = (cur.t, cur.speed, cur.euler, cur.height, cur.distance);
         let mut bank_deg = None;
         let zero = EulerRates::default();
