@@ -272,7 +272,7 @@ impl TableWriter {
             Table::Csv(w) => w.row(values),
             Table::Parquet(w) => w.row(values),
         };
-        r.map_err(|e| self.named(e))
+        r.map_err(|e| named(&self.name, e))
     }
 
     /// Completes the file.
@@ -281,16 +281,14 @@ impl TableWriter {
             Table::Csv(w) => w.finish().map(drop),
             Table::Parquet(w) => w.finish(),
         };
-        r.map_err(|e| match e {
-            ReportError::Write(m) => ReportError::Write(format!("writing {}: {m}", self.name)),
-            other => other,
-        })
+        r.map_err(|e| named(&self.name, e))
     }
+}
 
-    fn named(&self, e: ReportError) -> ReportError {
-        match e {
-            ReportError::Write(m) => ReportError::Write(format!("writing {}: {m}", self.name)),
-            other => other,
-        }
+/// A write error of file `name` that says which file it was.
+fn named(name: &str, e: ReportError) -> ReportError {
+    match e {
+        ReportError::Write(m) => ReportError::Write(format!("writing {name}: {m}")),
+        other => other,
     }
 }
