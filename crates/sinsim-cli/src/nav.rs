@@ -316,7 +316,6 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     let mut figures = (!a.no_plots).then(|| FigureSeries::streaming(&start));
     let mut chunk = Vec::with_capacity(a.subsamples);
     let (mut used, mut updates, mut short) = (0u64, 0u64, 0usize);
-    let mut samples = samples.peekable();
     let interrupt = crate::interrupt::Interrupt::install();
     while let Some(s) = samples.next() {
         if used.is_multiple_of(4096) {
