@@ -2,7 +2,7 @@
 //! row per quantity (the paper's Table 2 layout), in one notation.
 
 use crate::Failure;
-use sinsim::nav::{NavConfig, Variant};
+use sinsim::nav::NavConfig;
 use sinsim::records::NavError;
 use sinsim::sim::TABLE_ROWS;
 use sinsim::Named;
@@ -13,7 +13,7 @@ pub fn algorithm(c: &NavConfig) -> String {
     format!(
         "{n} sub-sample{} per update ({}), {} velocity rotation",
         if n == 1 { "" } else { "s" },
-        Variant::of(c).name(),
+        c.variant.name(),
         c.velocity_rotation.name()
     )
 }

@@ -67,13 +67,6 @@ impl Named for Variant {
     ];
 }
 
-impl Variant {
-    /// The variant of a navigator's settings.
-    pub fn of(config: &NavConfig) -> Self {
-        config.variant
-    }
-}
-
 /// Initial errors of the navigation solution (navigation minus truth at t = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct InitialError {

@@ -4,7 +4,7 @@ use super::rows::{error_json, truth_row};
 use crate::imu::units::{DEG_PER_HOUR, MILLI_G};
 use crate::motion::MotionPlan;
 use crate::names::Named;
-use crate::nav::{Variant, Vertical, VerticalKind};
+use crate::nav::{Vertical, VerticalKind};
 use crate::records::TruthState;
 use crate::scenario::Scenario;
 use crate::sim::RunSummary;
@@ -24,7 +24,7 @@ impl NavJson {
         let c = &s.nav.config;
         Self {
             subsamples: c.subsamples,
-            variant: Variant::of(c).name(),
+            variant: c.variant.name(),
             velocity_rotation: c.velocity_rotation.name(),
             vertical: match s.nav.vertical {
                 Vertical::Free => VerticalKind::Free.name().into(),

@@ -6,7 +6,7 @@ use crate::imu::presets::Preset;
 use crate::imu::spec::KeyTable;
 use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
 use crate::names::Named;
-use crate::nav::{InitialError, NavSettings, Variant, Vertical};
+use crate::nav::{InitialError, NavSettings, Vertical};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use toml::{Spanned, Value};
@@ -155,7 +155,7 @@ impl RawNav {
         let ie = s.initial_error;
         Self {
             subsamples: Some(s.config.subsamples as i64),
-            variant: Some(Variant::of(&s.config).name().into()),
+            variant: Some(s.config.variant.name().into()),
             velocity_rotation: Some(s.config.velocity_rotation.name().into()),
             vertical: Some(s.vertical.kind().name().into()),
             vertical_time_constant_s: tau,
