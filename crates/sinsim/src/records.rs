@@ -166,6 +166,22 @@ impl NavState {
     }
 }
 
+/// One GNSS fix: the antenna's position (and velocity, when the receiver reports it) at its measurement
+/// time, with the 1σ the receiver reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GnssFix {
+    /// Measurement time [s] (the fix arrives later by the receiver's latency).
+    pub t: f64,
+    /// The antenna's position.
+    pub position: Geodetic,
+    /// The antenna's velocity in ENU [m/s], if reported.
+    pub velocity: Option<NavVec>,
+    /// Reported 1σ of the position [E, N, U] [m].
+    pub sigma_position: [f64; 3],
+    /// Reported 1σ of the velocity [E, N, U] [m/s], if reported.
+    pub sigma_velocity: Option<[f64; 3]>,
+}
+
 /// Navigation minus truth at one instant, in the units people read.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavError {

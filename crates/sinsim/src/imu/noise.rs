@@ -41,8 +41,14 @@ pub struct NoiseStream(ChaCha8Rng);
 impl NoiseStream {
     /// The stream for `term` of `axis` (0..3) of `triad`, under `seed`.
     pub fn new(seed: u64, triad: Triad, axis: usize, term: Term) -> Self {
+        Self::numbered(seed, 1 + 4 * (3 * triad as u64 + axis as u64) + term as u64)
+    }
+
+    /// Stream number `stream` under `seed`: for the later stages' noise (the GNSS receiver numbers its
+    /// streams from 1001), which must not reuse the IMU's streams 1…24.
+    pub fn numbered(seed: u64, stream: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(1 + 4 * (3 * triad as u64 + axis as u64) + term as u64);
+        rng.set_stream(stream);
         Self(rng)
     }
 

@@ -1,0 +1,13 @@
+//! GNSS simulation: what a receiver on the vehicle reports. The antenna sits at a lever arm from the
+//! IMU; each fix is the antenna's true position (and optionally velocity) plus white noise and a
+//! first-order Gauss–Markov error (multipath, atmosphere), at multiples of 1/rate from the start, none
+//! inside outages, time-tagged at the measurement time and delivered `latency_s` later.
+//!
+//! The noise comes from its own seeded streams, so a run reproduces, a Monte Carlo draws new GNSS noise
+//! per run, and the IMU's noise does not change when GNSS is switched on.
+
+mod receiver;
+mod settings;
+
+pub use receiver::{antenna, Receiver};
+pub use settings::{GnssPreset, GnssSettings, MAX_LATENCY_S, MAX_LEVER_ARM_M};
