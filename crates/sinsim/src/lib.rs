@@ -50,6 +50,7 @@ pub mod attitude;
 pub mod earth;
 pub mod examples;
 pub mod frames;
+pub mod fusion;
 pub mod gnss;
 pub mod imu;
 pub mod io;

@@ -39,8 +39,8 @@ pub const MAX_LATENCY_S: f64 = 10.0;
 pub struct GnssSettings {
     /// Fix rate [Hz]; fixes at k/rate, k = 1, 2, … (the first one interval after the start).
     pub rate_hz: f64,
-    /// The preset the noise started from (for the summary and for writing the scenario back).
-    pub preset: GnssPreset,
+    /// The preset the noise started from, if any (for the summary and for writing the scenario back).
+    pub preset: Option<GnssPreset>,
     /// White position noise σ [E, N, U] [m].
     pub position_sigma_m: [f64; 3],
     /// White velocity noise σ [E, N, U] [m/s]; `None`: the receiver reports no velocity.
@@ -82,7 +82,7 @@ impl GnssSettings {
         let (white, markov, tau) = preset.noise();
         Self {
             rate_hz,
-            preset,
+            preset: Some(preset),
             position_sigma_m: white,
             velocity_sigma_mps: None,
             markov_sigma_m: markov,
@@ -111,7 +111,7 @@ impl GnssSettings {
                 "`rate_hz` = {r} is out of range; allowed: 0 < rate_hz <= the IMU rate ({imu_rate_hz} Hz)"
             ));
         }
-        let ideal = self.preset == GnssPreset::Ideal;
+        let ideal = self.preset == Some(GnssPreset::Ideal);
         for (a, s) in self.position_sigma_m.iter().enumerate() {
             if !(s.is_finite() && (*s > 0.0 || (ideal && *s == 0.0)) && *s <= 1e4) {
                 return Err(format!(

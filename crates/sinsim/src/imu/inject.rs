@@ -148,6 +148,18 @@ impl ErrorInjector {
         )
     }
 
+    /// The biases as they are now: constant + turn-on + Gauss–Markov + random walk, per axis (gyro
+    /// [rad/s], accel [m/s²]).
+    pub fn current_biases(&self) -> ([f64; 3], [f64; 3]) {
+        let now = |t: &TriadState| {
+            std::array::from_fn(|a| {
+                let s = &t.axes[a];
+                t.errors.bias[a] + s.turn_on + s.gm + s.rw
+            })
+        };
+        (now(&self.gyro), now(&self.accel))
+    }
+
     /// The measured increments for the true increments `ideal` (same time and interval).
     #[inline]
     pub fn apply(&mut self, ideal: &ImuIncrement) -> ImuIncrement {

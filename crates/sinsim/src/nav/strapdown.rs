@@ -246,6 +246,14 @@ impl Strapdown {
         &self.config
     }
 
+    /// Changes the solution by `f` (a filter feeding its error estimates back); the Earth quantities
+    /// carried between updates and the position's summation compensation start afresh from it.
+    pub fn correct(&mut self, f: impl FnOnce(&mut NavState)) {
+        f(&mut self.state);
+        self.carried = None;
+        self.pos_comp = [0.0; 3];
+    }
+
     /// Damps the vertical channel toward a reference height `h_ref` over a step of `dt` with a critically
     /// damped loop of time constant `tau`: h −= (2/τ)·δh·dt, v_U −= (1/τ² + 2g/R)·δh·dt, δh = h − h_ref.
     /// (The free channel obeys δḧ = (2g/R)·δh; with the loop, δḧ + (2/τ)·δḣ + δh/τ² = 0.)

@@ -7,6 +7,7 @@
 //! same error type (a [`MotionError`] turned into a [`ScenarioError`]). Every error names the origin (file), the line, the segment number where there is one,
 //! and what is allowed. The keys are documented in `docs/scenario.md`.
 
+mod aiding;
 mod explain;
 mod output;
 mod parse;
@@ -17,6 +18,8 @@ mod tests;
 pub use output::{OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
 pub use parse::{too_large, MAX_RATE_HZ, MAX_SCENARIO_BYTES};
 
+use crate::fusion::FusionSettings;
+use crate::gnss::GnssSettings;
 use crate::imu::presets::Preset;
 use crate::imu::ImuErrorModel;
 use crate::motion::{InitialState, MotionError, MotionPlan, Segment};
@@ -89,6 +92,10 @@ pub struct Scenario {
     pub nav: NavSettings,
     /// Motion settings (`[motion]`).
     pub motion: MotionSettings,
+    /// The GNSS receiver (`[gnss]`), if any.
+    pub gnss: Option<GnssSettings>,
+    /// The GNSS/INS filter (`[fusion]`), if any (needs `[gnss]`).
+    pub fusion: Option<FusionSettings>,
     /// Output settings (`[output]`).
     pub output: OutputSettings,
     /// The motion segments in order (`[[segment]]`).
@@ -115,6 +122,8 @@ impl Scenario {
                 imu: ImuSettings::default(),
                 nav: NavSettings::default(),
                 motion: MotionSettings::default(),
+                gnss: None,
+                fusion: None,
                 output: OutputSettings::default(),
                 segments: segments.into_iter().collect(),
                 origin: format!("<scenario {name}>"),
@@ -173,6 +182,18 @@ impl ScenarioBuilder {
     /// [`MotionPlan::with_smoothing`]).
     pub fn smoothing_s(mut self, smoothing_s: f64) -> Self {
         self.scenario.motion.smoothing_s = smoothing_s;
+        self
+    }
+
+    /// A GNSS receiver.
+    pub fn gnss(mut self, gnss: GnssSettings) -> Self {
+        self.scenario.gnss = Some(gnss);
+        self
+    }
+
+    /// A GNSS/INS filter (needs a receiver).
+    pub fn fusion(mut self, fusion: FusionSettings) -> Self {
+        self.scenario.fusion = Some(fusion);
         self
     }
 

@@ -415,9 +415,34 @@ impl Scenario {
             }
         };
 
+        let gnss = match &raw.gnss {
+            None => None,
+            Some(g) => Some(
+                super::aiding::gnss(g, imu.rate_hz)
+                    .map_err(|m| ctx.err(header_line(text, "gnss"), None, format!("[gnss] {m}")))?,
+            ),
+        };
+        let fusion = match &raw.fusion {
+            None => None,
+            Some(f) => {
+                let l = header_line(text, "fusion");
+                if gnss.is_none() {
+                    return Err(ctx.err(
+                        l,
+                        None,
+                        "[fusion] needs a GNSS receiver to fuse with; add a [gnss] table (for example \
+                         `[gnss] preset = \"rtk\"`)"
+                            .into(),
+                    ));
+                }
+                Some(super::aiding::fusion(f).map_err(|m| ctx.err(l, None, format!("[fusion] {m}")))?)
+            }
+        };
         Ok(Scenario {
             nav,
             motion,
+            gnss,
+            fusion,
             output,
             name: raw.name.unwrap_or_else(|| "scenario".to_string()),
             description: raw.description,

@@ -30,6 +30,10 @@ pub(super) struct RawScenario {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) motion: Option<RawMotion>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) gnss: Option<RawGnss>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) fusion: Option<RawFusion>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) output: Option<RawOutput>,
     #[serde(default, rename = "segment", skip_serializing_if = "Vec::is_empty")]
     pub(super) segments: Vec<Spanned<RawSegment>>,
@@ -113,6 +117,52 @@ pub(super) struct RawSegment {
 pub(super) struct RawMotion {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) smoothing_s: Option<f64>,
+}
+
+/// `[gnss]` as written (σ keys take a number for all axes or an [E, N, U] array).
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawGnss {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) rate_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) preset: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) position_sigma_m: Option<Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) velocity_sigma_mps: Option<Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) markov_sigma_m: Option<Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) markov_tau_s: Option<Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) lever_arm_m: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) latency_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) outages: Option<Vec<[f64; 2]>>,
+}
+
+/// `[fusion]` as written.
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFusion {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) states: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) initial_sigma_position_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) initial_sigma_velocity_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) initial_sigma_attitude_arcsec: Option<Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) covariance_step_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) gate_probability: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) draw_initial_error: Option<bool>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub(super) noise: BTreeMap<String, f64>,
 }
 
 /// `[nav]` as written.
@@ -205,6 +255,8 @@ impl Scenario {
             motion: (self.motion != MotionSettings::default()).then_some(RawMotion {
                 smoothing_s: Some(self.motion.smoothing_s),
             }),
+            gnss: self.gnss.as_ref().map(super::aiding::raw_gnss),
+            fusion: self.fusion.as_ref().map(super::aiding::raw_fusion),
             output: (self.output != OutputSettings::default()).then(|| RawOutput {
                 times_s: Some(self.output.times_s.clone()),
                 decimate: match self.output.thinning {

@@ -23,14 +23,19 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod aiding;
 mod recorder;
 
+pub use aiding::FusedUpdate;
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 
+use crate::fusion::{FusedSigma, Fusion, FusionStats};
+use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
 use crate::motion::MotionPlan;
 use crate::nav::{NavConfig, Strapdown, Vertical};
-use crate::records::{ImuIncrement, NavError, NavState, Sample, TruthState};
+use crate::records::{GnssFix, ImuIncrement, NavError, NavState, Sample, TruthState};
+use aiding::Aiding;
 use crate::scenario::{Scenario, ScenarioError, MAX_RATE_HZ};
 use crate::trajectory::{TrajectoryError, TruthGenerator};
 use std::fmt;
@@ -68,6 +73,10 @@ pub struct Step {
     pub measured: ImuIncrement,
     /// The navigation update completed by this sample, if any.
     pub update: Option<Update>,
+    /// The GNSS fix measured within this sample's interval, if the scenario has a receiver.
+    pub fix: Option<GnssFix>,
+    /// The filter's update completed by this sample, if the scenario has fusion.
+    pub fused: Option<FusedUpdate>,
 }
 
 /// Why a simulation could not start or stopped.
@@ -264,7 +273,22 @@ impl<'a> Simulation<'a> {
         };
         let initial_truth = generator.initial();
         let nav0 = s.nav.initial_error.apply(&initial_truth);
+        let aiding = s.gnss.as_ref().map(|g| Aiding {
+            receiver: Receiver::new(g, self.seed),
+            fusion: s.fusion.as_ref().map(|f| {
+                Fusion::new(
+                    nav0,
+                    s.nav.config,
+                    f,
+                    &errors,
+                    g.lever_arm_m,
+                    g.latency_s,
+                    self.seed,
+                )
+            }),
+        });
         Ok(Run {
+            aiding,
             origin: s.origin.clone(),
             plan,
             generator,
@@ -282,6 +306,7 @@ impl<'a> Simulation<'a> {
 /// A running simulation: an iterator over its [`Step`]s, holding its motion plan and current state only.
 #[derive(Debug, Clone)]
 pub struct Run {
+    aiding: Option<Aiding>,
     origin: String,
     plan: MotionPlan,
     generator: TruthGenerator,
@@ -345,6 +370,41 @@ impl Run {
         self.seed
     }
 
+    /// Whether the run has a GNSS/INS filter.
+    pub fn has_fusion(&self) -> bool {
+        self.fusion_ref().is_some()
+    }
+
+    fn fusion_ref(&self) -> Option<&Fusion> {
+        self.aiding.as_ref().and_then(|a| a.fusion.as_ref())
+    }
+
+    fn fusion_mut(&mut self) -> Option<&mut Fusion> {
+        self.aiding.as_mut().and_then(|a| a.fusion.as_mut())
+    }
+
+    /// The filter's 1σ at the last step (its covariance brought up to that time), if it has a filter.
+    pub fn fusion_sigma(&mut self) -> Option<FusedSigma> {
+        self.fusion_mut().map(|f| f.sigma())
+    }
+
+    /// The NEES of the filter's position, velocity and attitude blocks for the true error `error` of
+    /// its solution at the last step.
+    pub fn fusion_nees(&mut self, error: &NavError) -> Option<[f64; 3]> {
+        self.fusion_mut().map(|f| f.nees(error))
+    }
+
+    /// What the filter did with the fixes so far.
+    pub fn fusion_stats(&self) -> Option<FusionStats> {
+        self.fusion_ref().map(|f| f.stats())
+    }
+
+    /// The sensor biases as they are now (constant, turn-on, Gauss–Markov and random-walk parts; gyro
+    /// rad/s, accelerometer m/s²), to compare with the filter's estimates.
+    pub fn true_biases(&self) -> ([f64; 3], [f64; 3]) {
+        self.injector.current_biases()
+    }
+
     /// The turn-on biases drawn for this run (gyro rad/s, accelerometer m/s²).
     pub fn turn_on_biases(&self) -> ([f64; 3], [f64; 3]) {
         self.injector.turn_on_biases()
@@ -375,10 +435,27 @@ impl Iterator for Run {
                 truth: sample.truth,
             });
         }
+        let (mut fix, mut fused) = (None, None);
+        if let Some(a) = self.aiding.as_mut() {
+            fix = a.fix(&self.plan, &sample.truth);
+            if let Some(f) = a.fusion.as_mut() {
+                fused = f.push(&measured).map(|nav| {
+                    let (gyro_bias, accel_bias) = f.biases();
+                    FusedUpdate {
+                        nav,
+                        truth: sample.truth,
+                        gyro_bias,
+                        accel_bias,
+                    }
+                });
+            }
+        }
         Some(Ok(Step {
             sample,
             measured,
             update,
+            fix,
+            fused,
         }))
     }
 }

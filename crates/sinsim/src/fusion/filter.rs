@@ -1,0 +1,383 @@
+//! The closed-loop error-state Kalman filter around sinsim's own strapdown navigator.
+//!
+//! The navigator runs on the IMU increments less the filter's bias estimates. The covariance is
+//! propagated in steps of at most `covariance_step_s` (and up to every fix and every output row) with
+//! the navigator's mean attitude and specific force over the step; at a fix the filter updates
+//! (Joseph form), feeds the estimated errors back into the navigator and the bias estimates, and resets
+//! them to zero. A fix measured at t arrives `latency` later: it is compared with the navigator's
+//! solution at t (kept in a short history) and related to the current errors by δr(t) = δr − Δ·δv.
+
+use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, N, POS, VEL};
+use super::settings::{FusionSettings, SensorModel};
+use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
+use crate::earth::Local;
+use crate::frames::{BodyVec, NavVec};
+use crate::imu::noise::NoiseStream;
+use crate::imu::ImuErrorModel;
+use crate::nav::{NavConfig, Strapdown};
+use crate::records::{GnssFix, ImuIncrement, NavError, NavState};
+use nalgebra::{Matrix3, SMatrix, Vector3};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::collections::VecDeque;
+
+/// The filter's 1σ at one instant, in the units and axes of the error files.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusedSigma {
+    /// Euler-angle errors [pitch, roll, yaw] [rad].
+    pub attitude: [f64; 3],
+    /// Velocity [E, N, U] [m/s].
+    pub velocity: [f64; 3],
+    /// Position [E, N, U] [m].
+    pub position: [f64; 3],
+}
+
+/// Counts of what the filter did with the fixes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FusionStats {
+    /// Fixes used in an update.
+    pub used: u64,
+    /// Fixes rejected by the innovation gate.
+    pub rejected: u64,
+    /// Sum of the normalized innovation squared of the used fixes.
+    pub nis_sum: f64,
+    /// Sum of the measurement dimensions of the used fixes (the NIS sum's expectation).
+    pub nis_dof: u64,
+}
+
+/// The mean-state accumulator of the current covariance step.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepSums {
+    dt: f64,
+    cnb_dt: Matrix3<f64>,
+    dv_n: Vector3<f64>,
+}
+
+/// First stream number of the drawn initial error (the receiver's streams start at 1001).
+const INITIAL_ERROR_STREAM: u64 = 2001;
+
+/// A GNSS/INS filter; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct Fusion {
+    nav: Strapdown,
+    sensors: SensorModel,
+    step_s: f64,
+    gate: [f64; 2],
+    lever: Vector3<f64>,
+    latency: f64,
+    gyro_bias: Vector3<f64>,
+    accel_bias: Vector3<f64>,
+    p: Mat,
+    sums: StepSums,
+    buffer: Vec<ImuIncrement>,
+    history: VecDeque<NavState>,
+    pending: VecDeque<GnssFix>,
+    omega_eb: Vector3<f64>,
+    stats: FusionStats,
+}
+
+impl Fusion {
+    /// A filter whose navigator starts from `initial` with `config`, modelling the sensors as
+    /// `settings` says (from `imu` where not overridden), for an antenna at `lever` [m, body axes] whose
+    /// fixes arrive `latency` seconds late. `seed` keys the drawn initial error, if asked for.
+    pub fn new(
+        initial: NavState,
+        config: NavConfig,
+        settings: &FusionSettings,
+        imu: &ImuErrorModel,
+        lever: [f64; 3],
+        latency: f64,
+        seed: u64,
+    ) -> Self {
+        let sensors = settings.sensor_model(imu);
+        let mut p0 = [0.0; N];
+        for i in 0..3 {
+            p0[POS + i] = settings.initial_sigma_position_m;
+            p0[VEL + i] = settings.initial_sigma_velocity_mps;
+            p0[ATT + i] = settings.initial_sigma_attitude[i];
+            p0[BG + i] = sensors.gyro_bias0[i];
+            p0[BA + i] = sensors.accel_bias0[i];
+        }
+        let mut start = initial;
+        if settings.draw_initial_error {
+            // Navigation = truth + δx: the navigator starts off by a draw from N(0, P0) (position,
+            // velocity, attitude; the biases are drawn by the sensor model itself).
+            let mut dx = Vector::zeros();
+            for i in 0..9 {
+                dx[i] = p0[i] * NoiseStream::numbered(seed, INITIAL_ERROR_STREAM + i as u64).normal();
+            }
+            correct(&mut start, &(-dx));
+        }
+        let gate = |m: f64| {
+            let p = settings.gate_probability;
+            if p >= 1.0 {
+                f64::INFINITY
+            } else {
+                ChiSquared::new(m).expect("dof > 0").inverse_cdf(p)
+            }
+        };
+        let mut history = VecDeque::new();
+        history.push_back(start);
+        Self {
+            nav: Strapdown::new(start, config),
+            sensors,
+            step_s: settings.covariance_step_s,
+            gate: [gate(3.0), gate(6.0)],
+            lever: Vector3::from(lever),
+            latency,
+            gyro_bias: Vector3::zeros(),
+            accel_bias: Vector3::zeros(),
+            p: Mat::from_diagonal(&Vector::from_fn(|i, _| p0[i] * p0[i])),
+            sums: StepSums::default(),
+            buffer: Vec::with_capacity(config.subsamples),
+            history,
+            pending: VecDeque::new(),
+            omega_eb: Vector3::zeros(),
+            stats: FusionStats::default(),
+        }
+    }
+
+    /// The current solution.
+    pub fn state(&self) -> &NavState {
+        self.nav.state()
+    }
+
+    /// The bias estimates: gyro [rad/s], accelerometer [m/s²] (body axes).
+    pub fn biases(&self) -> ([f64; 3], [f64; 3]) {
+        (self.gyro_bias.into(), self.accel_bias.into())
+    }
+
+    /// What the filter did with the fixes so far.
+    pub fn stats(&self) -> FusionStats {
+        self.stats
+    }
+
+    /// Queues a fix; it is used at the first navigation update at or after its arrival time.
+    pub fn add_fix(&mut self, fix: GnssFix) {
+        self.pending.push_back(fix);
+    }
+
+    /// Takes one measured IMU sample; returns the solution after a navigation update when this sample
+    /// completes one (and after the fixes that have arrived by then).
+    pub fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
+        let mut s = *measured;
+        s.dtheta = BodyVec::from_vector(s.dtheta.vector() - self.gyro_bias * s.dt);
+        s.dvel = BodyVec::from_vector(s.dvel.vector() - self.accel_bias * s.dt);
+        self.buffer.push(s);
+        if self.buffer.len() < self.nav.config().subsamples {
+            return None;
+        }
+        self.navigate();
+        Some(*self.nav.state())
+    }
+
+    /// Navigates the buffered samples (fewer than `subsamples` only at the end of a file).
+    fn navigate(&mut self) {
+        let cnb0 = *self.nav.state().cnb().matrix();
+        let (mut dt, mut dth, mut dv) = (0.0, Vector3::zeros(), Vector3::zeros());
+        for s in &self.buffer {
+            dt += s.dt;
+            dth += s.dtheta.vector();
+            dv += s.dvel.vector();
+        }
+        self.nav.update(&self.buffer);
+        self.buffer.clear();
+        let state = *self.nav.state();
+        let cnb1 = *state.cnb().matrix();
+        let w_ie = Local::new(state.lat, state.height).earth_rate_n();
+        self.omega_eb = dth / dt - cnb1.transpose() * w_ie.vector();
+        let c_mid = (cnb0 + cnb1) * 0.5;
+        self.sums.dt += dt;
+        self.sums.cnb_dt += c_mid * dt;
+        self.sums.dv_n += c_mid * dv;
+        let t = state.t;
+        self.history.push_back(state);
+        // Keep what a fix that has not yet arrived can still need.
+        let keep_from = t - self.latency - 2.0 * dt;
+        while self.history.len() > 2 && self.history[1].t < keep_from {
+            self.history.pop_front();
+        }
+        while self
+            .pending
+            .front()
+            .is_some_and(|f| f.t + self.latency <= t + 1e-9)
+        {
+            let fix = self.pending.pop_front().expect("checked");
+            self.propagate();
+            self.update(&fix, t);
+        }
+        if self.sums.dt >= self.step_s - 1e-9 {
+            self.propagate();
+        }
+    }
+
+    /// Propagates the covariance over the accumulated step.
+    fn propagate(&mut self) {
+        let sums = std::mem::take(&mut self.sums);
+        if sums.dt <= 0.0 {
+            return;
+        }
+        let s = self.nav.state();
+        let means = StepMeans {
+            lat: s.lat,
+            height: s.height,
+            vel: *s.vel.vector(),
+            f_n: sums.dv_n / sums.dt,
+            cnb: sums.cnb_dt / sums.dt,
+        };
+        let f = model::dynamics(&means);
+        let q = model::noise_density(&means, &self.sensors);
+        let (phi, qd) = model::discretize(&f, &q, sums.dt);
+        self.p = phi * self.p * phi.transpose() + qd;
+        self.p = (self.p + self.p.transpose()) * 0.5;
+    }
+
+    /// The navigator's solution at `t`, interpolated in the history.
+    fn solution_at(&self, t: f64) -> NavState {
+        let h = &self.history;
+        let i = h.partition_point(|s| s.t < t);
+        if i == 0 {
+            return h[0];
+        }
+        if i == h.len() {
+            return h[h.len() - 1];
+        }
+        let (a, b) = (&h[i - 1], &h[i]);
+        let u = if b.t > a.t { (t - a.t) / (b.t - a.t) } else { 1.0 };
+        NavState {
+            t,
+            lat: a.lat + (b.lat - a.lat) * u,
+            lon: a.lon + (b.lon - a.lon) * u,
+            height: a.height + (b.height - a.height) * u,
+            vel: a.vel + (b.vel - a.vel) * u,
+            q: a.q.slerp(&b.q, u),
+        }
+    }
+
+    /// The measurement update with `fix` at navigation time `now`.
+    fn update(&mut self, fix: &GnssFix, now: f64) {
+        let sol = self.solution_at(fix.t);
+        let cnb = *sol.cnb().matrix();
+        let l_n = cnb * self.lever;
+        let predicted = sol.position().offset_enu(l_n.into());
+        let y_pos = Vector3::from(fix.position.enu_to(&predicted));
+        let h_pos = model::position_rows(&l_n, now - fix.t);
+        let r_pos = fix.sigma_position.map(|s| s * s);
+        match (fix.velocity, fix.sigma_velocity) {
+            (Some(v), Some(sv)) => {
+                let v_pred = sol.vel.vector() + cnb * self.omega_eb.cross(&self.lever);
+                let y_vel = v_pred - v.vector();
+                let h_vel = model::velocity_rows(&cnb, &self.omega_eb, &self.lever);
+                let mut h = SMatrix::<f64, 6, N>::zeros();
+                h.fixed_rows_mut::<3>(0).copy_from(&h_pos);
+                h.fixed_rows_mut::<3>(3).copy_from(&h_vel);
+                let y = nalgebra::Vector6::new(y_pos.x, y_pos.y, y_pos.z, y_vel.x, y_vel.y, y_vel.z);
+                let r = [r_pos[0], r_pos[1], r_pos[2], sv[0] * sv[0], sv[1] * sv[1], sv[2] * sv[2]];
+                self.correct_with(&h, &y, &r, self.gate[1]);
+            }
+            _ => self.correct_with(&h_pos, &y_pos, &r_pos, self.gate[0]),
+        }
+    }
+
+    /// Kalman update with rows `h`, innovation `y` (predicted − measured) and noise variances `r`;
+    /// rejects the fix when its NIS exceeds `gate`.
+    fn correct_with<const M: usize>(
+        &mut self,
+        h: &SMatrix<f64, M, N>,
+        y: &SMatrix<f64, M, 1>,
+        r: &[f64; M],
+        gate: f64,
+    ) {
+        let rm = SMatrix::<f64, M, M>::from_diagonal(&SMatrix::<f64, M, 1>::from_fn(|i, _| r[i]));
+        let ph = self.p * h.transpose();
+        let s = h * ph + rm;
+        let Some(s_inv) = s.try_inverse() else {
+            self.stats.rejected += 1;
+            return;
+        };
+        let nis = (y.transpose() * s_inv * y)[(0, 0)];
+        if !(nis <= gate) {
+            self.stats.rejected += 1;
+            return;
+        }
+        self.stats.used += 1;
+        self.stats.nis_sum += nis;
+        self.stats.nis_dof += M as u64;
+        let k = ph * s_inv;
+        let dx: Vector = k * y;
+        let ikh = Mat::identity() - k * h;
+        self.p = ikh * self.p * ikh.transpose() + k * rm * k.transpose();
+        self.p = (self.p + self.p.transpose()) * 0.5;
+        // Feedback: the navigator (and its history, for fixes still to come) and the bias estimates.
+        self.nav.correct(|s| correct(s, &dx));
+        for s in self.history.iter_mut() {
+            correct(s, &dx);
+        }
+        self.gyro_bias += dx.fixed_rows::<3>(BG);
+        self.accel_bias += dx.fixed_rows::<3>(BA);
+    }
+
+    /// The covariance brought up to the current time.
+    pub fn covariance(&mut self) -> &Mat {
+        self.propagate();
+        &self.p
+    }
+
+    /// The filter's 1σ now (the covariance is brought up to date first).
+    pub fn sigma(&mut self) -> FusedSigma {
+        self.propagate();
+        let d = |i: usize| self.p[(i, i)].max(0.0).sqrt();
+        // Euler-angle errors from the misalignment: e ≈ −J·φ with J the Jacobian of the Euler angles of
+        // exp([φ×])·C^n_b(nav), by central differences (the Euler convention is then the library's own).
+        let q = self.nav.state().q;
+        let h = 1e-6;
+        let mut j = Matrix3::zeros();
+        for c in 0..3 {
+            let mut e = Vector3::zeros();
+            e[c] = h;
+            let plus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
+                &(rotation_vector_to_quaternion(&e) * q),
+            ));
+            let minus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
+                &(rotation_vector_to_quaternion(&(-e)) * q),
+            ));
+            j[(0, c)] = (plus.pitch - minus.pitch) / (2.0 * h);
+            j[(1, c)] = wrap_pi(plus.roll - minus.roll) / (2.0 * h);
+            j[(2, c)] = wrap_pi(plus.yaw - minus.yaw) / (2.0 * h);
+        }
+        let pa = self.p.fixed_view::<3, 3>(ATT, ATT).into_owned();
+        let pe = j * pa * j.transpose();
+        FusedSigma {
+            attitude: std::array::from_fn(|i| pe[(i, i)].max(0.0).sqrt()),
+            velocity: std::array::from_fn(|i| d(VEL + i)),
+            position: std::array::from_fn(|i| d(POS + i)),
+        }
+    }
+
+    /// The normalized estimation error squared of the position, velocity and misalignment blocks for
+    /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
+    /// each when the covariance is honest).
+    pub fn nees(&mut self, error: &NavError) -> [f64; 3] {
+        self.propagate();
+        let block = |i: usize, e: [f64; 3]| {
+            let p = self.p.fixed_view::<3, 3>(i, i).into_owned();
+            let e = Vector3::from(e);
+            p.try_inverse()
+                .map_or(f64::NAN, |pi| (e.transpose() * pi * e)[(0, 0)])
+        };
+        [
+            block(POS, error.position),
+            block(VEL, error.velocity),
+            block(ATT, error.misalignment),
+        ]
+    }
+}
+
+/// Removes the estimated errors `dx` from a navigation state (navigation = truth + δx).
+fn correct(s: &mut NavState, dx: &Vector) {
+    let p = s.position().offset_enu([-dx[POS], -dx[POS + 1], -dx[POS + 2]]);
+    (s.lat, s.lon, s.height) = (p.lat, p.lon, p.height);
+    s.vel -= NavVec::new(dx[VEL], dx[VEL + 1], dx[VEL + 2]);
+    // C_true = (I + [φ×])·C_nav.
+    let phi = Vector3::new(dx[ATT], dx[ATT + 1], dx[ATT + 2]);
+    s.q = rotation_vector_to_quaternion(&phi) * s.q;
+}

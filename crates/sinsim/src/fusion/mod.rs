@@ -1,0 +1,9 @@
+//! GNSS/INS fusion: a loosely coupled, closed-loop error-state Kalman filter whose mechanization is the
+//! library's own strapdown navigator (one navigator for pure inertial navigation and fusion).
+
+mod filter;
+pub mod model;
+mod settings;
+
+pub use filter::{FusedSigma, Fusion, FusionStats};
+pub use settings::{FusionSettings, NoiseKey, NoiseOverrides, SensorModel, NOISE_KEYS};

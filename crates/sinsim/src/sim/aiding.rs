@@ -1,0 +1,78 @@
+//! The aiding part of a run: the receiver's fixes from the truth at their measurement times, and the
+//! GNSS/INS filter fed with the measured increments and the fixes.
+
+use crate::earth::Local;
+use crate::frames::{BodyVec, NavVec};
+use crate::fusion::Fusion;
+use crate::gnss::{antenna, Receiver};
+use crate::motion::MotionPlan;
+use crate::records::{GnssFix, NavState, TruthState};
+
+/// The filter's solution after a navigation update, with the truth at its time.
+#[derive(Debug, Clone, Copy)]
+pub struct FusedUpdate {
+    /// The filter's solution.
+    pub nav: NavState,
+    /// The truth at the same time.
+    pub truth: TruthState,
+    /// The filter's gyro bias estimate [rad/s] (body axes).
+    pub gyro_bias: [f64; 3],
+    /// The filter's accelerometer bias estimate [m/s²].
+    pub accel_bias: [f64; 3],
+}
+
+/// The truth at `t` within the sample interval that ends at `end` (t ≤ end.t), and the body's rate
+/// relative to the Earth there: attitude and velocity in closed form from the plan, the position
+/// carried back from the sample's by −∫v dt (two-point Gauss–Legendre, exact for velocities cubic in
+/// time, over at most one sample interval).
+pub(crate) fn truth_at(plan: &MotionPlan, end: &TruthState, t: f64) -> (TruthState, BodyVec) {
+    let m = plan.state_at(t);
+    let h = end.t - t;
+    let back = if h > 0.0 {
+        let c = 0.5 / 3f64.sqrt();
+        let v1 = plan.state_at(t + h * (0.5 - c)).vel;
+        let v2 = plan.state_at(t + h * (0.5 + c)).vel;
+        (v1 + v2) * (-0.5 * h)
+    } else {
+        NavVec::zeros()
+    };
+    let pos = end.position().offset_enu(back.to_array());
+    let w_en = Local::new(pos.lat, pos.height).transport_rate_n(&m.vel);
+    let omega_eb = m.omega_nb + m.cnb.transpose_mul(&w_en);
+    (
+        TruthState {
+            t,
+            lat: pos.lat,
+            lon: pos.lon,
+            height: pos.height,
+            vel: m.vel,
+            attitude: m.euler,
+        },
+        omega_eb,
+    )
+}
+
+/// The receiver and the filter of a run.
+#[derive(Debug, Clone)]
+pub(crate) struct Aiding {
+    pub(crate) receiver: Receiver,
+    pub(crate) fusion: Option<Fusion>,
+}
+
+impl Aiding {
+    /// The fix measured within the sample interval ending at `end`, if one falls there (outside an
+    /// outage); it is queued for the filter.
+    pub(crate) fn fix(&mut self, plan: &MotionPlan, end: &TruthState) -> Option<GnssFix> {
+        let t = self.receiver.next_time();
+        if t > end.t + 1e-9 {
+            return None;
+        }
+        let (truth, omega_eb) = truth_at(plan, end, t.min(end.t));
+        let (pos, vel) = antenna(&truth, omega_eb, self.receiver.settings().lever_arm_m);
+        let fix = self.receiver.measure(pos, vel);
+        if let (Some(f), Some(fusion)) = (fix, self.fusion.as_mut()) {
+            fusion.add_fix(f);
+        }
+        fix
+    }
+}
