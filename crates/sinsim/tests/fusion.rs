@@ -119,12 +119,147 @@ fn nees_is_inside_the_chi_square_band() {
             .collect();
         let inside = mean.iter().filter(|m| (lo..=hi).contains(*m)).count();
         let overall = mean.iter().sum::<f64>() / n as f64;
-        eprintln!(
-            "{name}: mean NEES {overall:.3}, {inside}/{n} epochs inside [{lo:.3}, {hi:.3}]"
-        );
+        let outside: Vec<String> = mean
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| !(lo..=hi).contains(*m))
+            .map(|(i, m)| format!("{}:{m:.2}", i + 1))
+            .collect();
+        eprintln!("{name} outside: {}", outside.join(" "));
+        eprintln!("{name}: mean NEES {overall:.3}, {inside}/{n} epochs inside [{lo:.3}, {hi:.3}]");
         assert!(
             inside as f64 >= 0.9 * n as f64,
             "{name}: only {inside} of {n} epochs inside the band"
         );
+    }
+}
+
+/// Filter and smoother over one run, sampled once per second: (t, filter horizontal error, filter σ_h,
+/// smoother horizontal error, smoother σ_h, smoother NEES).
+fn filter_and_smoother(s: &Scenario, seed: u64) -> Vec<(f64, f64, f64, f64, f64, [f64; 3])> {
+    let mut run = Simulation::new(s).seed(seed).run().unwrap();
+    let mut filtered = Vec::new();
+    let mut next = 1.0;
+    while let Some(step) = run.next() {
+        let step = step.unwrap();
+        if let Some(f) = step.fused {
+            if f.nav.t >= next - 1e-9 {
+                next += 1.0;
+                let e = NavError::new(&f.nav, &f.truth);
+                let sg = run.fusion_sigma().unwrap();
+                filtered.push((f.nav.t, e.horizontal, sg.position[0].hypot(sg.position[1])));
+                run.fusion_mark_output(f.truth);
+            }
+        }
+    }
+    let smoothed = run.fusion_smooth();
+    assert_eq!(smoothed.len(), filtered.len());
+    filtered
+        .iter()
+        .zip(&smoothed)
+        .map(|(f, r)| {
+            assert!((r.nav.t - f.0).abs() < 1e-9);
+            let e = NavError::new(&r.nav, &r.truth);
+            let sg = sinsim::fusion::sigma_of(&r.p, &r.nav);
+            let nees = sinsim::fusion::nees_of(&r.p, &e);
+            (
+                f.0,
+                f.1,
+                f.2,
+                e.horizontal,
+                sg.position[0].hypot(sg.position[1]),
+                nees,
+            )
+        })
+        .collect()
+}
+
+fn outage_car(smoother: bool) -> Scenario {
+    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, 1.0);
+    gnss.position_sigma_m = [0.05, 0.05, 0.1];
+    gnss.lever_arm_m = [0.3, 1.2, 1.5];
+    gnss.outages = vec![[100.0, 160.0]];
+    car(
+        gnss,
+        FusionSettings {
+            draw_initial_error: true,
+            smoother,
+            ..FusionSettings::default()
+        },
+    )
+}
+
+/// The smoother's σ is below the filter's everywhere and by a large factor mid-outage (it has the fixes
+/// on both sides), and its errors follow: the largest smoothed horizontal error in the outage is a
+/// fraction of the filter's drift.
+#[test]
+fn smoother_beats_the_filter_most_in_outages() {
+    let s = outage_car(true);
+    let rows = filter_and_smoother(&s, 7);
+    for r in &rows {
+        assert!(
+            r.4 <= r.2 * (1.0 + 1e-9),
+            "t = {}: smoother σ {} > filter σ {}",
+            r.0,
+            r.4,
+            r.2
+        );
+    }
+    let mid = rows.iter().find(|r| (r.0 - 130.0).abs() < 0.5).unwrap();
+    eprintln!(
+        "mid-outage σ_h filter {:.3} m, smoother {:.3} m",
+        mid.2, mid.4
+    );
+    assert!(
+        mid.2 > 5.0 * mid.4,
+        "σ filter {} vs smoother {}",
+        mid.2,
+        mid.4
+    );
+    let in_outage = |r: &&(f64, f64, f64, f64, f64, [f64; 3])| r.0 > 100.0 && r.0 < 160.0;
+    let max_f = rows
+        .iter()
+        .filter(in_outage)
+        .map(|r| r.1)
+        .fold(0.0, f64::max);
+    let max_s = rows
+        .iter()
+        .filter(in_outage)
+        .map(|r| r.3)
+        .fold(0.0, f64::max);
+    eprintln!("outage max horizontal: filter {max_f:.3} m, smoother {max_s:.3} m");
+    assert!(max_s < 0.5 * max_f, "smoother {max_s} vs filter {max_f}");
+}
+
+/// The smoothed covariance is honest too: its NEES averaged over the runs inside the χ²(3N)/N band at
+/// ≥ 90 % of the epochs.
+#[test]
+fn smoother_nees_is_inside_the_chi_square_band() {
+    let s = outage_car(true);
+    let runs = 16;
+    let all: Vec<Vec<[f64; 3]>> = (0..runs)
+        .map(|k| {
+            filter_and_smoother(&s, 500 + k)
+                .into_iter()
+                .map(|r| r.5)
+                .collect()
+        })
+        .collect();
+    let n = all[0].len();
+    let chi = ChiSquared::new(3.0 * runs as f64).unwrap();
+    let (lo, hi) = (
+        chi.inverse_cdf(0.025) / runs as f64,
+        chi.inverse_cdf(0.975) / runs as f64,
+    );
+    for (b, name) in ["position", "velocity", "attitude"].iter().enumerate() {
+        let mean: Vec<f64> = (0..n)
+            .map(|i| all.iter().map(|r| r[i][b]).sum::<f64>() / runs as f64)
+            .collect();
+        let inside = mean.iter().filter(|m| (lo..=hi).contains(*m)).count();
+        eprintln!(
+            "smoothed {name}: mean NEES {:.3}, {inside}/{n} inside [{lo:.3}, {hi:.3}]",
+            mean.iter().sum::<f64>() / n as f64
+        );
+        assert!(inside as f64 >= 0.9 * n as f64, "{name}: {inside} of {n}");
     }
 }

@@ -9,13 +9,14 @@
 
 use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, N, POS, VEL};
 use super::settings::{FusionSettings, SensorModel};
+use super::smoother::{self, Epoch, SmoothedRow};
 use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
 use crate::earth::Local;
 use crate::frames::{BodyVec, NavVec};
 use crate::imu::noise::NoiseStream;
 use crate::imu::ImuErrorModel;
 use crate::nav::{NavConfig, Strapdown};
-use crate::records::{GnssFix, ImuIncrement, NavError, NavState};
+use crate::records::{GnssFix, ImuIncrement, NavError, NavState, TruthState};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::VecDeque;
@@ -73,6 +74,10 @@ pub struct Fusion {
     pending: VecDeque<GnssFix>,
     omega_eb: Vector3<f64>,
     stats: FusionStats,
+    /// The smoother's epochs (when it is on) and the transition since the last one.
+    epochs: Option<Vec<Epoch>>,
+    phi_since: Mat,
+    propagated_since_epoch: bool,
 }
 
 impl Fusion {
@@ -103,7 +108,8 @@ impl Fusion {
             // velocity, attitude; the biases are drawn by the sensor model itself).
             let mut dx = Vector::zeros();
             for i in 0..9 {
-                dx[i] = p0[i] * NoiseStream::numbered(seed, INITIAL_ERROR_STREAM + i as u64).normal();
+                dx[i] =
+                    p0[i] * NoiseStream::numbered(seed, INITIAL_ERROR_STREAM + i as u64).normal();
             }
             correct(&mut start, &(-dx));
         }
@@ -117,6 +123,19 @@ impl Fusion {
         };
         let mut history = VecDeque::new();
         history.push_back(start);
+        let p = Mat::from_diagonal(&Vector::from_fn(|i, _| p0[i] * p0[i]));
+        let epochs = settings.smoother.then(|| {
+            vec![Epoch {
+                nav: start,
+                gyro_bias: Vector3::zeros(),
+                accel_bias: Vector3::zeros(),
+                phi: Mat::identity(),
+                p_minus: None,
+                p_plus: p,
+                dx: Vector::zeros(),
+                output: None,
+            }]
+        });
         Self {
             nav: Strapdown::new(start, config),
             sensors,
@@ -126,13 +145,16 @@ impl Fusion {
             latency,
             gyro_bias: Vector3::zeros(),
             accel_bias: Vector3::zeros(),
-            p: Mat::from_diagonal(&Vector::from_fn(|i, _| p0[i] * p0[i])),
+            p,
             sums: StepSums::default(),
             buffer: Vec::with_capacity(config.subsamples),
             history,
             pending: VecDeque::new(),
             omega_eb: Vector3::zeros(),
             stats: FusionStats::default(),
+            epochs,
+            phi_since: Mat::identity(),
+            propagated_since_epoch: false,
         }
     }
 
@@ -228,6 +250,10 @@ impl Fusion {
         let q = model::noise_density(&means, &self.sensors);
         let (phi, qd) = model::discretize(&f, &q, sums.dt);
         self.p = phi * self.p * phi.transpose() + qd;
+        if self.epochs.is_some() {
+            self.phi_since = phi * self.phi_since;
+            self.propagated_since_epoch = true;
+        }
         self.p = (self.p + self.p.transpose()) * 0.5;
     }
 
@@ -242,7 +268,11 @@ impl Fusion {
             return h[h.len() - 1];
         }
         let (a, b) = (&h[i - 1], &h[i]);
-        let u = if b.t > a.t { (t - a.t) / (b.t - a.t) } else { 1.0 };
+        let u = if b.t > a.t {
+            (t - a.t) / (b.t - a.t)
+        } else {
+            1.0
+        };
         NavState {
             t,
             lat: a.lat + (b.lat - a.lat) * u,
@@ -270,8 +300,16 @@ impl Fusion {
                 let mut h = SMatrix::<f64, 6, N>::zeros();
                 h.fixed_rows_mut::<3>(0).copy_from(&h_pos);
                 h.fixed_rows_mut::<3>(3).copy_from(&h_vel);
-                let y = nalgebra::Vector6::new(y_pos.x, y_pos.y, y_pos.z, y_vel.x, y_vel.y, y_vel.z);
-                let r = [r_pos[0], r_pos[1], r_pos[2], sv[0] * sv[0], sv[1] * sv[1], sv[2] * sv[2]];
+                let y =
+                    nalgebra::Vector6::new(y_pos.x, y_pos.y, y_pos.z, y_vel.x, y_vel.y, y_vel.z);
+                let r = [
+                    r_pos[0],
+                    r_pos[1],
+                    r_pos[2],
+                    sv[0] * sv[0],
+                    sv[1] * sv[1],
+                    sv[2] * sv[2],
+                ];
                 self.correct_with(&h, &y, &r, self.gate[1]);
             }
             _ => self.correct_with(&h_pos, &y_pos, &r_pos, self.gate[0]),
@@ -305,6 +343,7 @@ impl Fusion {
         let k = ph * s_inv;
         let dx: Vector = k * y;
         let ikh = Mat::identity() - k * h;
+        let p_minus = self.p;
         self.p = ikh * self.p * ikh.transpose() + k * rm * k.transpose();
         self.p = (self.p + self.p.transpose()) * 0.5;
         // Feedback: the navigator (and its history, for fixes still to come) and the bias estimates.
@@ -314,6 +353,56 @@ impl Fusion {
         }
         self.gyro_bias += dx.fixed_rows::<3>(BG);
         self.accel_bias += dx.fixed_rows::<3>(BA);
+        if self.epochs.is_some() {
+            self.push_epoch(Some(Box::new(p_minus)), dx, None);
+        }
+    }
+
+    /// Closes the smoother's current interval with an epoch at the current time.
+    fn push_epoch(&mut self, p_minus: Option<Box<Mat>>, dx: Vector, output: Option<TruthState>) {
+        let epoch = Epoch {
+            nav: *self.nav.state(),
+            gyro_bias: self.gyro_bias,
+            accel_bias: self.accel_bias,
+            phi: std::mem::replace(&mut self.phi_since, Mat::identity()),
+            p_minus,
+            p_plus: self.p,
+            dx,
+            output,
+        };
+        self.propagated_since_epoch = false;
+        if let Some(e) = self.epochs.as_mut() {
+            e.push(epoch);
+        }
+    }
+
+    /// Marks the current time as an output row of the smoother (with the truth there, for its errors);
+    /// does nothing without a smoother.
+    pub fn mark_output(&mut self, truth: TruthState) {
+        if self.epochs.is_none() {
+            return;
+        }
+        self.propagate();
+        let t = self.nav.state().t;
+        let last = self.epochs.as_mut().and_then(|e| e.last_mut());
+        match last {
+            Some(e) if !self.propagated_since_epoch && e.nav.t == t => e.output = Some(truth),
+            _ => self.push_epoch(None, Vector::zeros(), Some(truth)),
+        }
+    }
+
+    /// Epochs the smoother holds so far.
+    pub fn smoother_epochs(&self) -> usize {
+        self.epochs.as_ref().map_or(0, Vec::len)
+    }
+
+    /// Runs the smoother's backward pass (consuming its epochs) and returns the smoothed output rows in
+    /// time order; empty without a smoother.
+    pub fn smooth(&mut self) -> Vec<SmoothedRow> {
+        match self.epochs.take() {
+            Some(e) => smoother::backward(e, correct),
+            None => Vec::new(),
+        }
     }
 
     /// The covariance brought up to the current time.
@@ -325,32 +414,7 @@ impl Fusion {
     /// The filter's 1σ now (the covariance is brought up to date first).
     pub fn sigma(&mut self) -> FusedSigma {
         self.propagate();
-        let d = |i: usize| self.p[(i, i)].max(0.0).sqrt();
-        // Euler-angle errors from the misalignment: e ≈ −J·φ with J the Jacobian of the Euler angles of
-        // exp([φ×])·C^n_b(nav), by central differences (the Euler convention is then the library's own).
-        let q = self.nav.state().q;
-        let h = 1e-6;
-        let mut j = Matrix3::zeros();
-        for c in 0..3 {
-            let mut e = Vector3::zeros();
-            e[c] = h;
-            let plus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
-                &(rotation_vector_to_quaternion(&e) * q),
-            ));
-            let minus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
-                &(rotation_vector_to_quaternion(&(-e)) * q),
-            ));
-            j[(0, c)] = (plus.pitch - minus.pitch) / (2.0 * h);
-            j[(1, c)] = wrap_pi(plus.roll - minus.roll) / (2.0 * h);
-            j[(2, c)] = wrap_pi(plus.yaw - minus.yaw) / (2.0 * h);
-        }
-        let pa = self.p.fixed_view::<3, 3>(ATT, ATT).into_owned();
-        let pe = j * pa * j.transpose();
-        FusedSigma {
-            attitude: std::array::from_fn(|i| pe[(i, i)].max(0.0).sqrt()),
-            velocity: std::array::from_fn(|i| d(VEL + i)),
-            position: std::array::from_fn(|i| d(POS + i)),
-        }
+        sigma_of(&self.p, self.nav.state())
     }
 
     /// The normalized estimation error squared of the position, velocity and misalignment blocks for
@@ -358,23 +422,61 @@ impl Fusion {
     /// each when the covariance is honest).
     pub fn nees(&mut self, error: &NavError) -> [f64; 3] {
         self.propagate();
-        let block = |i: usize, e: [f64; 3]| {
-            let p = self.p.fixed_view::<3, 3>(i, i).into_owned();
-            let e = Vector3::from(e);
-            p.try_inverse()
-                .map_or(f64::NAN, |pi| (e.transpose() * pi * e)[(0, 0)])
-        };
-        [
-            block(POS, error.position),
-            block(VEL, error.velocity),
-            block(ATT, error.misalignment),
-        ]
+        nees_of(&self.p, error)
     }
+}
+
+/// The 1σ of covariance `p` for the solution `nav`, in the units and axes of the error files.
+pub fn sigma_of(p: &Mat, nav: &NavState) -> FusedSigma {
+    let d = |i: usize| p[(i, i)].max(0.0).sqrt();
+    // Euler-angle errors from the misalignment: e ≈ −J·φ with J the Jacobian of the Euler angles of
+    // exp([φ×])·C^n_b(nav), by central differences (the Euler convention is then the library's own).
+    let q = nav.q;
+    let h = 1e-6;
+    let mut j = Matrix3::zeros();
+    for c in 0..3 {
+        let mut e = Vector3::zeros();
+        e[c] = h;
+        let plus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
+            &(rotation_vector_to_quaternion(&e) * q),
+        ));
+        let minus = Euler::from_dcm(&crate::attitude::quaternion_to_dcm(
+            &(rotation_vector_to_quaternion(&(-e)) * q),
+        ));
+        j[(0, c)] = (plus.pitch - minus.pitch) / (2.0 * h);
+        j[(1, c)] = wrap_pi(plus.roll - minus.roll) / (2.0 * h);
+        j[(2, c)] = wrap_pi(plus.yaw - minus.yaw) / (2.0 * h);
+    }
+    let pa = p.fixed_view::<3, 3>(ATT, ATT).into_owned();
+    let pe = j * pa * j.transpose();
+    FusedSigma {
+        attitude: std::array::from_fn(|i| pe[(i, i)].max(0.0).sqrt()),
+        velocity: std::array::from_fn(|i| d(VEL + i)),
+        position: std::array::from_fn(|i| d(POS + i)),
+    }
+}
+
+/// The NEES of the position, velocity and misalignment blocks of covariance `p` for the true error
+/// `error`: eᵀ·P⁻¹·e per block.
+pub fn nees_of(p: &Mat, error: &NavError) -> [f64; 3] {
+    let block = |i: usize, e: [f64; 3]| {
+        let b = p.fixed_view::<3, 3>(i, i).into_owned();
+        let e = Vector3::from(e);
+        b.try_inverse()
+            .map_or(f64::NAN, |pi| (e.transpose() * pi * e)[(0, 0)])
+    };
+    [
+        block(POS, error.position),
+        block(VEL, error.velocity),
+        block(ATT, error.misalignment),
+    ]
 }
 
 /// Removes the estimated errors `dx` from a navigation state (navigation = truth + δx).
 fn correct(s: &mut NavState, dx: &Vector) {
-    let p = s.position().offset_enu([-dx[POS], -dx[POS + 1], -dx[POS + 2]]);
+    let p = s
+        .position()
+        .offset_enu([-dx[POS], -dx[POS + 1], -dx[POS + 2]]);
     (s.lat, s.lon, s.height) = (p.lat, p.lon, p.height);
     s.vel -= NavVec::new(dx[VEL], dx[VEL + 1], dx[VEL + 2]);
     // C_true = (I + [φ×])·C_nav.

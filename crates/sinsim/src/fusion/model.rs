@@ -79,7 +79,12 @@ pub fn dynamics(s: &StepMeans) -> Mat {
     let mut f = Mat::zeros();
     set(&mut f, POS, VEL, &Matrix3::identity());
     let vx = skew(&v);
-    set(&mut f, VEL, VEL, &(-skew(&(w_ie * 2.0 + w_en)) + vx * den_dv));
+    set(
+        &mut f,
+        VEL,
+        VEL,
+        &(-skew(&(w_ie * 2.0 + w_en)) + vx * den_dv),
+    );
     let mut fvr = vx * (die_dr * 2.0 + den_dr);
     fvr[(2, 2)] += 2.0 * l.gravity() / (l.rm * l.rn).sqrt();
     set(&mut f, VEL, POS, &fvr);

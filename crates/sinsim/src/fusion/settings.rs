@@ -24,6 +24,8 @@ pub struct FusionSettings {
     /// Start the filter's navigator from an error drawn from the initial σ (on top of
     /// `[nav.initial_error]`), so that a Monte Carlo tests the covariance from the first epoch on.
     pub draw_initial_error: bool,
+    /// Run the fixed-interval Rauch–Tung–Striebel smoother after the filter.
+    pub smoother: bool,
     /// Process-noise and bias overrides; `None` takes the `[imu]` model's value.
     pub noise: NoiseOverrides,
 }
@@ -125,6 +127,7 @@ impl Default for FusionSettings {
             covariance_step_s: 0.1,
             gate_probability: 0.9999,
             draw_initial_error: false,
+            smoother: false,
             noise: NoiseOverrides::default(),
         }
     }

@@ -17,9 +17,8 @@ fn triple(key: &str, v: &Value, axes: &str) -> Result<[f64; 3], String> {
         Value::Integer(i) => Some(*i as f64),
         _ => None,
     };
-    let bad = || {
-        format!("`{key}` must be a number (all axes) or an array of three numbers [{axes}]")
-    };
+    let bad =
+        || format!("`{key}` must be a number (all axes) or an array of three numbers [{axes}]");
     let out = match v {
         Value::Array(a) if a.len() == 3 => {
             let x: Vec<f64> = a.iter().filter_map(num).collect();
@@ -156,6 +155,7 @@ pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
     }
     s.gate_probability = p;
     s.draw_initial_error = r.draw_initial_error.unwrap_or(false);
+    s.smoother = r.smoother.unwrap_or(false);
     for (key, v) in &r.noise {
         let Some(k) = NOISE_KEYS.iter().find(|k| k.key == key) else {
             let names: Vec<&str> = NOISE_KEYS.iter().map(|k| k.key).collect();
@@ -217,6 +217,7 @@ pub(super) fn raw_fusion(s: &FusionSettings) -> RawFusion {
         covariance_step_s: Some(s.covariance_step_s),
         gate_probability: Some(s.gate_probability),
         draw_initial_error: Some(s.draw_initial_error),
+        smoother: Some(s.smoother),
         noise,
     }
 }

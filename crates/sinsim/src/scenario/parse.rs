@@ -435,7 +435,10 @@ impl Scenario {
                             .into(),
                     ));
                 }
-                Some(super::aiding::fusion(f).map_err(|m| ctx.err(l, None, format!("[fusion] {m}")))?)
+                Some(
+                    super::aiding::fusion(f)
+                        .map_err(|m| ctx.err(l, None, format!("[fusion] {m}")))?,
+                )
             }
         };
         Ok(Scenario {

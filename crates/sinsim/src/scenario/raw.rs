@@ -161,6 +161,8 @@ pub(super) struct RawFusion {
     pub(super) gate_probability: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) draw_initial_error: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) smoother: Option<bool>,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub(super) noise: BTreeMap<String, f64>,
 }

@@ -29,15 +29,15 @@ mod recorder;
 pub use aiding::FusedUpdate;
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 
-use crate::fusion::{FusedSigma, Fusion, FusionStats};
+use crate::fusion::{FusedSigma, Fusion, FusionStats, SmoothedRow, EPOCH_BYTES};
 use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
 use crate::motion::MotionPlan;
 use crate::nav::{NavConfig, Strapdown, Vertical};
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, Sample, TruthState};
-use aiding::Aiding;
 use crate::scenario::{Scenario, ScenarioError, MAX_RATE_HZ};
 use crate::trajectory::{TrajectoryError, TruthGenerator};
+use aiding::Aiding;
 use std::fmt;
 
 /// The most IMU samples one run may take: about an hour of work at a few million samples per second (the
@@ -46,6 +46,9 @@ pub const MAX_SAMPLES: f64 = 1e10;
 
 /// The most IMU samples a Monte Carlo may take over all its runs.
 pub const MAX_MONTE_CARLO_SAMPLES: f64 = 1e11;
+
+/// The most memory [bytes] the smoother may keep for its backward pass.
+pub const MAX_SMOOTHER_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// A navigation update: the solution and the truth at the same time.
 #[derive(Debug, Clone, Copy)]
@@ -109,6 +112,15 @@ pub enum SimError {
         /// The most one run (or one Monte Carlo) may take.
         allowed: f64,
     },
+    /// The smoother would keep more than [`MAX_SMOOTHER_BYTES`] for its backward pass.
+    TooMuchMemory {
+        /// Where the scenario came from.
+        origin: String,
+        /// The memory it would need [bytes].
+        bytes: f64,
+        /// The most it may take [bytes].
+        allowed: f64,
+    },
     /// The trajectory left the region the generator can handle (near a pole).
     Trajectory {
         /// Where the scenario came from.
@@ -152,6 +164,17 @@ impl fmt::Display for SimError {
                      (about an hour of work; shorten the scenario or lower the rate)"
                 )
             }
+            SimError::TooMuchMemory {
+                origin,
+                bytes,
+                allowed,
+            } => write!(
+                f,
+                "{origin}: [fusion] smoother = true would keep {:.1} GB for its backward pass; allowed: at \
+                 most {:.0} GB (store fewer rows with [output] rate_hz, or lower the GNSS rate)",
+                bytes / 1e9,
+                allowed / 1e9
+            ),
             SimError::Trajectory {
                 origin,
                 segment,
@@ -288,6 +311,7 @@ impl<'a> Simulation<'a> {
             }),
         });
         Ok(Run {
+            scenario_smoother: s.fusion.as_ref().is_some_and(|f| f.smoother),
             aiding,
             origin: s.origin.clone(),
             plan,
@@ -307,6 +331,7 @@ impl<'a> Simulation<'a> {
 #[derive(Debug, Clone)]
 pub struct Run {
     aiding: Option<Aiding>,
+    scenario_smoother: bool,
     origin: String,
     plan: MotionPlan,
     generator: TruthGenerator,
@@ -392,6 +417,51 @@ impl Run {
     /// its solution at the last step.
     pub fn fusion_nees(&mut self, error: &NavError) -> Option<[f64; 3]> {
         self.fusion_mut().map(|f| f.nees(error))
+    }
+
+    /// Marks the last step as an output row of the smoother (a no-op without one): the smoother keeps
+    /// an epoch there and returns a smoothed row for it.
+    pub fn fusion_mark_output(&mut self, truth: TruthState) {
+        if let Some(f) = self.fusion_mut() {
+            f.mark_output(truth);
+        }
+    }
+
+    /// The smoother's backward pass: the smoothed output rows in time order (empty without a smoother).
+    /// Call it once, after the last step.
+    pub fn fusion_smooth(&mut self) -> Vec<SmoothedRow> {
+        self.fusion_mut().map(|f| f.smooth()).unwrap_or_default()
+    }
+
+    /// Whether the run has a smoother.
+    pub fn has_smoother(&self) -> bool {
+        self.scenario_smoother
+    }
+
+    /// The filter's bias estimates now (gyro rad/s, accelerometer m/s²).
+    pub fn fusion_biases(&self) -> Option<([f64; 3], [f64; 3])> {
+        self.fusion_ref().map(|f| f.biases())
+    }
+
+    /// The smoother's memory for a run that stores every `update_every`-th update as a row: fails when it
+    /// would exceed [`MAX_SMOOTHER_BYTES`], saying how to thin the rows.
+    pub fn check_smoother_memory(&self, update_every: u64) -> Result<(), SimError> {
+        if !self.scenario_smoother {
+            return Ok(());
+        }
+        let fixes = self.aiding.as_ref().map_or(0.0, |a| {
+            self.plan.duration() * a.receiver.settings().rate_hz
+        });
+        let rows = self.update_count() as f64 / update_every.max(1) as f64;
+        let bytes = (fixes + rows + 1.0) * EPOCH_BYTES as f64;
+        if bytes > MAX_SMOOTHER_BYTES {
+            return Err(SimError::TooMuchMemory {
+                origin: self.origin.clone(),
+                bytes,
+                allowed: MAX_SMOOTHER_BYTES,
+            });
+        }
+        Ok(())
     }
 
     /// What the filter did with the fixes so far.
