@@ -125,6 +125,7 @@ pub fn sigma_panels(a: &Analysis) -> Vec<Panel> {
                 markers: Vec::new(),
                 dots: Vec::new(),
                 equal_axes: false,
+                shaded: Vec::new(),
             }
         })
         .collect()

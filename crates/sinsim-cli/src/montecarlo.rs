@@ -175,6 +175,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             markers: Vec::new(),
             dots: Vec::new(),
             equal_axes: false,
+            shaded: Vec::new(),
         };
         let deg = 57.295_779_513_082_32;
         let panels = vec![

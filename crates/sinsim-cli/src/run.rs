@@ -70,6 +70,9 @@ pub fn run(
         &r.summary.table.last,
         0.0,
     )?;
+    if let Some(f) = &r.fusion {
+        crate::table::print_fusion(f)?;
+    }
     say!(
         "  IMU errors: preset {}{}, seed {}",
         scenario.imu.preset.name(),

@@ -75,6 +75,7 @@ fn panel(title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>) -> Panel 
         markers: Vec::new(),
         dots: Vec::new(),
         equal_axes: false,
+        shaded: Vec::new(),
     }
 }
 

@@ -333,7 +333,7 @@ impl Fusion {
             return;
         };
         let nis = (y.transpose() * s_inv * y)[(0, 0)];
-        if !(nis <= gate) {
+        if nis.is_nan() || nis > gate {
             self.stats.rejected += 1;
             return;
         }

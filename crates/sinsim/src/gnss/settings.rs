@@ -131,18 +131,16 @@ impl GnssSettings {
                 }
             }
         }
-        for a in 0..3 {
+        for (a, axis) in AXES.iter().enumerate() {
             let (s, tau) = (self.markov_sigma_m[a], self.markov_tau_s[a]);
             if !(s.is_finite() && (0.0..=1e4).contains(&s)) {
                 return Err(format!(
-                    "`markov_sigma_m` {} = {s} is out of range; allowed: 0 <= σ <= 10000 m",
-                    AXES[a]
+                    "`markov_sigma_m` {axis} = {s} is out of range; allowed: 0 <= σ <= 10000 m"
                 ));
             }
             if !(tau.is_finite() && tau > 0.0) {
                 return Err(format!(
-                    "`markov_tau_s` {} = {tau} is out of range; allowed: > 0 s",
-                    AXES[a]
+                    "`markov_tau_s` {axis} = {tau} is out of range; allowed: > 0 s"
                 ));
             }
         }

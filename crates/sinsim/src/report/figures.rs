@@ -166,6 +166,7 @@ impl FigureSeries {
             },
             dots: Vec::new(),
             equal_axes: false,
+            shaded: Vec::new(),
         };
         let mut written = Vec::new();
         let mut out = |dir: &mut StagedDir,

@@ -5,12 +5,14 @@
 
 pub mod figures;
 pub mod files;
+mod fusion;
 pub mod plot;
 pub mod resources;
 pub mod rows;
 mod run;
 pub mod summary;
 
+pub use fusion::FusionResult;
 pub use run::{write_run, RunOptions, RunReport};
 
 use std::fmt;

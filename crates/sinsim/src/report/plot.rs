@@ -23,6 +23,16 @@ pub const AXIS_COLOURS: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
 ];
 
+/// Colours of panels with more series than axes: the axis colours, then orange, purple, brown.
+const MORE_COLOURS: [RGBColor; 6] = [
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
 /// One log-log panel: a title, axis labels and named series of (x, y) points.
 pub struct LogLogPanel<'a> {
     /// Panel title.
@@ -129,6 +139,8 @@ pub struct Panel {
     pub dots: Vec<(f64, f64)>,
     /// Same scale on both axes.
     pub equal_axes: bool,
+    /// X intervals shaded light grey behind the curves (GNSS outages).
+    pub shaded: Vec<(f64, f64)>,
 }
 
 fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -208,6 +220,15 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(|e| err(&e))?;
+    let shade = RGBColor(225, 225, 225);
+    for (a, b) in &p.shaded {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(a.max(x0), y0), (b.min(x1), y1)],
+                shade.filled(),
+            )))
+            .map_err(|e| err(&e))?;
+    }
     let grey = RGBColor(190, 190, 190);
     for m in &p.markers {
         chart
@@ -218,7 +239,11 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(|e| err(&e))?;
     }
     for (i, (name, s)) in p.series.iter().enumerate() {
-        let colour = AXIS_COLOURS[i % AXIS_COLOURS.len()];
+        let colour = if p.series.len() > AXIS_COLOURS.len() {
+            MORE_COLOURS[i % MORE_COLOURS.len()]
+        } else {
+            AXIS_COLOURS[i % AXIS_COLOURS.len()]
+        };
         // Width 1: plotters' bitmap backend draws spikes at near-vertical steps of thicker lines.
         chart
             .draw_series(LineSeries::new(s.iter().copied(), colour.stroke_width(1)))

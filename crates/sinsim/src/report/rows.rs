@@ -1,7 +1,9 @@
 //! The rows of the series files: the columns and units every writer and reader of sinsim's files share.
 
 use crate::attitude::wrap_pi;
-use crate::records::{ImuIncrement, NavError, TruthState};
+use crate::fusion::FusedSigma;
+use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
+use crate::records::{GnssFix, ImuIncrement, NavError, TruthState};
 
 /// Columns of `truth.csv` and `nav.csv` (the layout the reference reader accepts).
 pub const TRUTH_COLUMNS: [&str; 10] = crate::io::reference::TRUTH_COLUMNS;
@@ -25,6 +27,86 @@ pub const ERROR_COLUMNS: [&str; 14] = [
     "phi_N_deg",
     "phi_U_deg",
 ];
+
+/// Columns of `gnss.csv` with velocity; without it, the same less the three velocity columns.
+pub const GNSS_COLUMNS: [&str; 10] = [
+    "t_s",
+    "lat_deg",
+    "lon_deg",
+    "h_m",
+    "vE_mps",
+    "vN_mps",
+    "vU_mps",
+    "sigma_E_m",
+    "sigma_N_m",
+    "sigma_U_m",
+];
+
+/// The columns of `gnss.csv` for a receiver that does (or does not) report velocity.
+pub fn gnss_columns(velocity: bool) -> Vec<&'static str> {
+    GNSS_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| velocity || !c.starts_with('v'))
+        .collect()
+}
+
+/// One row of `gnss.csv` (the antenna's position; velocity columns only when `velocity`).
+pub fn gnss_row(f: &GnssFix, velocity: bool) -> Vec<f64> {
+    let p = &f.position;
+    let mut r = vec![
+        f.t,
+        p.lat.to_degrees(),
+        wrap_pi(p.lon).to_degrees(),
+        p.height,
+    ];
+    if velocity {
+        let v = f.velocity.map_or([f64::NAN; 3], |v| v.to_array());
+        r.extend(v);
+    }
+    r.extend(f.sigma_position);
+    r
+}
+
+/// The extra columns of `fused.csv` and `smoothed.csv` after nav.csv's: the bias estimates.
+pub const BIAS_COLUMNS: [&str; 6] = [
+    "bg_x_dph", "bg_y_dph", "bg_z_dph", "ba_x_ug", "ba_y_ug", "ba_z_ug",
+];
+
+/// The extra columns of `fused_errors.csv` and `smoothed_errors.csv` after errors.csv's: the 1σ.
+pub const SIGMA_COLUMNS: [&str; 9] = [
+    "sigma_att_pitch_deg",
+    "sigma_att_roll_deg",
+    "sigma_att_yaw_deg",
+    "sigma_vel_E_mps",
+    "sigma_vel_N_mps",
+    "sigma_vel_U_mps",
+    "sigma_pos_E_m",
+    "sigma_pos_N_m",
+    "sigma_pos_U_m",
+];
+
+/// Columns `a` then `b`.
+pub fn joined(a: &[&'static str], b: &[&'static str]) -> Vec<&'static str> {
+    a.iter().chain(b).copied().collect()
+}
+
+/// One row of `fused.csv`: the solution in nav.csv's columns, then the bias estimates.
+pub fn fused_row(s: &TruthState, gyro_bias: &[f64; 3], accel_bias: &[f64; 3]) -> Vec<f64> {
+    let mut r = truth_row(s).to_vec();
+    r.extend(gyro_bias.map(|b| b / DEG_PER_HOUR));
+    r.extend(accel_bias.map(|b| b / MICRO_G));
+    r
+}
+
+/// One row of `fused_errors.csv`: the errors in errors.csv's columns, then the filter's 1σ.
+pub fn fused_error_row(e: &NavError, sigma: &FusedSigma) -> Vec<f64> {
+    let mut r = error_row(e).to_vec();
+    r.extend(sigma.attitude.map(f64::to_degrees));
+    r.extend(sigma.velocity);
+    r.extend(sigma.position);
+    r
+}
 
 /// One row of `truth.csv`: degrees, longitude, roll and yaw wrapped to (−180°, 180°].
 pub fn truth_row(s: &TruthState) -> [f64; 10] {

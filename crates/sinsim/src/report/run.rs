@@ -3,12 +3,13 @@
 
 use super::figures::FigureSeries;
 use super::files::{StagedDir, TableWriter};
+use super::fusion::{FusionOutput, FusionResult};
 use super::rows::{error_row, imu_row, truth_row, ERROR_COLUMNS, IMU_COLUMNS, TRUTH_COLUMNS};
 use super::summary::{Summary, SummaryInputs};
 use super::{Context, ReportError, Result};
 use crate::motion::MotionPlan;
 use crate::names::Named;
-use crate::scenario::{OutputFile, Scenario};
+use crate::scenario::{Needs, OutputFile, Scenario};
 use crate::sim::{Recorder, RunSummary, Simulation};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -42,6 +43,8 @@ pub struct RunReport {
     pub dir: PathBuf,
     /// Wall time [s].
     pub wall_s: f64,
+    /// The filter's and the smoother's results, with `[fusion]`.
+    pub fusion: Option<FusionResult>,
 }
 
 /// How often [`write_run`] reports progress, in samples.
@@ -71,7 +74,8 @@ pub fn write_run(
     let mut dir = StagedDir::create(out)?;
     let o = &scenario.output;
     let mut open = |file: OutputFile, columns: &[&str]| -> Result<Option<TableWriter>> {
-        o.writes(file)
+        scenario
+            .writes(file)
             .then(|| TableWriter::create(&mut dir, file.name(), o.format, columns))
             .transpose()
     };
@@ -96,19 +100,30 @@ pub fn write_run(
     // skipped samples, so they stay exact increment files at the lower rate) and every m-th update.
     // The error table and the final errors use every sample.
     let sample_every = o.every(rate);
+    let update_every = o.every(run.update_rate_hz());
+    run.check_smoother_memory(update_every)?;
     let mut rec = Recorder::new(&run, &o.times_s)
         .samples_every(sample_every)
-        .updates_every(o.every(run.update_rate_hz()))
+        .updates_every(update_every)
         .errors_at_rows(errors_w.is_some());
+    let stored_updates = run.update_count() / update_every;
+    let mut aiding = FusionOutput::open(
+        &mut dir,
+        scenario,
+        &mut run,
+        stored_updates,
+        options.figures,
+    )?;
     // The figures show what the files hold: with thinned series, the IMU rates of the thinned rows (the
     // increments summed over each row's interval), not of single samples.
     let mut figures = options
         .figures
         .then(|| FigureSeries::new(n / sample_every, run.update_count(), &initial));
     let turn_on = run.turn_on_biases();
-    for step in run.by_ref() {
+    while let Some(step) = run.next() {
         let step = step?;
         let r = rec.record(&step);
+        aiding.step(&mut run, &step, r.update.is_some())?;
         if let Some((ideal, measured)) = &r.sample {
             if let Some(w) = truth_w.as_mut() {
                 w.row(&truth_row(&step.sample.truth))?;
@@ -153,10 +168,13 @@ pub fn write_run(
 
     let mut files: Vec<String> = OutputFile::ALL
         .iter()
-        .filter(|(_, f)| o.writes(*f))
+        .filter(|(_, f)| scenario.writes(*f) && f.needs() == Needs::Nothing)
         .map(|(k, _)| format!("{k}.{}", o.format.name()))
-        .chain(std::iter::once("summary.json".to_string()))
         .collect();
+    let (aiding_files, fusion) = aiding.finish(&mut dir, scenario, &mut run, options.figures)?;
+    let (fusion_json, fusion) = fusion.unzip();
+    files.extend(aiding_files);
+    files.push("summary.json".to_string());
     if let Some(f) = figures {
         files.extend(f.write(&mut dir, Some(&plan), &scenario.name)?);
     }
@@ -170,6 +188,7 @@ pub fn write_run(
         turn_on,
         files: files.clone(),
         wall_s: started.elapsed().as_secs_f64(),
+        fusion: fusion_json,
     });
     let mut f = dir.file("summary.json")?;
     serde_json::to_writer_pretty(&mut f, &json).context("writing summary.json")?;
@@ -187,5 +206,6 @@ pub fn write_run(
         files,
         dir: shown,
         wall_s: started.elapsed().as_secs_f64(),
+        fusion,
     })
 }

@@ -137,6 +137,9 @@ pub struct Summary {
     imu_errors: ImuErrorsJson,
     files: Vec<String>,
     timeline: Vec<SegmentJson>,
+    /// The GNSS/INS filter and smoother (with `[fusion]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fusion: Option<serde_json::Value>,
     /// Wall time of the run [s] and the process's peak resident memory [bytes] (null where unknown).
     wall_s: f64,
     peak_rss_bytes: Option<u64>,
@@ -162,6 +165,8 @@ pub struct SummaryInputs<'a> {
     pub files: Vec<String>,
     /// Wall time [s].
     pub wall_s: f64,
+    /// The `fusion` object, when the run had a filter.
+    pub fusion: Option<serde_json::Value>,
 }
 
 impl Summary {
@@ -216,6 +221,7 @@ impl Summary {
                     distance_m: s.distance_m,
                 })
                 .collect(),
+            fusion: i.fusion,
             wall_s: i.wall_s,
             peak_rss_bytes: super::resources::peak_rss_bytes(),
         }

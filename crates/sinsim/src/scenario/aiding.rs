@@ -147,7 +147,7 @@ pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
         "s",
     )?;
     let p = r.gate_probability.unwrap_or(s.gate_probability);
-    if !(p.is_finite() && p >= 0.5 && p <= 1.0) {
+    if !(0.5..=1.0).contains(&p) {
         return Err(format!(
             "`gate_probability` = {} is out of range; allowed: 0.5 <= p <= 1 (1 = no gate)",
             shown_number(p)

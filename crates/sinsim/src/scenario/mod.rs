@@ -9,13 +9,14 @@
 
 mod aiding;
 mod explain;
+mod nav_keys;
 mod output;
 mod parse;
 mod raw;
 #[cfg(test)]
 mod tests;
 
-pub use output::{OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
+pub use output::{Needs, OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
 pub use parse::{too_large, MAX_RATE_HZ, MAX_SCENARIO_BYTES};
 
 use crate::fusion::FusionSettings;
@@ -129,6 +130,21 @@ impl Scenario {
                 origin: format!("<scenario {name}>"),
             },
         }
+    }
+
+    /// Whether the scenario has what `file` needs (a receiver, a filter, a smoother).
+    pub fn can_write(&self, file: OutputFile) -> bool {
+        match file.needs() {
+            Needs::Nothing => true,
+            Needs::Gnss => self.gnss.is_some(),
+            Needs::Fusion => self.fusion.is_some(),
+            Needs::Smoother => self.fusion.as_ref().is_some_and(|f| f.smoother),
+        }
+    }
+
+    /// Whether a run writes `file`: `[output] files` lists it and the scenario can write it.
+    pub fn writes(&self, file: OutputFile) -> bool {
+        self.output.writes(file) && self.can_write(file)
     }
 
     /// The motion plan of the scenario (the phases the segments make). Fails, naming the segment and its

@@ -69,6 +69,41 @@ pub enum OutputFile {
     Nav,
     /// `errors.csv`.
     Errors,
+    /// `gnss.csv`: the receiver's fixes (with `[gnss]`).
+    Gnss,
+    /// `fused.csv`: the filter's solution and bias estimates (with `[fusion]`).
+    Fused,
+    /// `fused_errors.csv`: its errors and 1σ.
+    FusedErrors,
+    /// `smoothed.csv`: the smoother's solution (with `[fusion] smoother = true`).
+    Smoothed,
+    /// `smoothed_errors.csv`: its errors and 1σ.
+    SmoothedErrors,
+}
+
+/// What a series file needs in the scenario to exist.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Needs {
+    /// Every run writes it.
+    Nothing,
+    /// A `[gnss]` receiver.
+    Gnss,
+    /// A `[fusion]` filter.
+    Fusion,
+    /// A smoother (`[fusion] smoother = true`).
+    Smoother,
+}
+
+impl OutputFile {
+    /// What the file needs.
+    pub fn needs(self) -> Needs {
+        match self {
+            OutputFile::Gnss => Needs::Gnss,
+            OutputFile::Fused | OutputFile::FusedErrors => Needs::Fusion,
+            OutputFile::Smoothed | OutputFile::SmoothedErrors => Needs::Smoother,
+            _ => Needs::Nothing,
+        }
+    }
 }
 
 /// The names in `[output] files`, which are also the files' stems.
@@ -79,6 +114,11 @@ impl Named for OutputFile {
         ("imu", OutputFile::Imu),
         ("nav", OutputFile::Nav),
         ("errors", OutputFile::Errors),
+        ("gnss", OutputFile::Gnss),
+        ("fused", OutputFile::Fused),
+        ("fused_errors", OutputFile::FusedErrors),
+        ("smoothed", OutputFile::Smoothed),
+        ("smoothed_errors", OutputFile::SmoothedErrors),
     ];
 }
 

@@ -24,9 +24,11 @@
 //! ```
 
 mod aiding;
+mod fusion_tally;
 mod recorder;
 
 pub use aiding::FusedUpdate;
+pub use fusion_tally::{FusionTally, OutageDrift, Rms, RmsSums};
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 
 use crate::fusion::{FusedSigma, Fusion, FusionStats, SmoothedRow, EPOCH_BYTES};
@@ -436,6 +438,16 @@ impl Run {
     /// Whether the run has a smoother.
     pub fn has_smoother(&self) -> bool {
         self.scenario_smoother
+    }
+
+    /// The filter's covariance brought up to the last step.
+    pub fn fusion_covariance(&mut self) -> Option<crate::fusion::model::Mat> {
+        self.fusion_mut().map(|f| *f.covariance())
+    }
+
+    /// The filter's solution now (at t = 0 before any step: its start, with the drawn initial error).
+    pub fn fusion_state(&self) -> Option<NavState> {
+        self.fusion_ref().map(|f| *f.state())
     }
 
     /// The filter's bias estimates now (gyro rad/s, accelerometer m/s²).

@@ -1,0 +1,408 @@
+//! The aiding part of a run's report: `gnss.csv`, the filter's and the smoother's series, their
+//! figure, and the `fusion` object of `summary.json`.
+
+use super::files::{StagedDir, TableWriter};
+use super::plot::{figure, Panel};
+use super::rows::{
+    fused_error_row, fused_row, gnss_columns, gnss_row, joined, BIAS_COLUMNS, ERROR_COLUMNS,
+    SIGMA_COLUMNS, TRUTH_COLUMNS,
+};
+use super::Result;
+use crate::fusion::{model, sigma_of, FusedSigma, FusionStats};
+use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
+use crate::names::Named;
+use crate::records::{NavError, NavState, TruthState};
+use crate::scenario::{OutputFile, Scenario};
+use crate::sim::{FusionTally, OutageDrift, Rms, Run, Step};
+use serde_json::{json, Value};
+
+/// What a run's filter and smoother did, for callers that print it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FusionResult {
+    /// The filter's use of the fixes.
+    pub stats: FusionStats,
+    /// The filter's errors (every update).
+    pub filter: FusionTally,
+    /// The smoother's errors (at the stored rows), with a smoother.
+    pub smoother: Option<FusionTally>,
+}
+
+/// The `fusion` object of `summary.json` and the typed result.
+pub(super) type FusionOutcome = (Value, FusionResult);
+
+/// Points kept per figure series.
+const POINTS: u64 = 3000;
+
+/// One figure series set: horizontal error and 3σ, vertical error and 3σ, yaw error and 3σ.
+#[derive(Default)]
+struct Curves {
+    horizontal: Vec<(f64, f64)>,
+    horizontal_3s: Vec<(f64, f64)>,
+    vertical: Vec<(f64, f64)>,
+    vertical_3s: Vec<(f64, f64)>,
+    yaw: Vec<(f64, f64)>,
+    yaw_3s: Vec<(f64, f64)>,
+}
+
+impl Curves {
+    fn add(&mut self, e: &NavError, s: &FusedSigma) {
+        let t = e.t;
+        self.horizontal.push((t, e.horizontal));
+        self.horizontal_3s
+            .push((t, 3.0 * s.position[0].hypot(s.position[1])));
+        self.vertical.push((t, e.position[2]));
+        self.vertical_3s.push((t, 3.0 * s.position[2]));
+        self.yaw.push((t, e.attitude[2].to_degrees()));
+        self.yaw_3s.push((t, 3.0 * s.attitude[2].to_degrees()));
+    }
+}
+
+/// The writers and tallies of the aiding outputs of one run.
+pub(super) struct FusionOutput {
+    gnss: Option<(TableWriter, bool)>,
+    fused: Option<TableWriter>,
+    fused_errors: Option<TableWriter>,
+    tally: Option<FusionTally>,
+    update_dt: f64,
+    curves: Option<Curves>,
+    every_row: u64,
+    rows: u64,
+}
+
+fn open(
+    dir: &mut StagedDir,
+    s: &Scenario,
+    file: OutputFile,
+    columns: &[&str],
+) -> Result<Option<TableWriter>> {
+    s.writes(file)
+        .then(|| TableWriter::create(dir, file.name(), s.output.format, columns))
+        .transpose()
+}
+
+impl FusionOutput {
+    /// Opens the aiding files `s` writes; `rows` is the number of stored update rows (for the
+    /// figure's decimation).
+    pub(super) fn open(
+        dir: &mut StagedDir,
+        s: &Scenario,
+        run: &mut Run,
+        rows: u64,
+        figures: bool,
+    ) -> Result<Self> {
+        let velocity = s
+            .gnss
+            .as_ref()
+            .is_some_and(|g| g.velocity_sigma_mps.is_some());
+        let gnss = open(dir, s, OutputFile::Gnss, &gnss_columns(velocity))?.map(|w| (w, velocity));
+        let fused = open(
+            dir,
+            s,
+            OutputFile::Fused,
+            &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
+        )?;
+        let fused_errors = open(
+            dir,
+            s,
+            OutputFile::FusedErrors,
+            &joined(&ERROR_COLUMNS, &SIGMA_COLUMNS),
+        )?;
+        let has_fusion = run.has_fusion();
+        let mut out = Self {
+            gnss,
+            fused,
+            fused_errors,
+            tally: has_fusion
+                .then(|| FusionTally::new(&s.gnss.as_ref().expect("fusion has gnss").outages)),
+            update_dt: 1.0 / run.update_rate_hz(),
+            curves: (has_fusion && figures).then(Curves::default),
+            every_row: (rows / POINTS).max(1),
+            rows: 0,
+        };
+        if has_fusion {
+            let truth = run.initial_truth();
+            let nav = run.fusion_state().expect("has fusion");
+            out.row(run, &nav, &truth, ([0.0; 3], [0.0; 3]))?;
+        }
+        Ok(out)
+    }
+
+    /// A stored row of the filter (and an epoch of the smoother) at the last step.
+    fn row(
+        &mut self,
+        run: &mut Run,
+        nav: &NavState,
+        truth: &TruthState,
+        biases: ([f64; 3], [f64; 3]),
+    ) -> Result<()> {
+        let solution = nav.as_truth();
+        if let Some(w) = self.fused.as_mut() {
+            w.row(&fused_row(&solution, &biases.0, &biases.1))?;
+        }
+        let need_sigma = self.fused_errors.is_some() || self.curves.is_some();
+        if need_sigma {
+            let e = NavError::new(nav, truth);
+            let sigma = run.fusion_sigma().expect("has fusion");
+            if let Some(w) = self.fused_errors.as_mut() {
+                w.row(&fused_error_row(&e, &sigma))?;
+            }
+            if let Some(c) = self.curves.as_mut() {
+                if self.rows.is_multiple_of(self.every_row) {
+                    c.add(&e, &sigma);
+                }
+            }
+        }
+        self.rows += 1;
+        run.fusion_mark_output(*truth);
+        Ok(())
+    }
+
+    /// Takes in one step; `stored` says whether its update is a stored row.
+    pub(super) fn step(&mut self, run: &mut Run, step: &Step, stored: bool) -> Result<()> {
+        if let (Some((w, velocity)), Some(f)) = (self.gnss.as_mut(), &step.fix) {
+            w.row(&gnss_row(f, *velocity))?;
+        }
+        let Some(f) = &step.fused else {
+            return Ok(());
+        };
+        if let Some(tally) = self.tally.as_mut() {
+            let e = NavError::new(&f.nav, &f.truth);
+            let sigma = tally.wants_sigma(f.nav.t, self.update_dt).then(|| {
+                let s = run.fusion_sigma().expect("has fusion");
+                s.position[0].hypot(s.position[1])
+            });
+            tally.record(&e, sigma);
+        }
+        if stored {
+            self.row(run, &f.nav, &f.truth, (f.gyro_bias, f.accel_bias))?;
+        }
+        Ok(())
+    }
+
+    /// Closes the files, runs the smoother and writes its files, draws the figure; returns the files
+    /// written and the `fusion` object of the summary (`None` without a filter).
+    pub(super) fn finish(
+        self,
+        dir: &mut StagedDir,
+        s: &Scenario,
+        run: &mut Run,
+        figures: bool,
+    ) -> Result<(Vec<String>, Option<FusionOutcome>)> {
+        let ext = s.output.format.name();
+        let mut files = Vec::new();
+        for (w, file) in [
+            (self.gnss.map(|g| g.0), OutputFile::Gnss),
+            (self.fused, OutputFile::Fused),
+            (self.fused_errors, OutputFile::FusedErrors),
+        ] {
+            if let Some(w) = w {
+                w.finish()?;
+                files.push(format!("{}.{ext}", file.name()));
+            }
+        }
+        let Some(tally) = self.tally else {
+            return Ok((files, None));
+        };
+        let outages = &s.gnss.as_ref().expect("fusion has gnss").outages;
+        // The smoother: its backward pass, then its rows in time order.
+        let smoothed = run.fusion_smooth();
+        let mut smoothed_tally = FusionTally::new(outages);
+        let mut smoothed_curves = (figures && !smoothed.is_empty()).then(Curves::default);
+        let mut sw = open(
+            dir,
+            s,
+            OutputFile::Smoothed,
+            &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
+        )?;
+        let mut sew = open(
+            dir,
+            s,
+            OutputFile::SmoothedErrors,
+            &joined(&ERROR_COLUMNS, &SIGMA_COLUMNS),
+        )?;
+        let every = (smoothed.len() as u64 / POINTS).max(1);
+        for (k, r) in smoothed.iter().enumerate() {
+            let e = NavError::new(&r.nav, &r.truth);
+            let sigma = sigma_of(&r.p, &r.nav);
+            if let Some(w) = sw.as_mut() {
+                w.row(&fused_row(&r.nav.as_truth(), &r.gyro_bias, &r.accel_bias))?;
+            }
+            if let Some(w) = sew.as_mut() {
+                w.row(&fused_error_row(&e, &sigma))?;
+            }
+            let h = sigma.position[0].hypot(sigma.position[1]);
+            smoothed_tally.record(&e, Some(h));
+            if let Some(c) = smoothed_curves.as_mut() {
+                if (k as u64).is_multiple_of(every) {
+                    c.add(&e, &sigma);
+                }
+            }
+        }
+        for (w, file) in [
+            (sw, OutputFile::Smoothed),
+            (sew, OutputFile::SmoothedErrors),
+        ] {
+            if let Some(w) = w {
+                w.finish()?;
+                files.push(format!("{}.{ext}", file.name()));
+            }
+        }
+        if let Some(c) = &self.curves {
+            files.extend(draw(dir, &s.name, c, smoothed_curves.as_ref(), outages)?);
+        }
+        let smoother = (!smoothed.is_empty()).then_some(smoothed_tally);
+        let summary = summary_json(s, run, &tally, smoother.as_ref());
+        let result = FusionResult {
+            stats: run.fusion_stats().expect("has fusion"),
+            filter: tally,
+            smoother,
+        };
+        Ok((files, Some((summary, result))))
+    }
+}
+
+fn rms_json(r: Option<Rms>) -> Value {
+    match r {
+        None => Value::Null,
+        Some(r) => json!({
+            "epochs": r.epochs,
+            "horizontal_m": r.horizontal_m,
+            "vertical_m": r.vertical_m,
+            "velocity_mps": r.velocity_mps,
+            "attitude_deg": r.attitude.map(f64::to_degrees),
+        }),
+    }
+}
+
+fn drift_json(d: &OutageDrift) -> Value {
+    json!({
+        "start_s": d.start_s,
+        "end_s": d.end_s,
+        "max_horizontal_m": d.max_horizontal_m,
+        "t_max_s": d.t_max_s,
+        "end_horizontal_m": d.end_horizontal_m,
+        "end_sigma_horizontal_m": d.end_sigma_horizontal_m,
+    })
+}
+
+fn tally_json(t: &FusionTally) -> Value {
+    let max: Vec<f64> = t.drifts.iter().map(|d| d.max_horizontal_m).collect();
+    let rms_max = (!max.is_empty())
+        .then(|| (max.iter().map(|x| x * x).sum::<f64>() / max.len() as f64).sqrt());
+    json!({
+        "rms_with_gnss": rms_json(t.with_gnss.rms()),
+        "rms_in_outages": rms_json(t.in_outages.rms()),
+        "outages": t.drifts.iter().map(drift_json).collect::<Vec<_>>(),
+        "rms_of_outage_max_horizontal_m": rms_max,
+    })
+}
+
+/// The `fusion` object of `summary.json`.
+fn summary_json(
+    s: &Scenario,
+    run: &mut Run,
+    filter: &FusionTally,
+    smoother: Option<&FusionTally>,
+) -> Value {
+    let f = s.fusion.as_ref().expect("fusion");
+    let g = s.gnss.as_ref().expect("fusion has gnss");
+    let stats = run.fusion_stats().expect("has fusion");
+    let (eg, ea) = run.fusion_biases().expect("has fusion");
+    let (tg, ta) = run.true_biases();
+    let p = run.fusion_covariance().expect("has fusion");
+    let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
+    let gyro_sigma: [f64; 3] = std::array::from_fn(|i| sd(model::BG + i) / DEG_PER_HOUR);
+    let accel_sigma: [f64; 3] = std::array::from_fn(|i| sd(model::BA + i) / MICRO_G);
+    json!({
+        "states": f.states,
+        "smoother": f.smoother,
+        "gnss": {
+            "preset": g.preset.map(|p| p.name()),
+            "rate_hz": g.rate_hz,
+            "position_sigma_m": g.position_sigma_m,
+            "velocity_sigma_mps": g.velocity_sigma_mps,
+            "markov_sigma_m": g.markov_sigma_m,
+            "markov_tau_s": g.markov_tau_s,
+            "lever_arm_m": g.lever_arm_m,
+            "latency_s": g.latency_s,
+            "outages": g.outages,
+        },
+        "fixes_used": stats.used,
+        "fixes_rejected": stats.rejected,
+        "nis_mean_per_dof": (stats.nis_dof > 0).then(|| stats.nis_sum / stats.nis_dof as f64),
+        "filter": tally_json(filter),
+        "smoother_errors": smoother.map(tally_json),
+        "final_biases": {
+            "gyro_estimate_dph": eg.map(|x| x / DEG_PER_HOUR),
+            "gyro_true_dph": tg.map(|x| x / DEG_PER_HOUR),
+            "gyro_sigma_dph": gyro_sigma,
+            "accel_estimate_ug": ea.map(|x| x / MICRO_G),
+            "accel_true_ug": ta.map(|x| x / MICRO_G),
+            "accel_sigma_ug": accel_sigma,
+        },
+    })
+}
+
+/// `fusion.png`/`.svg`: the filter's (and the smoother's) errors with their 3σ, outages shaded.
+fn draw(
+    dir: &mut StagedDir,
+    name: &str,
+    f: &Curves,
+    s: Option<&Curves>,
+    outages: &[[f64; 2]],
+) -> Result<Vec<String>> {
+    // A ±3σ envelope as one closed outline: +3σ forward in time, −3σ back.
+    let envelope = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        v.iter()
+            .copied()
+            .chain(v.iter().rev().map(|(t, x)| (*t, -x)))
+            .collect()
+    };
+    let shaded: Vec<(f64, f64)> = outages.iter().map(|[a, b]| (*a, *b)).collect();
+    let panel = |title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>| Panel {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        y_label: y.into(),
+        series,
+        markers: Vec::new(),
+        dots: Vec::new(),
+        equal_axes: false,
+        shaded: shaded.clone(),
+    };
+    let mut h = vec![
+        ("filter".to_string(), f.horizontal.clone()),
+        ("filter 3σ".to_string(), f.horizontal_3s.clone()),
+    ];
+    let mut v = vec![
+        ("filter".to_string(), f.vertical.clone()),
+        ("filter ±3σ".to_string(), envelope(&f.vertical_3s)),
+    ];
+    let mut y = vec![
+        ("filter".to_string(), f.yaw.clone()),
+        ("filter ±3σ".to_string(), envelope(&f.yaw_3s)),
+    ];
+    if let Some(s) = s {
+        h.push(("smoother".into(), s.horizontal.clone()));
+        h.push(("smoother 3σ".into(), s.horizontal_3s.clone()));
+        v.push(("smoother".into(), s.vertical.clone()));
+        v.push(("smoother ±3σ".into(), envelope(&s.vertical_3s)));
+        y.push(("smoother".into(), s.yaw.clone()));
+        y.push(("smoother ±3σ".into(), envelope(&s.yaw_3s)));
+    }
+    let panels = vec![
+        panel("Horizontal position error (grey: GNSS outages)", "[m]", h),
+        panel("Vertical position error", "[m]", v),
+        panel("Yaw error", "[°]", y),
+    ];
+    let png = dir.staged_path("fusion.png");
+    let svg = dir.staged_path("fusion.svg");
+    figure(
+        &png,
+        &svg,
+        &format!("{name}: GNSS/INS errors and the filter's 3σ"),
+        &panels,
+        3,
+        (1400, 1200),
+    )?;
+    Ok(vec!["fusion.png".into(), "fusion.svg".into()])
+}
