@@ -62,6 +62,21 @@ enum Command {
         #[arg(long, value_parser = ["csv", "parquet"])]
         format: Option<String>,
     },
+    /// Simulate a scenario's GNSS receiver: its fixes alone (gnss.csv), or KF-GINS's GNSS, IMU and reference
+    /// text files (--format kfgins), for feeding other filters.
+    Gnss {
+        /// Scenario file (TOML) with a [gnss] table.
+        scenario: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long, short, default_value = "gnss")]
+        out: PathBuf,
+        /// Override the scenario's noise seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// File set: sinsim (gnss.csv) or kfgins (gnss.pos, imu.txt, truth.nav).
+        #[arg(long, default_value = "sinsim", value_parser = ["sinsim", "kfgins"])]
+        format: String,
+    },
     /// Apply a scenario's IMU error model to an increment file: writes OUT (same columns as imu_ideal.csv).
     Imu {
         /// Ideal increments (sinsim CSV, or a PSINS .imu log).
@@ -232,6 +247,12 @@ fn main() -> ExitCode {
             seed,
             format,
         } => imu::imu(&input, &scenario, &out, seed, format.as_deref()),
+        Command::Gnss {
+            scenario,
+            out,
+            seed,
+            format,
+        } => run::gnss(&scenario, &out, seed, &format),
         Command::Allan { input, out, format } => allan::allan(&input, &out, format.as_deref()),
         Command::Nav(args) => nav::nav(args),
         Command::Coning(args) => coning::coning(&args),

@@ -3,7 +3,7 @@
 use crate::{load_scenario, Failure};
 use sinsim::names::Named;
 use sinsim::report::rows::truth_row;
-use sinsim::report::{write_run, RunOptions};
+use sinsim::report::{write_gnss, write_run, GnssExport, RunOptions};
 use sinsim::scenario::OutputFormat;
 use std::path::Path;
 
@@ -88,6 +88,28 @@ pub fn run(
         r.files.join(", "),
         r.dir.display(),
         r.wall_s
+    );
+    Ok(())
+}
+
+/// `sinsim gnss`: the scenario's GNSS fixes into `out`, as sinsim's or KF-GINS's files.
+pub fn gnss(scenario: &Path, out: &Path, seed: Option<u64>, format: &str) -> Result<(), Failure> {
+    let scenario = load_scenario(Some(scenario))?;
+    let export = GnssExport::from_name(format).expect("clap admits only the known names");
+    let interrupt = crate::interrupt::Interrupt::install();
+    let r = match write_gnss(&scenario, seed, export, out, &mut |_, _| {
+        !interrupt.pending()
+    }) {
+        Ok(r) => r,
+        Err(e) => return Err(interrupt.failure().unwrap_or_else(|| e.into())),
+    };
+    say!(
+        "{} ({}): {} GNSS fixes; wrote {} in {}",
+        scenario.name,
+        scenario.origin,
+        r.fixes,
+        r.files.join(", "),
+        r.dir.display()
     );
     Ok(())
 }

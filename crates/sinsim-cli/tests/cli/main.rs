@@ -1,6 +1,7 @@
 //! The `sinsim` command as a user runs it: outputs, and bad input giving exit code 2 with one clear message.
 
 mod analysis;
+mod fusion;
 mod imu;
 mod input;
 mod nav;

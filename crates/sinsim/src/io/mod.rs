@@ -4,6 +4,7 @@
 
 pub mod imu_csv;
 pub mod imu_file;
+pub mod kfgins;
 pub mod psins;
 pub mod reference;
 pub mod text_imu;

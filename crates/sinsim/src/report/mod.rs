@@ -3,6 +3,7 @@
 //! The command line and the GUI both call [`write_run`], so an export from the window is the same files
 //! as `sinsim run`.
 
+mod export;
 pub mod figures;
 pub mod files;
 mod fusion;
@@ -12,6 +13,7 @@ pub mod rows;
 mod run;
 pub mod summary;
 
+pub use export::{write_gnss, GnssExport, GnssReport};
 pub use fusion::FusionResult;
 pub use run::{write_run, RunOptions, RunReport};
 

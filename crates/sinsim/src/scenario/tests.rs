@@ -254,3 +254,43 @@ fn sub_tables_without_their_parent_table() {
     assert_eq!(header_line(text, "nav"), Some(6));
     assert_eq!(header_line(text, "imu"), Some(4));
 }
+
+#[test]
+fn gnss_and_fusion_round_trip() {
+    let text = format!(
+        "{GOOD}\n[gnss]\npreset = \"spp\"\nrate_hz = 5\nposition_sigma_m = [0.4, 0.5, 0.9]\nvelocity_sigma_mps = 0.1\n\
+         markov_tau_s = 60\nlever_arm_m = [0.1, 1.2, 1.5]\nlatency_s = 0.05\noutages = [[10, 20], [30, 45.5]]\n\
+         [fusion]\nsmoother = true\ninitial_sigma_attitude_arcsec = [30, 30, 900]\ngate_probability = 0.999\n\
+         [fusion.noise]\narw_dpsh = 0.2\naccel_correlation_s = 300\n"
+    );
+    let s = Scenario::from_toml_str(&text, "a.toml").unwrap();
+    let g = s.gnss.as_ref().unwrap();
+    assert_eq!(g.preset, Some(crate::gnss::GnssPreset::Spp));
+    assert_eq!(g.position_sigma_m, [0.4, 0.5, 0.9]);
+    // The preset's Gauss–Markov σ stays; its correlation time is overridden on all axes.
+    assert_eq!(g.markov_sigma_m, [1.5, 1.5, 3.0]);
+    assert_eq!(g.markov_tau_s, [60.0; 3]);
+    assert_eq!(g.velocity_sigma_mps, Some([0.1; 3]));
+    let f = s.fusion.as_ref().unwrap();
+    assert!(f.smoother);
+    assert!((f.initial_sigma_attitude[2] - 900.0 * crate::imu::units::ARCSEC).abs() < 1e-18);
+    assert_eq!(
+        f.noise.gyro_white,
+        Some(0.2 * crate::imu::units::DEG_PER_SQRT_HOUR)
+    );
+    assert_eq!(f.noise.accel_correlation_s, Some(300.0));
+    let back = Scenario::from_toml_str(&s.to_toml_string(), "a.toml").unwrap();
+    assert_eq!(back.gnss, s.gnss);
+    let (a, b) = (back.fusion.unwrap(), s.fusion.clone().unwrap());
+    assert_eq!(a.noise.accel_correlation_s, b.noise.accel_correlation_s);
+    let rel = |x: f64, y: f64| (x - y).abs() <= 1e-15 * y.abs();
+    assert!(rel(
+        a.noise.gyro_white.unwrap(),
+        b.noise.gyro_white.unwrap()
+    ));
+    assert!(rel(
+        a.initial_sigma_attitude[2],
+        b.initial_sigma_attitude[2]
+    ));
+    assert_eq!(a.smoother, b.smoother);
+}

@@ -25,8 +25,14 @@ pub struct FusedUpdate {
 /// relative to the Earth there: attitude and velocity in closed form from the plan, the position
 /// carried back from the sample's by −∫v dt (two-point Gauss–Legendre, exact for velocities cubic in
 /// time, over at most one sample interval).
+///
+/// At a phase boundary the phase that ends there gives the state (the limit from the left, as the
+/// generator's truth at a sample time does): where the body rate jumps (an unsmoothed roll-in), the
+/// antenna's velocity jumps with it, and a receiver measuring at the boundary has seen the old rate.
 pub(crate) fn truth_at(plan: &MotionPlan, end: &TruthState, t: f64) -> (TruthState, BodyVec) {
-    let m = plan.state_at(t);
+    let i = plan.phases.partition_point(|p| p.t0 < t).saturating_sub(1);
+    let phase = &plan.phases[i];
+    let m = phase.state(t - phase.t0);
     let h = end.t - t;
     let back = if h > 0.0 {
         let c = 0.5 / 3f64.sqrt();

@@ -1,0 +1,251 @@
+//! GNSS and fusion through the command: the files a user gets, `sinsim gnss` in both file sets, and
+//! bad `[gnss]`/`[fusion]` input (exit 2, the place, nothing written).
+
+use super::*;
+
+/// BASE (7 s at 100 m/s, 100 Hz) with a receiver and a filter.
+fn aided(gnss: &str, fusion: &str) -> String {
+    format!("{BASE}\n[gnss]\n{gnss}\n[fusion]\n{fusion}\n")
+}
+
+fn csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+#[test]
+fn run_with_gnss_and_fusion_writes_the_aided_files() {
+    let dir = tmp("fusion-run");
+    let path = write(
+        &dir,
+        &aided(
+            "preset = \"rtk\"\nrate_hz = 10.0\nvelocity_sigma_mps = 0.05\nlever_arm_m = [0.0, 1.0, 1.0]\n\
+             outages = [[2.0, 3.0]]",
+            "smoother = true",
+        ),
+    );
+    let out = dir.join("out");
+    let o = sinsim_ok(&["run", &path, "--out", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("GNSS/INS: 61 fixes used"), "{text}");
+    assert!(
+        text.contains("outage 2–3 s: largest horizontal drift"),
+        "{text}"
+    );
+    // 10 Hz over 7 s is 70 fixes, less the 9 strictly inside (2, 3); the one at 7 s is the last sample.
+    let (head, rows) = csv(&out.join("gnss.csv"));
+    assert_eq!(
+        head,
+        "t_s,lat_deg,lon_deg,h_m,vE_mps,vN_mps,vU_mps,sigma_E_m,sigma_N_m,sigma_U_m"
+            .split(',')
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(rows.len(), 61);
+    assert!(rows.iter().all(|r| !(r[0] > 2.0 && r[0] < 3.0)));
+    // The antenna is 1 m up: while the vehicle is level its height is the IMU's plus 1 m, to the RTK
+    // noise (σ_U = 2 cm; 6σ); banked 60.7° in the turn, cos 60.7° = 0.489 m.
+    let (_, truth) = csv(&out.join("truth.csv"));
+    for r in &rows {
+        let k = (r[0] * 100.0).round() as usize;
+        let up = truth[k][8].to_radians().cos() * truth[k][7].to_radians().cos();
+        assert!(
+            (r[3] - (truth[k][3] + up)).abs() < 0.12,
+            "{r:?} vs {:?}",
+            truth[k]
+        );
+    }
+    let (fh, fused) = csv(&out.join("fused.csv"));
+    assert_eq!(fh.len(), 16);
+    assert_eq!(
+        &fh[10..],
+        ["bg_x_dph", "bg_y_dph", "bg_z_dph", "ba_x_ug", "ba_y_ug", "ba_z_ug"]
+    );
+    let (eh, errors) = csv(&out.join("fused_errors.csv"));
+    assert_eq!(eh.len(), 23);
+    assert_eq!(eh[22], "sigma_pos_U_m");
+    assert_eq!(fused.len(), errors.len());
+    // An ideal IMU and RTK: the fused position error stays within a few of the filter's σ.
+    for r in &errors {
+        for (e, s) in [(r[7], r[20]), (r[8], r[21]), (r[9], r[22])] {
+            assert!(e.abs() < 5.0 * s + 1e-3, "t = {}: error {e} vs σ {s}", r[0]);
+        }
+    }
+    let (_, smoothed) = csv(&out.join("smoothed_errors.csv"));
+    assert_eq!(smoothed.len(), errors.len());
+    let s = summary_json(&out);
+    assert_eq!(s["fusion"]["fixes_used"], 61);
+    assert_eq!(
+        s["fusion"]["filter"]["outages"].as_array().unwrap().len(),
+        1
+    );
+    assert!(s["fusion"]["smoother_errors"].is_object());
+    for f in ["gnss.csv", "fused.csv", "smoothed_errors.csv", "fusion.png"] {
+        assert!(s["files"].as_array().unwrap().iter().any(|x| x == f), "{f}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn gnss_command_writes_sinsim_and_kfgins_files() {
+    let dir = tmp("gnss-cmd");
+    let path = write(
+        &dir,
+        &format!("{BASE}\n[gnss]\npreset = \"dgnss\"\nrate_hz = 2.0\n"),
+    );
+    let a = dir.join("a");
+    let o = sinsim_ok(&["gnss", &path, "--out", a.to_str().unwrap(), "--seed", "4"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("14 GNSS fixes"));
+    let (head, rows) = csv(&a.join("gnss.csv"));
+    assert_eq!(
+        head.len(),
+        7,
+        "no velocity columns without velocity_sigma_mps"
+    );
+    assert_eq!(rows.len(), 14);
+    // The same fixes as `run` with the same seed: the receiver's streams do not depend on the command.
+    let r = dir.join("r");
+    sinsim_ok(&[
+        "run",
+        &path,
+        "--out",
+        r.to_str().unwrap(),
+        "--seed",
+        "4",
+        "--no-plots",
+    ]);
+    assert_eq!(read(&a.join("gnss.csv")), read(&r.join("gnss.csv")));
+    let k = dir.join("k");
+    sinsim_ok(&[
+        "gnss",
+        &path,
+        "--out",
+        k.to_str().unwrap(),
+        "--format",
+        "kfgins",
+        "--seed",
+        "4",
+    ]);
+    let pos = fs::read_to_string(k.join("gnss.pos")).unwrap();
+    let lines: Vec<Vec<f64>> = pos
+        .lines()
+        .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(lines.len(), 14);
+    for (p, c) in lines.iter().zip(&rows) {
+        // t lat lon h σN σE σU against t lat lon h σE σN σU.
+        assert_eq!(&p[..4], &c[..4]);
+        assert_eq!((p[4], p[5], p[6]), (c[5], c[4], c[6]));
+    }
+    // imu.txt is the measured increments at 100 Hz, truth.nav the reference from t = 0.
+    let imu = fs::read_to_string(k.join("imu.txt")).unwrap();
+    assert_eq!(imu.lines().count(), 700);
+    let truth = fs::read_to_string(k.join("truth.nav")).unwrap();
+    assert_eq!(truth.lines().count(), 701);
+    // Heading: the BASE vehicle flies north (yaw 0), then turns left 30°: NED heading 330°.
+    let last: Vec<f64> = truth
+        .lines()
+        .last()
+        .unwrap()
+        .split(' ')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((last[10] - 330.0).abs() < 1e-6, "{last:?}");
+    // A scenario without [gnss]: exit 2, nothing written.
+    let plain = write(&dir, BASE);
+    let n = dir.join("n");
+    let o = sinsim(&["gnss", &plain, "--out", n.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("has no [gnss] table"));
+    assert!(!n.exists());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_gnss_and_fusion_input_exits_2_with_the_place() {
+    let g = |body: &str| format!("{BASE}\n[gnss]\n{body}\n");
+    bad(
+        "g-sigma",
+        &g("position_sigma_m = 0.0"),
+        &[":19:", "[gnss] `position_sigma_m` E = 0", "0 < σ"],
+    );
+    bad(
+        "g-sigma-neg",
+        &g("preset = \"spp\"\nposition_sigma_m = [1, -1, 1]"),
+        &["`position_sigma_m` N = -1"],
+    );
+    bad(
+        "g-rate",
+        &g("preset = \"rtk\"\nrate_hz = 0"),
+        &["`rate_hz` = 0", "the IMU rate (100 Hz)"],
+    );
+    bad(
+        "g-rate-high",
+        &g("preset = \"rtk\"\nrate_hz = 200"),
+        &["`rate_hz` = 200"],
+    );
+    bad(
+        "g-reversed",
+        &g("preset = \"rtk\"\noutages = [[3.0, 2.0]]"),
+        &["`outages` window 1 = [3, 2] ends before it starts"],
+    );
+    bad(
+        "g-overlap",
+        &g("preset = \"rtk\"\noutages = [[1.0, 3.0], [2.0, 4.0]]"),
+        &[
+            "window 2 = [2, 4] starts before window 1 ends",
+            "do not overlap",
+        ],
+    );
+    bad(
+        "g-lever",
+        &g("preset = \"rtk\"\nlever_arm_m = [0, 120, 0]"),
+        &["`lever_arm_m` forward = 120 m", "100 m"],
+    );
+    bad(
+        "g-preset",
+        &g("preset = \"rtkk\""),
+        &["unknown preset `rtkk`", "did you mean `rtk`"],
+    );
+    bad("g-none", &g("rate_hz = 1"), &["needs `preset`"]);
+    bad("g-key", &g("preset = \"rtk\"\nlatency = 1"), &["latency"]);
+    bad(
+        "g-shape",
+        &g("position_sigma_m = [1, 2]"),
+        &["a number (all axes) or an array of three numbers"],
+    );
+    bad(
+        "f-alone",
+        &format!("{BASE}\n[fusion]\nsmoother = true\n"),
+        &["[fusion] needs a GNSS receiver", "[gnss]"],
+    );
+    bad(
+        "f-states",
+        &aided("preset = \"rtk\"", "states = 12"),
+        &["[fusion] `states` = 12 is not available; allowed: 15"],
+    );
+    bad(
+        "f-sigma",
+        &aided("preset = \"rtk\"", "initial_sigma_position_m = 0"),
+        &["`initial_sigma_position_m` = 0 is out of range"],
+    );
+    bad(
+        "f-noise",
+        &aided("preset = \"rtk\"", "[fusion.noise]\narw_dph = 0.1"),
+        &["[fusion.noise] has no key `arw_dph`", "arw_dpsh"],
+    );
+    bad(
+        "f-gate",
+        &aided("preset = \"rtk\"", "gate_probability = 0.1"),
+        &["`gate_probability` = 0.1", "0.5 <= p <= 1"],
+    );
+    bad(
+        "files",
+        &format!("{BASE}\n[output]\nfiles = [\"nav\", \"fused\"]\n"),
+        &["[output] `files` names `fused`, which needs a [fusion] filter"],
+    );
+}
