@@ -4,7 +4,7 @@
 use crate::{load_scenario, Failure};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use sinsim::analysis::montecarlo::{monte_carlo, run_seed, COMPONENTS};
+use sinsim::analysis::montecarlo::{monte_carlo, run_seed, Consistency, COMPONENTS};
 use sinsim::report::files::{CsvWriter, StagedDir};
 use sinsim::report::plot::{figure, Panel};
 use std::io::Write;
@@ -134,6 +134,72 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             serde_json::Value::Object(m)
         })
         .collect();
+    let mut files = vec!["mc_stats.csv", "mc_summary.json"];
+    let mut consistency_line = None;
+    let consistency = match &stats.fusion {
+        None => serde_json::Value::Null,
+        Some(c) => {
+            let (lo, hi) = Consistency::band(stats.runs, 3, 0.95);
+            let mut w = CsvWriter::new(
+                dir.file("nees.csv")?,
+                &[
+                    "t_s", "nees_pos", "nees_vel", "nees_att", "nees_lo", "nees_hi",
+                ],
+            )?;
+            for (t, x) in stats.times.iter().zip(&c.nees) {
+                w.row(&[*t, x[0], x[1], x[2], lo, hi])?;
+            }
+            w.finish()?;
+            let mut w = CsvWriter::new(
+                dir.file("nis.csv")?,
+                &["t_s", "nis", "dof", "nis_lo", "nis_hi"],
+            )?;
+            let mut nis_inside = 0;
+            for (t, m, dof, n) in &c.nis {
+                let (a, b) = Consistency::band(*n, *dof, 0.95);
+                nis_inside += usize::from((a..=b).contains(m));
+                w.row(&[*t, *m, *dof as f64, a, b])?;
+            }
+            w.finish()?;
+            files.extend(["nees.csv", "nis.csv"]);
+            let inside = |b: usize| {
+                c.nees.iter().filter(|x| (lo..=hi).contains(&x[b])).count() as f64
+                    / c.nees.len().max(1) as f64
+            };
+            consistency_line = Some(format!(
+                "  filter consistency over {} runs: NEES inside the 95 % band [{lo:.3}, {hi:.3}] at {:.1} % \
+                 (position), {:.1} % (velocity), {:.1} % (attitude) of the times; NIS inside its band at \
+                 {:.1} % of the {} fix epochs; {} fixes rejected of {}",
+                stats.runs,
+                100.0 * inside(0),
+                100.0 * inside(1),
+                100.0 * inside(2),
+                100.0 * nis_inside as f64 / c.nis.len().max(1) as f64,
+                c.nis.len(),
+                c.rejected,
+                c.used + c.rejected
+            ));
+            serde_json::json!({
+                "nees_band_95": [lo, hi],
+                "nees_inside_fraction": {
+                    "position": inside(0),
+                    "velocity": inside(1),
+                    "attitude": inside(2),
+                },
+                "nees_mean": {
+                    "position": c.nees.iter().map(|x| x[0]).sum::<f64>() / c.nees.len().max(1) as f64,
+                    "velocity": c.nees.iter().map(|x| x[1]).sum::<f64>() / c.nees.len().max(1) as f64,
+                    "attitude": c.nees.iter().map(|x| x[2]).sum::<f64>() / c.nees.len().max(1) as f64,
+                },
+                "nis_epochs": c.nis.len(),
+                "nis_inside_fraction": nis_inside as f64 / c.nis.len().max(1) as f64,
+                "nis_mean_per_dof": c.nis.iter().map(|x| x.1 / x.2 as f64).sum::<f64>()
+                    / c.nis.len().max(1) as f64,
+                "fixes_used": c.used,
+                "fixes_rejected": c.rejected,
+            })
+        }
+    };
     let summary = serde_json::json!({
         "scenario": scenario.origin,
         "runs": stats.runs,
@@ -144,13 +210,13 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
         "threads": rayon::current_num_threads(),
         "wall_s": secs,
         "at_times": table,
+        "fusion_consistency": consistency,
     });
     let mut f = dir.file("mc_summary.json")?;
     serde_json::to_writer_pretty(&mut f, &summary).context("writing mc_summary.json")?;
     writeln!(f).context("writing mc_summary.json")?;
     f.flush().context("writing mc_summary.json")?;
     drop(f);
-    let mut files = vec!["mc_stats.csv", "mc_summary.json"];
     if !a.no_plots {
         let env = |c: usize, scale: f64| -> Vec<(String, Vec<(f64, f64)>)> {
             let pts = |sign: f64| {
@@ -203,6 +269,55 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             (1600, 1100),
         )?;
         files.extend(["mc.png", "mc.svg"]);
+        if let Some(c) = &stats.fusion {
+            let (lo, hi) = Consistency::band(stats.runs, 3, 0.95);
+            let (t0, t1) = (
+                stats.times.first().copied().unwrap_or(0.0),
+                stats.times.last().copied().unwrap_or(1.0),
+            );
+            let block = |title: &str, b: usize| Panel {
+                title: title.into(),
+                x_label: "time [s]".into(),
+                y_label: "mean NEES".into(),
+                series: vec![
+                    (
+                        format!("mean over {} runs", stats.runs),
+                        stats
+                            .times
+                            .iter()
+                            .zip(&c.nees)
+                            .map(|(t, x)| (*t, x[b]))
+                            .collect(),
+                    ),
+                    (
+                        "95 % band".into(),
+                        vec![(t0, lo), (t1, lo), (t1, hi), (t0, hi), (t0, lo)],
+                    ),
+                ],
+                markers: Vec::new(),
+                dots: Vec::new(),
+                equal_axes: false,
+                shaded: Vec::new(),
+            };
+            let png = dir.staged_path("nees.png");
+            let svg = dir.staged_path("nees.svg");
+            figure(
+                &png,
+                &svg,
+                &format!(
+                    "{}: filter consistency, NEES (3 degrees of freedom per block)",
+                    scenario.name
+                ),
+                &[
+                    block("Position", 0),
+                    block("Velocity", 1),
+                    block("Attitude", 2),
+                ],
+                3,
+                (1400, 1100),
+            )?;
+            files.extend(["nees.png", "nees.svg"]);
+        }
     }
     dir.commit()?;
 
@@ -232,6 +347,9 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             -stats.mean[k][2] * 57.295_779_513_082_32,
             stats.std[k][2] * 57.295_779_513_082_32
         );
+    }
+    if let Some(l) = consistency_line {
+        say!("{l}");
     }
     say!("  wrote {} in {}", files.join(", "), a.out.display());
     Ok(())

@@ -249,3 +249,113 @@ fn bad_gnss_and_fusion_input_exits_2_with_the_place() {
         &["[output] `files` names `fused`, which needs a [fusion] filter"],
     );
 }
+
+/// A car whose sensor errors the 15-state filter models exactly (turn-on and Gauss–Markov biases, white
+/// noise), RTK at 1 Hz with a lever arm and a 40 s outage, the filter starting from a drawn error.
+const CONSISTENT_CAR: &str = r#"name = "consistent-car"
+seed = 5
+[initial]
+lat_deg = 34.0
+lon_deg = 108.0
+height_m = 400.0
+speed_mps = 20.0
+[motion]
+smoothing_s = 0.5
+[imu]
+rate_hz = 100.0
+[imu.gyro]
+turn_on_bias_dph = 4.0
+bias_instability_dph = 0.5
+correlation_s = 3600.0
+arw_dpsh = 0.15
+[imu.accel]
+turn_on_bias_ug = 750.0
+bias_instability_ug = 50.0
+correlation_s = 3600.0
+vrw_mps_psqrth = 0.07
+[gnss]
+preset = "rtk"
+position_sigma_m = [0.05, 0.05, 0.1]
+lever_arm_m = [0.3, 1.2, 1.5]
+outages = [[90.0, 130.0]]
+[fusion]
+draw_initial_error = true
+[[segment]]
+kind = "uniform"
+duration_s = 30.0
+[[segment]]
+kind = "turn"
+direction = "left"
+angle_deg = 90.0
+duration_s = 15.0
+roll_s = 1.0
+[[segment]]
+kind = "uniform"
+duration_s = 60.0
+[[segment]]
+kind = "turn"
+direction = "right"
+angle_deg = 180.0
+duration_s = 20.0
+roll_s = 1.0
+[[segment]]
+kind = "uniform"
+duration_s = 50.0
+"#;
+
+/// `sinsim montecarlo` on a scenario with fusion: nees.csv and nis.csv, with the run-averaged NEES of
+/// every block inside the two-sided 95 % χ²(3N)/N band at ≥ 90 % of the times and the NIS inside its
+/// band at ≥ 90 % of the fix epochs (the band from χ² quantiles: for N = 24, [2.101, 4.056]).
+#[test]
+fn montecarlo_of_a_fusion_scenario_proves_the_covariance_honest() {
+    let dir = tmp("mc-fusion");
+    let path = write(&dir, CONSISTENT_CAR);
+    let out = dir.join("mc");
+    let o = sinsim_ok(&[
+        "montecarlo",
+        &path,
+        "--runs",
+        "24",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("filter consistency over 24 runs"), "{text}");
+    let (head, rows) = csv(&out.join("nees.csv"));
+    assert_eq!(
+        head,
+        ["t_s", "nees_pos", "nees_vel", "nees_att", "nees_lo", "nees_hi"]
+    );
+    let (lo, hi) = (rows[0][4], rows[0][5]);
+    assert!(
+        (lo - 2.101).abs() < 1e-3 && (hi - 4.056).abs() < 1e-3,
+        "{lo} {hi}"
+    );
+    for b in 1..=3 {
+        let inside = rows.iter().filter(|r| r[b] >= lo && r[b] <= hi).count();
+        assert!(
+            inside as f64 >= 0.9 * rows.len() as f64,
+            "column {b}: {inside} of {}",
+            rows.len()
+        );
+    }
+    let (nh, nis) = csv(&out.join("nis.csv"));
+    assert_eq!(nh, ["t_s", "nis", "dof", "nis_lo", "nis_hi"]);
+    // 179 s of 1 Hz fixes (turns take their roll-in and roll-out seconds too) less the 39 inside (90, 130).
+    assert_eq!(nis.len(), 179 - 39);
+    let inside = nis.iter().filter(|r| r[1] >= r[3] && r[1] <= r[4]).count();
+    assert!(
+        inside as f64 >= 0.9 * nis.len() as f64,
+        "NIS: {inside} of {}",
+        nis.len()
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("mc_summary.json")).unwrap()).unwrap();
+    let c = &s["fusion_consistency"];
+    assert_eq!(
+        c["fixes_used"].as_u64().unwrap() + c["fixes_rejected"].as_u64().unwrap(),
+        24 * 140
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,6 +37,32 @@ struct Sums {
     n: u64,
     s1: Vec<[f64; COMPONENTS]>,
     s2: Vec<[f64; COMPONENTS]>,
+    /// With fusion: Σ NEES of the position, velocity and attitude blocks at each time.
+    nees: Vec<[f64; 3]>,
+    /// With fusion: Σ NIS and the count at each fix index, the fix's time and dimension.
+    nis: Vec<NisSum>,
+    used: u64,
+    rejected: u64,
+}
+
+/// The NIS of one fix epoch summed over runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct NisSum {
+    t: f64,
+    dof: usize,
+    sum: f64,
+    n: u64,
+}
+
+/// One run's series: times, error components, and with fusion the NEES at the same times, the NIS of
+/// every fix, and the filter's counts.
+struct RunSeries {
+    times: Vec<f64>,
+    errors: Vec<[f64; COMPONENTS]>,
+    nees: Vec<[f64; 3]>,
+    nis: Vec<(f64, f64, usize)>,
+    used: u64,
+    rejected: u64,
 }
 
 #[allow(clippy::needless_range_loop)] // the component index c runs over parallel arrays
@@ -46,16 +72,48 @@ impl Sums {
             n: 0,
             s1: vec![[0.0; COMPONENTS]; len],
             s2: vec![[0.0; COMPONENTS]; len],
+            nees: Vec::new(),
+            nis: Vec::new(),
+            used: 0,
+            rejected: 0,
         }
     }
-    fn add_run(&mut self, series: &[[f64; COMPONENTS]]) {
+    fn add_nis(&mut self, k: usize, t: f64, dof: usize, sum: f64, n: u64) {
+        if self.nis.len() <= k {
+            self.nis.resize(
+                k + 1,
+                NisSum {
+                    t,
+                    dof,
+                    sum: 0.0,
+                    n: 0,
+                },
+            );
+        }
+        self.nis[k].sum += sum;
+        self.nis[k].n += n;
+    }
+    fn add_run(&mut self, r: &RunSeries) {
         self.n += 1;
-        for (k, x) in series.iter().enumerate() {
+        for (k, x) in r.errors.iter().enumerate() {
             for c in 0..COMPONENTS {
                 self.s1[k][c] += x[c];
                 self.s2[k][c] += x[c] * x[c];
             }
         }
+        if !r.nees.is_empty() {
+            self.nees.resize(r.nees.len(), [0.0; 3]);
+            for (k, x) in r.nees.iter().enumerate() {
+                for b in 0..3 {
+                    self.nees[k][b] += x[b];
+                }
+            }
+        }
+        for (k, (t, nis, dof)) in r.nis.iter().enumerate() {
+            self.add_nis(k, *t, *dof, *nis, 1);
+        }
+        self.used += r.used;
+        self.rejected += r.rejected;
     }
     fn merge(&mut self, o: &Sums) {
         self.n += o.n;
@@ -65,6 +123,19 @@ impl Sums {
                 self.s2[k][c] += o.s2[k][c];
             }
         }
+        if !o.nees.is_empty() {
+            self.nees.resize(o.nees.len(), [0.0; 3]);
+            for (k, x) in o.nees.iter().enumerate() {
+                for b in 0..3 {
+                    self.nees[k][b] += x[b];
+                }
+            }
+        }
+        for (k, x) in o.nis.iter().enumerate() {
+            self.add_nis(k, x.t, x.dof, x.sum, x.n);
+        }
+        self.used += o.used;
+        self.rejected += o.rejected;
     }
 }
 
@@ -79,6 +150,38 @@ pub struct McStats {
     pub mean: Vec<[f64; COMPONENTS]>,
     /// Standard deviation (with N − 1) of each component at each time.
     pub std: Vec<[f64; COMPONENTS]>,
+    /// With `[fusion]`: the filter's consistency over the runs.
+    pub fusion: Option<Consistency>,
+}
+
+/// The filter's consistency over the Monte Carlo runs: the NEES of its position, velocity and attitude
+/// blocks averaged over the runs at each statistics time, and the NIS averaged at each fix epoch. When the
+/// covariance is honest the run average of N draws of χ²(m) is χ²(N·m)/N distributed (Bar-Shalom, Li,
+/// Kirubarajan, *Estimation with Applications to Tracking and Navigation*, §5.4.2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Consistency {
+    /// Mean NEES [position, velocity, attitude] at each of [`McStats::times`] (3 degrees of freedom each).
+    pub nees: Vec<[f64; 3]>,
+    /// (fix time [s], mean NIS, measurement dimension, runs) at each fix epoch.
+    pub nis: Vec<(f64, f64, usize, u64)>,
+    /// Fixes used by the filter over all runs.
+    pub used: u64,
+    /// Fixes rejected by its innovation gate over all runs.
+    pub rejected: u64,
+}
+
+impl Consistency {
+    /// The two-sided band that holds the mean of `runs` draws of χ²(`dof`) with probability `p`:
+    /// the χ²(runs·dof) quantiles of (1 ∓ p)/2, divided by `runs`.
+    pub fn band(runs: u64, dof: usize, p: f64) -> (f64, f64) {
+        use statrs::distribution::{ChiSquared, ContinuousCDF};
+        let k = (runs as f64) * dof as f64;
+        let chi = ChiSquared::new(k).expect("dof > 0");
+        (
+            chi.inverse_cdf((1.0 - p) / 2.0) / runs as f64,
+            chi.inverse_cdf((1.0 + p) / 2.0) / runs as f64,
+        )
+    }
 }
 
 /// One run's error series at every `every`-th update (and t = 0).
@@ -87,24 +190,49 @@ fn one_run(
     rate_hz: f64,
     seed: u64,
     every: u64,
-) -> Result<(Vec<f64>, Vec<[f64; COMPONENTS]>), SimError> {
-    let run = Simulation::new(scenario)
+) -> Result<RunSeries, SimError> {
+    let mut run = Simulation::new(scenario)
         .rate_hz(rate_hz)
         .seed(seed)
         .run()?;
-    let mut times = vec![0.0];
-    let mut series = vec![run.initial_error().components()];
+    let fusion = run.has_fusion();
+    let mut out = RunSeries {
+        times: vec![0.0],
+        errors: vec![run.initial_error().components()],
+        nees: Vec::new(),
+        nis: Vec::new(),
+        used: 0,
+        rejected: 0,
+    };
+    if fusion {
+        let start = run.fusion_state().expect("has fusion");
+        let e = NavError::new(&start, &run.initial_truth());
+        out.nees.push(run.fusion_nees(&e).expect("has fusion"));
+    }
     let mut rec = Recorder::new(&run, &[])
         .samples_every(u64::MAX)
         .updates_every(every)
         .errors_at_rows(true);
-    for step in run {
-        if let Some(e) = rec.record(&step?).error {
-            times.push(e.t);
-            series.push(e.components());
+    while let Some(step) = run.next() {
+        let step = step?;
+        if let Some(e) = rec.record(&step).error {
+            out.times.push(e.t);
+            out.errors.push(e.components());
+            if let Some(f) = &step.fused {
+                let fe = NavError::new(&f.nav, &f.truth);
+                out.nees.push(run.fusion_nees(&fe).expect("has fusion"));
+            }
+        }
+        if fusion {
+            if let Some(n) = run.fusion_take_nis() {
+                out.nis.push(n);
+            }
         }
     }
-    Ok((times, series))
+    if let Some(s) = run.fusion_stats() {
+        (out.used, out.rejected) = (s.used, s.rejected);
+    }
+    Ok(out)
 }
 
 /// Runs `runs` noise draws of `scenario` in parallel and returns their statistics at every `every`-th
@@ -140,11 +268,10 @@ pub fn monte_carlo(
                 let mut sums: Option<Sums> = None;
                 let mut t = Vec::new();
                 for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
-                    let (ti, series) =
-                        one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
-                    let s = sums.get_or_insert_with(|| Sums::new(series.len()));
+                    let series = one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
+                    let s = sums.get_or_insert_with(|| Sums::new(series.errors.len()));
                     s.add_run(&series);
-                    t = ti;
+                    t = series.times;
                     progress();
                 }
                 Ok((t, sums.expect("a block has at least one run")))
@@ -174,11 +301,22 @@ pub fn monte_carlo(
             out
         })
         .collect();
+    let fusion = scenario.fusion.is_some().then(|| Consistency {
+        nees: tot.nees.iter().map(|x| x.map(|v| v / n)).collect(),
+        nis: tot
+            .nis
+            .iter()
+            .map(|x| (x.t, x.sum / x.n as f64, x.dof, x.n))
+            .collect(),
+        used: tot.used,
+        rejected: tot.rejected,
+    });
     Ok(McStats {
         runs: tot.n,
         times,
         mean,
         std,
+        fusion,
     })
 }
 

@@ -74,6 +74,8 @@ pub struct Fusion {
     pending: VecDeque<GnssFix>,
     omega_eb: Vector3<f64>,
     stats: FusionStats,
+    /// The last fix's (measurement time, NIS, dimension), until taken.
+    last_nis: Option<(f64, f64, usize)>,
     /// The smoother's epochs (when it is on) and the transition since the last one.
     epochs: Option<Vec<Epoch>>,
     phi_since: Mat,
@@ -152,6 +154,7 @@ impl Fusion {
             pending: VecDeque::new(),
             omega_eb: Vector3::zeros(),
             stats: FusionStats::default(),
+            last_nis: None,
             epochs,
             phi_since: Mat::identity(),
             propagated_since_epoch: false,
@@ -171,6 +174,12 @@ impl Fusion {
     /// What the filter did with the fixes so far.
     pub fn stats(&self) -> FusionStats {
         self.stats
+    }
+
+    /// The (measurement time, NIS, measurement dimension) of the last fix the filter tested since the last
+    /// call, gated or not: for NIS statistics over Monte Carlo runs.
+    pub fn take_nis(&mut self) -> Option<(f64, f64, usize)> {
+        self.last_nis.take()
     }
 
     /// Queues a fix; it is used at the first navigation update at or after its arrival time.
@@ -310,9 +319,9 @@ impl Fusion {
                     sv[1] * sv[1],
                     sv[2] * sv[2],
                 ];
-                self.correct_with(&h, &y, &r, self.gate[1]);
+                self.correct_with(fix.t, &h, &y, &r, self.gate[1]);
             }
-            _ => self.correct_with(&h_pos, &y_pos, &r_pos, self.gate[0]),
+            _ => self.correct_with(fix.t, &h_pos, &y_pos, &r_pos, self.gate[0]),
         }
     }
 
@@ -320,6 +329,7 @@ impl Fusion {
     /// rejects the fix when its NIS exceeds `gate`.
     fn correct_with<const M: usize>(
         &mut self,
+        t_fix: f64,
         h: &SMatrix<f64, M, N>,
         y: &SMatrix<f64, M, 1>,
         r: &[f64; M],
@@ -333,6 +343,7 @@ impl Fusion {
             return;
         };
         let nis = (y.transpose() * s_inv * y)[(0, 0)];
+        self.last_nis = Some((t_fix, nis, M));
         if nis.is_nan() || nis > gate {
             self.stats.rejected += 1;
             return;

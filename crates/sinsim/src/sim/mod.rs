@@ -476,6 +476,11 @@ impl Run {
         Ok(())
     }
 
+    /// The (measurement time, NIS, dimension) of the fix the filter tested in the last step, if any.
+    pub fn fusion_take_nis(&mut self) -> Option<(f64, f64, usize)> {
+        self.fusion_mut().and_then(|f| f.take_nis())
+    }
+
     /// What the filter did with the fixes so far.
     pub fn fusion_stats(&self) -> Option<FusionStats> {
         self.fusion_ref().map(|f| f.stats())
