@@ -100,6 +100,8 @@ fn nees_is_inside_the_chi_square_band() {
     gnss.position_sigma_m = [0.05, 0.05, 0.1];
     gnss.lever_arm_m = [0.3, 1.2, 1.5];
     gnss.outages = vec![[100.0, 130.0]];
+    // Fixes arrive 0.25 s late: the filter compares them with its solution at their measurement time.
+    gnss.latency_s = 0.25;
     let fusion = FusionSettings {
         draw_initial_error: true,
         ..FusionSettings::default()
@@ -261,5 +263,89 @@ fn smoother_nees_is_inside_the_chi_square_band() {
             mean.iter().sum::<f64>() / n as f64
         );
         assert!(inside as f64 >= 0.9 * n as f64, "{name}: {inside} of {n}");
+    }
+}
+
+/// The bias estimates converge to the realized biases within their σ: over the runs, the squared
+/// normalized bias errors ((b̂ − b)/σ)² of each of the six axes average to 1, inside the χ²(N)/N band
+/// (99 %, six axes tested).
+#[test]
+fn bias_estimates_converge_within_their_sigma() {
+    let s = outage_car(false);
+    let runs = 24;
+    let mut sums = [0.0; 6];
+    for k in 0..runs {
+        let mut run = Simulation::new(&s).seed(900 + k).run().unwrap();
+        for step in run.by_ref() {
+            step.unwrap();
+        }
+        let (eg, ea) = run.fusion_biases().unwrap();
+        let (tg, ta) = run.true_biases();
+        let p = run.fusion_covariance().unwrap();
+        for i in 0..3 {
+            let g = (eg[i] - tg[i]) / p[(9 + i, 9 + i)].sqrt();
+            let a = (ea[i] - ta[i]) / p[(12 + i, 12 + i)].sqrt();
+            sums[i] += g * g;
+            sums[3 + i] += a * a;
+        }
+    }
+    let chi = ChiSquared::new(runs as f64).unwrap();
+    let (lo, hi) = (
+        chi.inverse_cdf(0.005) / runs as f64,
+        chi.inverse_cdf(0.995) / runs as f64,
+    );
+    for (i, s) in sums.iter().enumerate() {
+        let m = s / runs as f64;
+        eprintln!("bias axis {i}: mean normalized squared error {m:.3} in [{lo:.3}, {hi:.3}]");
+        assert!((lo..=hi).contains(&m), "axis {i}: {m}");
+    }
+}
+
+/// Propagating the covariance once per navigation update (every 20 ms) or in the default 0.1 s steps
+/// gives the same solution to well below its σ and the same σ to 1 %: the step is a matter of speed.
+#[test]
+fn covariance_step_does_not_change_the_result() {
+    let solve = |step: f64| {
+        let mut s = outage_car(false);
+        s.fusion.as_mut().unwrap().covariance_step_s = step;
+        let mut run = Simulation::new(&s).seed(3).run().unwrap();
+        let mut rows = Vec::new();
+        let mut updates = 0u64;
+        while let Some(step) = run.next() {
+            let step = step.unwrap();
+            if let Some(f) = step.fused {
+                updates += 1;
+                // Every 5 s (250 updates of 20 ms).
+                if updates.is_multiple_of(250) {
+                    let e = NavError::new(&f.nav, &f.truth);
+                    rows.push((e, run.fusion_sigma().unwrap()));
+                }
+            }
+        }
+        rows
+    };
+    let (fine, coarse) = (solve(0.01), solve(0.1));
+    assert_eq!(fine.len(), coarse.len());
+    for ((ef, sf), (ec, sc)) in fine.iter().zip(&coarse) {
+        for a in 0..3 {
+            assert!(
+                (ef.position[a] - ec.position[a]).abs() < 0.1 * sf.position[a],
+                "t = {}: {} vs {} (σ {})",
+                ef.t,
+                ef.position[a],
+                ec.position[a],
+                sf.position[a]
+            );
+            assert!(
+                (sf.position[a] / sc.position[a] - 1.0).abs() < 0.01,
+                "t = {}",
+                ef.t
+            );
+            assert!(
+                (sf.attitude[a] / sc.attitude[a] - 1.0).abs() < 0.01,
+                "t = {}",
+                ef.t
+            );
+        }
     }
 }
