@@ -4,6 +4,7 @@
 //! stays bounded and a 24-hour scenario can be measured as well as the paper's.
 
 use crate::{load_scenario, Failure};
+use sinsim::gnss::{GnssPreset, GnssSettings};
 use sinsim::imu::units::*;
 use sinsim::imu::{ErrorInjector, ImuErrorModel};
 use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
@@ -90,6 +91,22 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
     let start = NavState::from_truth(&TruthGenerator::new(&plan, rate).initial());
     let mut stage_rates: Vec<Vec<f64>> = vec![Vec::new(); STAGES.len()];
     let mut pipeline_rates: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    // The fusion stages: the scenario with its own [gnss] and [fusion], or RTK at 10 Hz and the default
+    // 15-state filter where it has none; once without and once with the smoother (an output row at 1 Hz).
+    let aided = |smoother: bool| {
+        let mut s = scenario.clone();
+        if s.gnss.is_none() {
+            s.gnss = Some(GnssSettings::preset(GnssPreset::Rtk, 10.0_f64.min(rate)));
+        }
+        let mut f = s.fusion.clone().unwrap_or_default();
+        f.smoother = smoother;
+        s.fusion = Some(f);
+        s
+    };
+    let fused = [aided(false), aided(true)];
+    let gnss_rate = fused[0].gnss.as_ref().map_or(0.0, |g| g.rate_hz);
+    let mut fusion_rates: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    let mut smoother_epochs = 0;
     for _ in 0..repeat {
         // The generator alone.
         let t = Instant::now();
@@ -192,6 +209,33 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             pipeline_rates[k].push(n as f64 / t.elapsed().as_secs_f64());
         }
     }
+    // The whole pipeline with the filter (and the smoother's backward pass), the errors of the fused
+    // solution at 1 Hz; timed after the other stages, so that the smoother's memory does not disturb them.
+    for _ in 0..repeat {
+        let stride = (rate / n_sub as f64).round().max(1.0) as u64;
+        for (k, s) in fused.iter().enumerate() {
+            let t = Instant::now();
+            let mut run = Simulation::new(s).run()?;
+            let mut updates = 0u64;
+            while let Some(step) = run.next() {
+                let step = step?;
+                if let Some(f) = step.fused() {
+                    updates += 1;
+                    if updates.is_multiple_of(stride) {
+                        checksum += sinsim::NavError::new(&f.nav, &f.truth).horizontal;
+                        checksum += run.fusion_sigma().map_or(0.0, |s| s.position[0]);
+                        run.fusion_mark_output(f.truth);
+                    }
+                }
+            }
+            if k == 1 {
+                let rows = run.fusion_smooth();
+                smoother_epochs = rows.len();
+                checksum += rows.last().map_or(0.0, |r| r.nav.lat);
+            }
+            fusion_rates[k].push(n as f64 / t.elapsed().as_secs_f64());
+        }
+    }
     for (k, (name, rates)) in STAGES.iter().zip(stage_rates).enumerate() {
         let unit = if k >= 5 {
             format!("M updates/s ({n_sub} sub-samples)")
@@ -214,6 +258,27 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             n as f64 / p
         );
     }
+    for (name, rates) in [
+        format!("pipeline + 15-state filter, GNSS {gnss_rate} Hz"),
+        format!("pipeline + filter + RTS smoother, {smoother_epochs} rows"),
+    ]
+    .iter()
+    .zip(fusion_rates)
+    {
+        let p = median(rates);
+        say!(
+            "  {name:44} {:>8.3} M samples/s  ({:.3} s per run)",
+            p / 1e6,
+            n as f64 / p
+        );
+    }
+    let per_epoch = sinsim::fusion::EPOCH_BYTES as f64;
+    say!(
+        "  smoother memory: at most {:.1} kB per epoch (a fix or a stored row): {:.0} MB per hour at \
+         {gnss_rate} Hz of fixes and 1 Hz of rows",
+        per_epoch / 1e3,
+        per_epoch * 3600.0 * (gnss_rate + 1.0) / 1e6
+    );
     // Printed so the optimizer cannot drop the work.
     say!("  (checksum {checksum:.6e})");
     Ok(())

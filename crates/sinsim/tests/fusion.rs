@@ -80,7 +80,7 @@ fn nees_series(s: &Scenario, seed: u64) -> Vec<[f64; 3]> {
     let mut next = 1.0;
     while let Some(step) = run.next() {
         let step = step.unwrap();
-        if let Some(f) = step.fused {
+        if let Some(f) = step.fused() {
             if f.nav.t >= next - 1e-9 {
                 next += 1.0;
                 let e = NavError::new(&f.nav, &f.truth);
@@ -144,7 +144,7 @@ fn filter_and_smoother(s: &Scenario, seed: u64) -> Vec<(f64, f64, f64, f64, f64,
     let mut next = 1.0;
     while let Some(step) = run.next() {
         let step = step.unwrap();
-        if let Some(f) = step.fused {
+        if let Some(f) = step.fused() {
             if f.nav.t >= next - 1e-9 {
                 next += 1.0;
                 let e = NavError::new(&f.nav, &f.truth);
@@ -313,7 +313,7 @@ fn covariance_step_does_not_change_the_result() {
         let mut updates = 0u64;
         while let Some(step) = run.next() {
             let step = step.unwrap();
-            if let Some(f) = step.fused {
+            if let Some(f) = step.fused() {
                 updates += 1;
                 // Every 5 s (250 updates of 20 ms).
                 if updates.is_multiple_of(250) {

@@ -218,7 +218,7 @@ fn one_run(
         if let Some(e) = rec.record(&step).error {
             out.times.push(e.t);
             out.errors.push(e.components());
-            if let Some(f) = &step.fused {
+            if let Some(f) = step.fused() {
                 let fe = NavError::new(&f.nav, &f.truth);
                 out.nees.push(run.fusion_nees(&fe).expect("has fusion"));
             }

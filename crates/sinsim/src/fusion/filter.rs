@@ -9,7 +9,7 @@
 
 use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, N, POS, VEL};
 use super::settings::{FusionSettings, SensorModel};
-use super::smoother::{self, Epoch, SmoothedRow};
+use super::smoother::{self, Epoch, Packed, SmoothedRow};
 use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
 use crate::earth::Local;
 use crate::frames::{BodyVec, NavVec};
@@ -133,7 +133,7 @@ impl Fusion {
                 accel_bias: Vector3::zeros(),
                 phi: Mat::identity(),
                 p_minus: None,
-                p_plus: p,
+                p_plus: Packed::pack(&p),
                 dx: Vector::zeros(),
                 output: None,
             }]
@@ -365,19 +365,19 @@ impl Fusion {
         self.gyro_bias += dx.fixed_rows::<3>(BG);
         self.accel_bias += dx.fixed_rows::<3>(BA);
         if self.epochs.is_some() {
-            self.push_epoch(Some(Box::new(p_minus)), dx, None);
+            self.push_epoch(Some(Packed::pack(&p_minus)), dx, None);
         }
     }
 
     /// Closes the smoother's current interval with an epoch at the current time.
-    fn push_epoch(&mut self, p_minus: Option<Box<Mat>>, dx: Vector, output: Option<TruthState>) {
+    fn push_epoch(&mut self, p_minus: Option<Packed>, dx: Vector, output: Option<TruthState>) {
         let epoch = Epoch {
             nav: *self.nav.state(),
             gyro_bias: self.gyro_bias,
             accel_bias: self.accel_bias,
             phi: std::mem::replace(&mut self.phi_since, Mat::identity()),
             p_minus,
-            p_plus: self.p,
+            p_plus: Packed::pack(&self.p),
             dx,
             output,
         };

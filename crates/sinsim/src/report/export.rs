@@ -87,7 +87,7 @@ pub fn write_gnss(
             )?;
             for (k, step) in run.enumerate() {
                 let step = step?;
-                if let Some(f) = &step.fix {
+                if let Some(f) = step.fix() {
                     w.row(&gnss_row(f, velocity))?;
                     fixes += 1;
                 }
@@ -118,7 +118,7 @@ pub fn write_gnss(
                     nav.write_all(kfgins::line(&kfgins::nav_row(&step.sample.truth)).as_bytes())
                         .with_context(|| ctx(&np))?;
                 }
-                if let Some(f) = &step.fix {
+                if let Some(f) = step.fix() {
                     pos.write_all(kfgins::line(&kfgins::gnss_row(f)).as_bytes())
                         .with_context(|| ctx(&pp))?;
                     fixes += 1;

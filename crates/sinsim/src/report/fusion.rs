@@ -159,10 +159,10 @@ impl FusionOutput {
 
     /// Takes in one step; `stored` says whether its update is a stored row.
     pub(super) fn step(&mut self, run: &mut Run, step: &Step, stored: bool) -> Result<()> {
-        if let (Some((w, velocity)), Some(f)) = (self.gnss.as_mut(), &step.fix) {
+        if let (Some((w, velocity)), Some(f)) = (self.gnss.as_mut(), step.fix()) {
             w.row(&gnss_row(f, *velocity))?;
         }
-        let Some(f) = &step.fused else {
+        let Some(f) = step.fused() else {
             return Ok(());
         };
         if let Some(tally) = self.tally.as_mut() {

@@ -1,12 +1,13 @@
 //! The aiding part of a run: the receiver's fixes from the truth at their measurement times, and the
 //! GNSS/INS filter fed with the measured increments and the fixes.
 
+use super::Aided;
 use crate::earth::Local;
 use crate::frames::{BodyVec, NavVec};
 use crate::fusion::Fusion;
 use crate::gnss::{antenna, Receiver};
 use crate::motion::MotionPlan;
-use crate::records::{GnssFix, NavState, TruthState};
+use crate::records::{GnssFix, ImuIncrement, NavState, Sample, TruthState};
 
 /// The filter's solution after a navigation update, with the truth at its time.
 #[derive(Debug, Clone, Copy)]
@@ -66,6 +67,30 @@ pub(crate) struct Aiding {
 }
 
 impl Aiding {
+    /// The fix and the filter's update of one step (kept out of line: the pure inertial stream, which
+    /// has no aiding, keeps its inlined hot path).
+    #[inline(never)]
+    pub(crate) fn step(
+        &mut self,
+        plan: &MotionPlan,
+        sample: &Sample,
+        measured: &ImuIncrement,
+    ) -> Option<Box<Aided>> {
+        let fix = self.fix(plan, &sample.truth);
+        let fused = self.fusion.as_mut().and_then(|f| {
+            f.push(measured).map(|nav| {
+                let (gyro_bias, accel_bias) = f.biases();
+                FusedUpdate {
+                    nav,
+                    truth: sample.truth,
+                    gyro_bias,
+                    accel_bias,
+                }
+            })
+        });
+        (fix.is_some() || fused.is_some()).then(|| Box::new(Aided { fix, fused }))
+    }
+
     /// The fix measured within the sample interval ending at `end`, if one falls there (outside an
     /// outage); it is queued for the filter.
     pub(crate) fn fix(&mut self, plan: &MotionPlan, end: &TruthState) -> Option<GnssFix> {

@@ -70,7 +70,7 @@ impl Update {
 }
 
 /// One step of a run: an IMU sample (ideal and measured) and, every `subsamples` samples, an update.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Step {
     /// The truth and the ideal increments.
     pub sample: Sample,
@@ -78,10 +78,31 @@ pub struct Step {
     pub measured: ImuIncrement,
     /// The navigation update completed by this sample, if any.
     pub update: Option<Update>,
-    /// The GNSS fix measured within this sample's interval, if the scenario has a receiver.
+    /// The GNSS fix and the filter's update of this step, when there is either (boxed, so that a step
+    /// without them, the common case, stays small: the stream moves every step by value).
+    pub aided: Option<Box<Aided>>,
+}
+
+/// What the aiding part of a run adds to a step.
+#[derive(Debug, Clone, Copy)]
+pub struct Aided {
+    /// The GNSS fix measured within the step's sample interval, if any.
     pub fix: Option<GnssFix>,
-    /// The filter's update completed by this sample, if the scenario has fusion.
+    /// The filter's update completed by the step, if any.
     pub fused: Option<FusedUpdate>,
+}
+
+impl Step {
+    /// The GNSS fix measured within this sample's interval, if the scenario has a receiver and one
+    /// falls there (outside an outage).
+    pub fn fix(&self) -> Option<&GnssFix> {
+        self.aided.as_ref().and_then(|a| a.fix.as_ref())
+    }
+
+    /// The filter's update completed by this sample, if the scenario has fusion.
+    pub fn fused(&self) -> Option<&FusedUpdate> {
+        self.aided.as_ref().and_then(|a| a.fused.as_ref())
+    }
 }
 
 /// Why a simulation could not start or stopped.
@@ -298,19 +319,21 @@ impl<'a> Simulation<'a> {
         };
         let initial_truth = generator.initial();
         let nav0 = s.nav.initial_error.apply(&initial_truth);
-        let aiding = s.gnss.as_ref().map(|g| Aiding {
-            receiver: Receiver::new(g, self.seed),
-            fusion: s.fusion.as_ref().map(|f| {
-                Fusion::new(
-                    nav0,
-                    s.nav.config,
-                    f,
-                    &errors,
-                    g.lever_arm_m,
-                    g.latency_s,
-                    self.seed,
-                )
-            }),
+        let aiding = s.gnss.as_ref().map(|g| {
+            Box::new(Aiding {
+                receiver: Receiver::new(g, self.seed),
+                fusion: s.fusion.as_ref().map(|f| {
+                    Fusion::new(
+                        nav0,
+                        s.nav.config,
+                        f,
+                        &errors,
+                        g.lever_arm_m,
+                        g.latency_s,
+                        self.seed,
+                    )
+                }),
+            })
         });
         Ok(Run {
             scenario_smoother: s.fusion.as_ref().is_some_and(|f| f.smoother),
@@ -332,7 +355,7 @@ impl<'a> Simulation<'a> {
 /// A running simulation: an iterator over its [`Step`]s, holding its motion plan and current state only.
 #[derive(Debug, Clone)]
 pub struct Run {
-    aiding: Option<Aiding>,
+    aiding: Option<Box<Aiding>>,
     scenario_smoother: bool,
     origin: String,
     plan: MotionPlan,
@@ -522,27 +545,15 @@ impl Iterator for Run {
                 truth: sample.truth,
             });
         }
-        let (mut fix, mut fused) = (None, None);
-        if let Some(a) = self.aiding.as_mut() {
-            fix = a.fix(&self.plan, &sample.truth);
-            if let Some(f) = a.fusion.as_mut() {
-                fused = f.push(&measured).map(|nav| {
-                    let (gyro_bias, accel_bias) = f.biases();
-                    FusedUpdate {
-                        nav,
-                        truth: sample.truth,
-                        gyro_bias,
-                        accel_bias,
-                    }
-                });
-            }
-        }
+        let aided = match self.aiding.as_mut() {
+            None => None,
+            Some(a) => a.step(&self.plan, &sample, &measured),
+        };
         Some(Ok(Step {
             sample,
             measured,
             update,
-            fix,
-            fused,
+            aided,
         }))
     }
 }
