@@ -22,6 +22,7 @@ mod nav;
 mod run;
 mod table;
 mod validate;
+mod validate_fusion;
 
 use clap::{Parser, Subcommand};
 use sinsim::scenario::Scenario;

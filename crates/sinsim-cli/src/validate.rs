@@ -80,7 +80,7 @@ fn panel(title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>) -> Panel 
 }
 
 /// A figure of the report: file stem, panels, title, rows of panels, size in pixels.
-type Figure = (String, Vec<Panel>, String, usize, (u32, u32));
+use crate::validate_fusion::Figure;
 
 /// `sinsim validate`.
 pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
@@ -615,9 +615,10 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         3,
         (1600, 1100),
     ));
+    crate::validate_fusion::section(a.runs, &mut md, &mut figs)?;
     let _ = writeln!(
         md,
-        "## 6. Monte Carlo bookkeeping\n\n\
+        "## 7. Monte Carlo bookkeeping\n\n\
          Run i uses the seed SplitMix64(seed ⊕ 0x9E3779B97F4A7C15·(i + 1)), so any run can be repeated \
          alone with `sinsim run --seed`. Runs are reduced in fixed blocks of 8 consecutive indices, merged \
          in index order: the statistics are byte-identical on 1 and 2 threads (tests \

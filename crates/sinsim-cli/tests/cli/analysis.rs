@@ -198,11 +198,20 @@ fn validate_writes_the_report() {
         "## 5. Monte Carlo against the linear covariance analysis",
         "| `tactical-flight` |",
         "Earth-rate coupling, Up gyro bias",
+        "## 6. GNSS/INS: an honest covariance",
+        "### The outage protocol of KF-GINS",
+        "## 7. Monte Carlo bookkeeping",
     ] {
         assert!(md.contains(section), "missing {section}");
     }
     assert!(!md.contains("NaN") && !md.contains("inf"));
-    for f in ["closed_forms.png", "closed_forms.svg", "covariance.png"] {
+    for f in [
+        "closed_forms.png",
+        "closed_forms.svg",
+        "covariance.png",
+        "fusion-nees.png",
+        "fusion-outages.png",
+    ] {
         assert!(out.join("validation").join(f).exists(), "{f}");
     }
     // The Earth-rate row: relative misfit in the last column, below 1e-5.

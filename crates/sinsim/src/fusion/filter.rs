@@ -43,7 +43,13 @@ pub struct FusionStats {
     pub nis_sum: f64,
     /// Sum of the measurement dimensions of the used fixes (the NIS sum's expectation).
     pub nis_dof: u64,
+    /// Fixes used although the gate rejected them, because the [`GATE_LOCKOUT`] fixes before were all
+    /// rejected (a filter that refuses every fix would never recover).
+    pub gate_overrides: u64,
 }
+
+/// Consecutive gate rejections after which the next fix is used whatever its NIS.
+pub const GATE_LOCKOUT: u32 = 5;
 
 /// The mean-state accumulator of the current covariance step.
 #[derive(Debug, Clone, Copy, Default)]
@@ -76,6 +82,8 @@ pub struct Fusion {
     stats: FusionStats,
     /// The last fix's (measurement time, NIS, dimension), until taken.
     last_nis: Option<(f64, f64, usize)>,
+    /// Fixes rejected in a row.
+    rejected_in_row: u32,
     /// The smoother's epochs (when it is on) and the transition since the last one.
     epochs: Option<Vec<Epoch>>,
     phi_since: Mat,
@@ -155,6 +163,7 @@ impl Fusion {
             omega_eb: Vector3::zeros(),
             stats: FusionStats::default(),
             last_nis: None,
+            rejected_in_row: 0,
             epochs,
             phi_since: Mat::identity(),
             propagated_since_epoch: false,
@@ -344,10 +353,19 @@ impl Fusion {
         };
         let nis = (y.transpose() * s_inv * y)[(0, 0)];
         self.last_nis = Some((t_fix, nis, M));
-        if nis.is_nan() || nis > gate {
+        if nis.is_nan() {
             self.stats.rejected += 1;
             return;
         }
+        if nis > gate {
+            if self.rejected_in_row < GATE_LOCKOUT {
+                self.rejected_in_row += 1;
+                self.stats.rejected += 1;
+                return;
+            }
+            self.stats.gate_overrides += 1;
+        }
+        self.rejected_in_row = 0;
         self.stats.used += 1;
         self.stats.nis_sum += nis;
         self.stats.nis_dof += M as u64;

@@ -6,6 +6,6 @@ pub mod model;
 mod settings;
 mod smoother;
 
-pub use filter::{nees_of, sigma_of, FusedSigma, Fusion, FusionStats};
+pub use filter::{nees_of, sigma_of, FusedSigma, Fusion, FusionStats, GATE_LOCKOUT};
 pub use settings::{FusionSettings, NoiseKey, NoiseOverrides, SensorModel, NOISE_KEYS};
 pub use smoother::{SmoothedRow, EPOCH_BYTES};

@@ -280,6 +280,7 @@ fn drift_json(d: &OutageDrift) -> Value {
         "end_s": d.end_s,
         "max_horizontal_m": d.max_horizontal_m,
         "t_max_s": d.t_max_s,
+        "max_vertical_m": d.max_vertical_m,
         "end_horizontal_m": d.end_horizontal_m,
         "end_sigma_horizontal_m": d.end_sigma_horizontal_m,
     })
@@ -329,6 +330,7 @@ fn summary_json(
         },
         "fixes_used": stats.used,
         "fixes_rejected": stats.rejected,
+        "gate_overrides": stats.gate_overrides,
         "nis_mean_per_dof": (stats.nis_dof > 0).then(|| stats.nis_sum / stats.nis_dof as f64),
         "filter": tally_json(filter),
         "smoother_errors": smoother.map(tally_json),

@@ -66,6 +66,8 @@ pub struct OutageDrift {
     pub max_horizontal_m: f64,
     /// When it occurred [s].
     pub t_max_s: f64,
+    /// The largest vertical error inside it (magnitude) [m].
+    pub max_vertical_m: f64,
     /// The horizontal error at the last epoch inside the outage [m].
     pub end_horizontal_m: f64,
     /// The filter's horizontal 1σ (√(σ_E² + σ_N²)) there [m].
@@ -120,6 +122,7 @@ impl FusionTally {
                         end_s,
                         max_horizontal_m: 0.0,
                         t_max_s: e.t,
+                        max_vertical_m: 0.0,
                         end_horizontal_m: f64::NAN,
                         end_sigma_horizontal_m: f64::NAN,
                     });
@@ -129,6 +132,7 @@ impl FusionTally {
                     d.max_horizontal_m = e.horizontal;
                     d.t_max_s = e.t;
                 }
+                d.max_vertical_m = d.max_vertical_m.max(e.position[2].abs());
                 d.end_horizontal_m = e.horizontal;
                 if let Some(s) = sigma_horizontal {
                     d.end_sigma_horizontal_m = s;
