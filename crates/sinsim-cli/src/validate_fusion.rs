@@ -160,10 +160,7 @@ fn flight(full_imu: bool) -> Result<Scenario, Failure> {
 type ConsistencyRow = (String, [f64; 3], Vec<f64>, Vec<[f64; 3]>);
 
 /// One Monte Carlo consistency row of the report and its NEES series.
-fn consistency(
-    s: &Scenario,
-    runs: u64,
-) -> Result<ConsistencyRow, Failure> {
+fn consistency(s: &Scenario, runs: u64) -> Result<ConsistencyRow, Failure> {
     let rate = s.imu.rate_hz;
     let every = (rate / s.nav.config.subsamples as f64).round() as u64;
     let mc = monte_carlo(s, rate, runs, every, &|| {})?;

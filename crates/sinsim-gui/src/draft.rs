@@ -130,6 +130,8 @@ pub struct Draft {
     pub times: String,
     /// The segments.
     pub segments: Vec<SegmentDraft>,
+    /// `[gnss]` and `[fusion]`.
+    pub aiding: crate::aiding_draft::AidingDraft,
     /// Everything of a loaded file the editor does not show (`description`, `[output]`,
     /// `[nav.initial_error]`, other sensor keys, …), written back unchanged.
     pub rest: Table,
@@ -255,6 +257,7 @@ impl Default for Draft {
                 SegmentDraft::new("turn"),
                 SegmentDraft::new("uniform"),
             ],
+            aiding: Default::default(),
             rest: Table::new(),
         }
     }
@@ -265,6 +268,7 @@ impl Draft {
     pub fn to_toml(&self) -> Result<String, DraftError> {
         let mut root = self.rest.clone();
         root.remove("segment");
+        self.aiding.write(&mut root)?;
         root.insert("name".into(), Value::String(self.name.clone()));
         if let Some(v) = number(&self.seed, "seed", None)? {
             root.insert("seed".into(), v);
@@ -446,6 +450,7 @@ impl Draft {
         if let Some(Value::Table(out)) = root.get_mut("output") {
             d.times = take(out, "times_s").unwrap_or_default();
         }
+        d.aiding = crate::aiding_draft::AidingDraft::read(&mut root);
         if let Some(Value::Array(segs)) = root.remove("segment") {
             for s in segs {
                 let Value::Table(mut t) = s else { continue };
@@ -466,7 +471,7 @@ impl Draft {
             }
         }
         // Drop tables left empty by the fields taken out.
-        for key in ["initial", "imu", "nav", "output"] {
+        for key in ["initial", "imu", "nav", "output", "gnss", "fusion"] {
             if let Some(Value::Table(t)) = root.get_mut(key) {
                 t.retain(|_, v| !v.as_table().is_some_and(Table::is_empty));
                 if t.is_empty() {
@@ -519,6 +524,7 @@ mod tests {
             include_str!("../../../examples/aerobatic.toml"),
             include_str!("../../../examples/tactical-flight.toml"),
             include_str!("../../../examples/ship-24h.toml"),
+            include_str!("../../../examples/car-gnss.toml"),
         ] {
             let orig = Scenario::from_toml_str(text, "x").unwrap();
             let d = Draft::from_toml(text, "x").unwrap();
@@ -534,6 +540,8 @@ mod tests {
             assert_eq!(back.output, o.output);
             assert_eq!(back.initial, o.initial);
             assert_eq!(back.seed, o.seed);
+            assert_eq!(back.gnss, o.gnss);
+            assert_eq!(back.fusion, o.fusion);
         }
     }
 }

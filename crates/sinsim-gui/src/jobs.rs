@@ -56,6 +56,31 @@ pub struct SimResult {
     pub samples: u64,
     /// Duration [s].
     pub duration_s: f64,
+    /// With a GNSS/INS filter: its errors and 3σ.
+    pub fused: Option<FusedSeries>,
+}
+
+/// The filter's errors and 3σ over time, and the outages (the GNSS/INS tab).
+#[derive(Debug, Clone, Default)]
+pub struct FusedSeries {
+    /// Horizontal position error [m].
+    pub horizontal: Series,
+    /// Its 3σ, 3·√(σ_E² + σ_N²) [m].
+    pub horizontal_3s: Series,
+    /// Vertical position error [m].
+    pub vertical: Series,
+    /// Its 3σ [m].
+    pub vertical_3s: Series,
+    /// Yaw error [°].
+    pub yaw: Series,
+    /// Its 3σ [°].
+    pub yaw_3s: Series,
+    /// The pure inertial solution's horizontal error, for comparison [m].
+    pub inertial_horizontal: Series,
+    /// GNSS outages [s].
+    pub outages: Vec<[f64; 2]>,
+    /// Fixes the receiver produced.
+    pub fixes: u64,
 }
 
 /// Why a background job gave no result.
@@ -98,7 +123,7 @@ pub fn simulate(
     cancel: &AtomicBool,
     done: &AtomicU64,
 ) -> Result<SimResult, JobError> {
-    let run = Simulation::new(scenario).run().map_err(JobError::failed)?;
+    let mut run = Simulation::new(scenario).run().map_err(JobError::failed)?;
     let n = run.sample_count();
     let every = (n / POINTS).max(1);
     let updates_every = (every / scenario.nav.config.subsamples as u64).max(1);
@@ -111,6 +136,14 @@ pub fn simulate(
     let mut r = SimResult {
         samples: n,
         duration_s: run.plan().duration(),
+        fused: run.has_fusion().then(|| FusedSeries {
+            outages: scenario
+                .gnss
+                .as_ref()
+                .map(|g| g.outages.clone())
+                .unwrap_or_default(),
+            ..FusedSeries::default()
+        }),
         ..SimResult::default()
     };
     let segs = run.plan().segments.clone();
@@ -125,9 +158,25 @@ pub fn simulate(
         .updates_every(updates_every)
         .errors_at_rows(true)
         .keep_last(true);
-    for step in run {
+    while let Some(step) = run.next() {
         let step = step.map_err(JobError::failed)?;
         let kept = rec.record(&step);
+        if let Some(f) = r.fused.as_mut() {
+            f.fixes += u64::from(step.fix().is_some());
+            if let (Some(u), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
+                let t = u.nav.t;
+                let fe = sinsim::NavError::new(&fu.nav, &fu.truth);
+                let sg = run.fusion_sigma().expect("a run with fusion");
+                f.horizontal.push([t, fe.horizontal]);
+                f.horizontal_3s
+                    .push([t, 3.0 * sg.position[0].hypot(sg.position[1])]);
+                f.vertical.push([t, fe.position[2]]);
+                f.vertical_3s.push([t, 3.0 * sg.position[2]]);
+                f.yaw.push([t, fe.attitude[2].to_degrees()]);
+                f.yaw_3s.push([t, 3.0 * sg.attitude[2].to_degrees()]);
+                f.inertial_horizontal.push([t, e.horizontal]);
+            }
+        }
         let s = &step.sample;
         let t = s.truth.t;
         let p = en(&s.truth);

@@ -2,6 +2,7 @@
 //! navigation errors. The GUI only edits scenarios and calls the library; every rule and number comes
 //! from `sinsim`.
 
+pub mod aiding_draft;
 pub mod app;
 pub mod draft;
 pub mod jobs;

@@ -491,3 +491,43 @@ fn live_keys_do_not_fire_while_typing() {
     h.run_steps(1);
     assert_eq!(h.state().live.as_ref().unwrap().command, "Throttle up");
 }
+
+/// The GNSS / fusion section: ticking the receiver and the filter, typing a lever arm and an outage,
+/// the GNSS/INS tab shows the filter's errors, and the draft writes the `[gnss]` and `[fusion]` tables
+/// the library reads.
+#[test]
+fn gnss_and_fusion_from_the_editor() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("GNSS / fusion").click();
+    h.run_steps(1);
+    h.get_by_label("GNSS receiver").click();
+    h.run_steps(1);
+    h.get_by_label("GNSS/INS filter (15 states)").click();
+    h.run_steps(1);
+    retype(&mut h, "Outages", "10-20");
+    settle(&mut h);
+    let s = h.state().draft.scenario().unwrap();
+    let g = s.gnss.as_ref().expect("a receiver");
+    assert_eq!(g.outages, vec![[10.0, 20.0]]);
+    assert_eq!(g.preset, Some(sinsim::gnss::GnssPreset::Rtk));
+    assert!(s.fusion.is_some());
+    h.get_by_label("GNSS/INS").click();
+    h.run_steps(2);
+    let fixes = Simulation::new(&s)
+        .run()
+        .unwrap()
+        .filter(|st| st.as_ref().unwrap().fix().is_some())
+        .count();
+    let text = format!("{fixes} GNSS fixes; filter errors with ±3σ");
+    assert!(
+        h.query_by_label_contains(&text).is_some(),
+        "the tab says how many fixes: {text}"
+    );
+    // A malformed outage is refused with the field named, and the run is not started.
+    retype(&mut h, "Outages", "10 to 20");
+    h.run_steps(3);
+    assert!(h
+        .query_by_label_contains("outage \"10 to 20\" is not start-end")
+        .is_some());
+}

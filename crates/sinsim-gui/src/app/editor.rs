@@ -3,6 +3,7 @@
 use super::{field, SinsimApp};
 use crate::draft::{INITIAL, SENSOR};
 use egui::Color32;
+use sinsim::gnss::GnssPreset;
 use sinsim::imu::Preset;
 use sinsim::nav::VerticalKind;
 use sinsim::Named;
@@ -87,6 +88,55 @@ impl SinsimApp {
                             .changed();
                     }
                 });
+            });
+        egui::CollapsingHeader::new("GNSS / fusion")
+            .default_open(false)
+            .show(ui, |ui| {
+                let a = &mut self.draft.aiding;
+                changed |= ui.checkbox(&mut a.gnss, "GNSS receiver").changed();
+                if a.gnss {
+                    ui.horizontal(|ui| {
+                        ui.add_sized([150.0, 18.0], egui::Label::new("GNSS preset"));
+                        egui::ComboBox::from_id_salt("gnss_preset")
+                            .selected_text(a.preset.clone())
+                            .show_ui(ui, |ui| {
+                                for p in GnssPreset::names() {
+                                    changed |= ui
+                                        .selectable_value(&mut a.preset, p.to_string(), p)
+                                        .changed();
+                                }
+                            });
+                    });
+                    changed |= field(ui, "GNSS rate", "Hz", &mut a.rate_hz);
+                    ui.horizontal(|ui| {
+                        let l = ui.add_sized([150.0, 18.0], egui::Label::new("Lever arm"));
+                        for (axis, t) in ["right", "forward", "up"]
+                            .iter()
+                            .zip(a.lever_arm.iter_mut())
+                        {
+                            changed |= ui
+                                .add(
+                                    egui::TextEdit::singleline(t)
+                                        .desired_width(50.0)
+                                        .id_salt(("lever", *axis)),
+                                )
+                                .labelled_by(l.id)
+                                .on_hover_text(format!("antenna {axis} of the IMU [m]"))
+                                .changed();
+                        }
+                        ui.label("m");
+                    });
+                    changed |= field(ui, "Outages", "s", &mut a.outages);
+                    ui.weak("start-end, start-end (e.g. 120-180, 300-360)");
+                    changed |= ui
+                        .checkbox(&mut a.fusion, "GNSS/INS filter (15 states)")
+                        .changed();
+                    if a.fusion {
+                        changed |= ui
+                            .checkbox(&mut a.smoother, "RTS smoother (in exported files)")
+                            .changed();
+                    }
+                }
             });
         changed |= self.segment_list(ui);
         changed

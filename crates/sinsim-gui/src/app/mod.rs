@@ -31,6 +31,8 @@ pub enum Tab {
     Imu,
     /// Navigation errors.
     Errors,
+    /// The GNSS/INS filter's errors and 3σ.
+    Fusion,
     /// Errors at the output times.
     Table,
 }

@@ -1,4 +1,5 @@
-//! The plot tabs: trajectory, attitude and velocity, IMU, errors (with Monte Carlo envelopes), Table 2.
+//! The plot tabs: trajectory, attitude and velocity, IMU, errors (with Monte Carlo envelopes), the
+//! GNSS/INS filter's errors with 3σ, Table 2.
 
 use super::{SinsimApp, Tab};
 use crate::jobs::Series;
@@ -7,11 +8,12 @@ use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 use sinsim::sim::TABLE_ROWS;
 use sinsim::{Named, SegmentKind};
 
-const TABS: [(Tab, &str); 5] = [
+const TABS: [(Tab, &str); 6] = [
     (Tab::Trajectory, "Trajectory"),
     (Tab::Motion, "Attitude & velocity"),
     (Tab::Imu, "IMU"),
     (Tab::Errors, "Errors"),
+    (Tab::Fusion, "GNSS/INS"),
     (Tab::Table, "Table 2"),
 ];
 
@@ -238,6 +240,7 @@ impl SinsimApp {
                     });
                 }
             }
+            Tab::Fusion => fusion_plots(ui, r.fused.as_ref()),
             Tab::Table => self.table(ui),
         }
     }
@@ -269,4 +272,74 @@ impl SinsimApp {
 /// A Table 2 cell, formatted as `sinsim run` prints it.
 pub fn cell(x: f64) -> String {
     format!("{x:.3e}")
+}
+
+/// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), outages
+/// shaded, and the pure inertial solution's final error in words (on the plot it would dwarf the filter's).
+fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
+    let Some(f) = f else {
+        ui.label(
+            "No GNSS/INS filter in this scenario: tick \"GNSS receiver\" and \"GNSS/INS filter\" in \
+             the editor's GNSS / fusion section.",
+        );
+        return;
+    };
+    let last = |s: &Series| s.last().map_or(0.0, |p| p[1]);
+    ui.label(format!(
+        "{} GNSS fixes; filter errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the \
+         end: {:.3} m fused, {:.3} m pure inertial",
+        f.fixes,
+        last(&f.horizontal),
+        last(&f.inertial_horizontal)
+    ));
+    let third = (ui.available_height() / 3.0 - 8.0).max(100.0);
+    let grey = Color32::from_gray(200).gamma_multiply(0.35);
+    let panels: [(&str, &str, &Series, &Series, bool); 3] = [
+        (
+            "fused_h",
+            "horizontal [m]",
+            &f.horizontal,
+            &f.horizontal_3s,
+            false,
+        ),
+        ("fused_v", "vertical [m]", &f.vertical, &f.vertical_3s, true),
+        ("fused_yaw", "yaw [°]", &f.yaw, &f.yaw_3s, true),
+    ];
+    for (i, (id, unit, err, sigma, two_sided)) in panels.into_iter().enumerate() {
+        let top = sigma.iter().map(|p| p[1].abs()).fold(1e-9, f64::max) * 1.1;
+        let mut plot = Plot::new(id)
+            .height(third)
+            .legend(Legend::default())
+            .y_axis_label(unit.to_string());
+        if i == 2 {
+            plot = plot.x_axis_label("time [s]");
+        }
+        plot.show(ui, |p| {
+            for [a, b] in &f.outages {
+                let bottom = if two_sided { -top } else { 0.0 };
+                p.polygon(
+                    egui_plot::Polygon::new(
+                        "",
+                        PlotPoints::from(vec![[*a, bottom], [*b, bottom], [*b, top], [*a, top]]),
+                    )
+                    .fill_color(grey)
+                    .stroke(egui::Stroke::NONE),
+                );
+            }
+            p.line(Line::new("filter", PlotPoints::from(err.clone())).color(AXES[0]));
+            p.line(
+                Line::new("3σ", PlotPoints::from(sigma.clone()))
+                    .color(AXES[1])
+                    .style(LineStyle::dashed_loose()),
+            );
+            if two_sided {
+                let neg: Vec<[f64; 2]> = sigma.iter().map(|q| [q[0], -q[1]]).collect();
+                p.line(
+                    Line::new("", PlotPoints::from(neg))
+                        .color(AXES[1])
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+        });
+    }
 }

@@ -1,0 +1,171 @@
+//! The editor's GNSS and fusion fields as typed: a receiver (preset, rate, lever arm, outages) and the
+//! filter (on or off, with or without the smoother). The other `[gnss]` and `[fusion]` keys of a loaded
+//! file stay in the draft's untouched rest and are written back unchanged.
+
+use crate::draft::{DraftError, FieldError};
+use toml::{Table, Value};
+
+/// `[gnss]` and `[fusion]` as the editor shows them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AidingDraft {
+    /// Whether the scenario has a receiver.
+    pub gnss: bool,
+    /// `[gnss] preset` (empty: none, the file's own σ keys).
+    pub preset: String,
+    /// `[gnss] rate_hz`.
+    pub rate_hz: String,
+    /// `[gnss] lever_arm_m`, right, forward, up.
+    pub lever_arm: [String; 3],
+    /// `[gnss] outages` as "start-end, start-end" seconds.
+    pub outages: String,
+    /// Whether the scenario has the filter.
+    pub fusion: bool,
+    /// `[fusion] smoother`.
+    pub smoother: bool,
+}
+
+impl Default for AidingDraft {
+    fn default() -> Self {
+        Self {
+            gnss: false,
+            preset: "rtk".into(),
+            rate_hz: "1".into(),
+            lever_arm: ["0".into(), "0".into(), "0".into()],
+            outages: String::new(),
+            fusion: false,
+            smoother: false,
+        }
+    }
+}
+
+fn field_error(key: &str, message: String) -> DraftError {
+    DraftError::Field(FieldError {
+        segment: None,
+        key: key.to_string(),
+        message,
+    })
+}
+
+fn number(text: &str, key: &str) -> Result<f64, DraftError> {
+    let t = text.trim();
+    t.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| field_error(key, format!("[gnss] `{key}` = \"{t}\" is not a number")))
+}
+
+/// "120-180, 300-360" as windows; empty text, none.
+pub fn parse_outages(text: &str) -> Result<Vec<[f64; 2]>, DraftError> {
+    let mut out = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let Some((a, b)) = part.split_once('-') else {
+            return Err(field_error(
+                "outages",
+                format!("[gnss] outage \"{part}\" is not start-end in seconds (e.g. 120-180)"),
+            ));
+        };
+        out.push([number(a, "outages")?, number(b, "outages")?]);
+    }
+    Ok(out)
+}
+
+fn num_text(v: &Value) -> String {
+    match v {
+        Value::Integer(i) => i.to_string(),
+        Value::Float(x) => x.to_string(),
+        other => other.to_string(),
+    }
+}
+
+impl AidingDraft {
+    /// Writes the fields into the scenario table `root` (keeping the other keys of its `[gnss]` and
+    /// `[fusion]`), or removes both tables when there is no receiver.
+    pub fn write(&self, root: &mut Table) -> Result<(), DraftError> {
+        if !self.gnss {
+            root.remove("gnss");
+            root.remove("fusion");
+            return Ok(());
+        }
+        let g = table(root, "gnss");
+        g.remove("preset");
+        if !self.preset.trim().is_empty() {
+            g.insert(
+                "preset".into(),
+                Value::String(self.preset.trim().to_string()),
+            );
+        }
+        g.insert(
+            "rate_hz".into(),
+            Value::Float(number(&self.rate_hz, "rate_hz")?),
+        );
+        let mut arm = Vec::new();
+        for t in &self.lever_arm {
+            arm.push(Value::Float(number(t, "lever_arm_m")?));
+        }
+        g.insert("lever_arm_m".into(), Value::Array(arm));
+        let outages = parse_outages(&self.outages)?;
+        g.remove("outages");
+        if !outages.is_empty() {
+            g.insert(
+                "outages".into(),
+                Value::Array(
+                    outages
+                        .iter()
+                        .map(|[a, b]| Value::Array(vec![Value::Float(*a), Value::Float(*b)]))
+                        .collect(),
+                ),
+            );
+        }
+        if self.fusion {
+            let f = table(root, "fusion");
+            f.insert("smoother".into(), Value::Boolean(self.smoother));
+        } else {
+            root.remove("fusion");
+        }
+        Ok(())
+    }
+
+    /// The fields of a loaded scenario table, taken out of it (the other keys stay).
+    pub fn read(root: &mut Table) -> Self {
+        let mut d = Self::default();
+        if let Some(Value::Table(g)) = root.get_mut("gnss") {
+            d.gnss = true;
+            d.preset = match g.remove("preset") {
+                Some(Value::String(s)) => s,
+                _ => String::new(),
+            };
+            if let Some(v) = g.remove("rate_hz") {
+                d.rate_hz = num_text(&v);
+            }
+            if let Some(Value::Array(a)) = g.remove("lever_arm_m") {
+                for (i, v) in a.iter().take(3).enumerate() {
+                    d.lever_arm[i] = num_text(v);
+                }
+            }
+            if let Some(Value::Array(o)) = g.remove("outages") {
+                let parts: Vec<String> = o
+                    .iter()
+                    .filter_map(|w| w.as_array())
+                    .filter(|w| w.len() == 2)
+                    .map(|w| format!("{}-{}", num_text(&w[0]), num_text(&w[1])))
+                    .collect();
+                d.outages = parts.join(", ");
+            }
+        }
+        if let Some(Value::Table(f)) = root.get_mut("fusion") {
+            d.fusion = true;
+            d.smoother = matches!(f.remove("smoother"), Some(Value::Boolean(true)));
+        }
+        d
+    }
+}
+
+fn table<'a>(t: &'a mut Table, key: &str) -> &'a mut Table {
+    let v = t
+        .entry(key.to_string())
+        .or_insert_with(|| Value::Table(Table::new()));
+    if !v.is_table() {
+        *v = Value::Table(Table::new());
+    }
+    v.as_table_mut().expect("just made a table")
+}
