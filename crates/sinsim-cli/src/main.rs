@@ -15,6 +15,7 @@ mod bench;
 mod check;
 mod coning;
 mod covariance;
+mod fuse;
 mod imu;
 mod interrupt;
 mod montecarlo;
@@ -95,6 +96,8 @@ enum Command {
         #[arg(long, long_help = allan::FORMAT_HELP)]
         format: Option<String>,
     },
+    /// The GNSS/INS filter and smoother on files: an IMU file, a GNSS fix file, optionally a reference.
+    Fuse(fuse::FuseArgs),
     /// Navigate an external increment file (sinsim CSV, PSINS, KF-GINS), optionally against a reference.
     Nav(nav::NavArgs),
     /// The attitude algorithm under classical coning motion: measured drift against theory.
@@ -172,6 +175,7 @@ impl From<sinsim::report::ReportError> for Failure {
         match e {
             sinsim::report::ReportError::Sim(e) => e.into(),
             sinsim::report::ReportError::BadOutput(m) => Failure::Input(format!("--out {m}")),
+            sinsim::report::ReportError::Input(m) => Failure::Input(m),
             other => Failure::Other(anyhow::Error::new(other)),
         }
     }
@@ -256,6 +260,7 @@ fn main() -> ExitCode {
         } => run::gnss(&scenario, &out, seed, &format),
         Command::Allan { input, out, format } => allan::allan(&input, &out, format.as_deref()),
         Command::Nav(args) => nav::nav(args),
+        Command::Fuse(args) => fuse::fuse(&args),
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),
         Command::Covariance(args) => covariance::run(&args),

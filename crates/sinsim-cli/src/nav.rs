@@ -70,7 +70,7 @@ pub struct NavArgs {
     pub times: Vec<f64>,
 }
 
-fn numbers(flag: &str, s: &str, names: &[&str]) -> Result<Vec<f64>, Failure> {
+pub(crate) fn numbers(flag: &str, s: &str, names: &[&str]) -> Result<Vec<f64>, Failure> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != names.len() {
         return Err(Failure::Input(format!(

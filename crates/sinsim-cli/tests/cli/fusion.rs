@@ -359,3 +359,169 @@ fn montecarlo_of_a_fusion_scenario_proves_the_covariance_honest() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sinsim fuse` on the files `sinsim gnss --format kfgins` writes, with the scenario as the model,
+/// reproduces `sinsim run`'s fused solution: the same filter on the same increments and fixes, read back
+/// from text (differences at the rounding of the text's degrees, below a micrometre).
+#[test]
+fn fuse_on_kfgins_files_reproduces_the_run() {
+    let dir = tmp("fuse-kfgins");
+    let path = write(
+        &dir,
+        &aided(
+            "preset = \"rtk\"\nrate_hz = 10.0\nlever_arm_m = [0.0, 1.0, 1.0]\noutages = [[2.0, 3.0]]",
+            "",
+        ),
+    );
+    let (k, r, f) = (dir.join("k"), dir.join("r"), dir.join("f"));
+    sinsim_ok(&[
+        "gnss",
+        &path,
+        "--format",
+        "kfgins",
+        "--out",
+        k.to_str().unwrap(),
+    ]);
+    sinsim_ok(&["run", &path, "--no-plots", "--out", r.to_str().unwrap()]);
+    let o = sinsim_ok(&[
+        "fuse",
+        "--imu",
+        k.join("imu.txt").to_str().unwrap(),
+        "--gnss",
+        k.join("gnss.pos").to_str().unwrap(),
+        "--truth",
+        r.join("truth.csv").to_str().unwrap(),
+        "--model",
+        &path,
+        "--out",
+        f.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("61 used, 0 rejected"), "{text}");
+    let (ha, a) = csv(&f.join("fused.csv"));
+    let (hb, b) = csv(&r.join("fused.csv"));
+    assert_eq!(ha, hb);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x[0], y[0]);
+        // Latitude and longitude [deg]: 1e-11° is a micrometre; height and velocities to 1e-8.
+        assert!(
+            (x[1] - y[1]).abs() < 1e-11 && (x[2] - y[2]).abs() < 1e-11,
+            "{x:?} {y:?}"
+        );
+        for c in 3..10 {
+            assert!((x[c] - y[c]).abs() < 1e-7, "column {c}: {x:?} {y:?}");
+        }
+    }
+    let (he, _) = csv(&f.join("fused_errors.csv"));
+    assert_eq!(he.len(), 23);
+    let s = summary_json(&f);
+    assert_eq!(s["fixes_used"], 61);
+    // Bad input: a fix file without σ and no --gnss-sigma; no initial state; an unknown format.
+    let nav = dir.join("navego-gnss.csv");
+    fs::write(
+        &nav,
+        "t_s,lat_rad,lon_rad,h_m,vN_mps,vE_mps,vD_mps\n0.1,0.5,1.7,100,0,0,0\n",
+    )
+    .unwrap();
+    for (args, expect) in [
+        (
+            vec![
+                "--gnss",
+                nav.to_str().unwrap(),
+                "--init",
+                "30,100,0,0,0,0,0,0,0",
+            ],
+            "give --gnss-sigma",
+        ),
+        (
+            vec![
+                "--gnss",
+                k.join("gnss.pos").to_str().unwrap().to_string().leak(),
+            ],
+            "give the initial state with --init",
+        ),
+        (
+            vec![
+                "--gnss",
+                k.join("gnss.pos").to_str().unwrap().to_string().leak(),
+                "--format",
+                "imr",
+                "--init",
+                "30,100,0,0,0,0,0,0,0",
+            ],
+            "IMU file format `imr` is unknown",
+        ),
+    ] {
+        let bad = dir.join("bad");
+        let mut all = vec![
+            "fuse",
+            "--imu",
+            k.join("imu.txt").to_str().unwrap().to_string().leak(),
+        ];
+        all.extend(args);
+        all.extend(["--out", bad.to_str().unwrap().to_string().leak()]);
+        let o = sinsim(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "{expect}: {err}");
+        assert!(!bad.exists());
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// NaveGo's synthetic data set (`../shared/data/navego-synthetic`, skipped when absent): its IMU (rates of
+/// a simulated ADIS16488), its 5 Hz GNSS (σ 5/5/10 m, 0.05 m/s per its README) and its reference. The
+/// filter's RMS errors against the reference stay well below the fixes' own noise, and the smoother's
+/// below the filter's.
+#[test]
+fn fuse_on_navego_synthetic_data() {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/navego-synthetic");
+    if !d.join("imu2.csv").exists() {
+        eprintln!("skipped: {} not present", d.display());
+        return;
+    }
+    let dir = tmp("fuse-navego");
+    let model = dir.join("model.toml");
+    fs::write(
+        &model,
+        "[imu.gyro]\nturn_on_bias_dps = 0.2\narw_dpsh = 0.3\nbias_instability_dph = 6.5\ncorrelation_s = 100.0\n\
+         [imu.accel]\nturn_on_bias_mg = 16.0\nvrw_mps_psqrth = 0.029\nbias_instability_mg = 0.1\n\
+         correlation_s = 100.0\n[fusion]\nsmoother = true\ninitial_sigma_position_m = 5.0\n\
+         initial_sigma_velocity_mps = 0.5\ninitial_sigma_attitude_arcsec = [3600, 3600, 7200]\n",
+    )
+    .unwrap();
+    let out = dir.join("nv");
+    sinsim_ok(&[
+        "fuse",
+        "--imu",
+        d.join("imu2.csv").to_str().unwrap(),
+        "--format",
+        "navego",
+        "--gnss",
+        d.join("gnss.csv").to_str().unwrap(),
+        "--gnss-sigma",
+        "5,5,10",
+        "--gnss-velocity-sigma",
+        "0.05",
+        "--truth",
+        d.join("ref.csv").to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = summary_json(&out);
+    assert_eq!(s["fixes_used"], 2187);
+    let f = &s["rms_filter"];
+    let sm = &s["rms_smoother"];
+    let h = f["horizontal_m"].as_f64().unwrap();
+    let hs = sm["horizontal_m"].as_f64().unwrap();
+    // The fixes' horizontal noise is 5·√2 = 7.1 m RMS: the filter, with 0.05 m/s velocities, does far
+    // better, and the smoother better again.
+    assert!(h < 1.0, "filter horizontal RMS {h} m");
+    assert!(hs < h, "smoother {hs} vs filter {h}");
+    let yaw = f["attitude_deg"][2].as_f64().unwrap();
+    assert!(yaw < 1.0, "filter yaw RMS {yaw}°");
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -46,6 +46,28 @@ pub fn ned_euler(s: &TruthState) -> [f64; 3] {
     [roll, pitch, yaw]
 }
 
+/// The sinsim attitude of roll, pitch and yaw [rad] in the NED / forward-right-down convention (the
+/// inverse of [`ned_euler`]).
+pub fn from_ned_euler(roll: f64, pitch: f64, yaw: f64) -> crate::attitude::Euler {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    // R_z(ψ)·R_y(θ)·R_x(φ).
+    let m = Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    );
+    let t = Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+    crate::attitude::Euler::from_dcm(&crate::frames::Cnb::from_matrix_unchecked(t * m * t))
+}
+
 /// One reference row.
 pub fn nav_row(s: &TruthState) -> [f64; 11] {
     let [roll, pitch, yaw] = ned_euler(s);
@@ -110,6 +132,21 @@ mod tests {
         assert!((r[9] - 10.0).abs() < 1e-9 && r[10].abs() < 1e-9, "{r:?}");
         let r = nav_row(&at(0.0, 5.0, 0.0));
         assert!((r[8] - 5.0).abs() < 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn ned_angles_round_trip() {
+        for (p, r, y) in [(10.0, 5.0, 30.0), (-20.0, 40.0, -100.0), (0.0, 0.0, 179.0)] {
+            let s = at(p, r, y);
+            let [roll, pitch, yaw] = ned_euler(&s);
+            let e = from_ned_euler(roll, pitch, yaw);
+            let a = s.attitude;
+            assert!((e.pitch - a.pitch).abs() < 1e-12 && (e.roll - a.roll).abs() < 1e-12);
+            assert!(
+                crate::attitude::wrap_pi(e.yaw - a.yaw).abs() < 1e-12,
+                "{e:?} {a:?}"
+            );
+        }
     }
 
     #[test]

@@ -2,9 +2,11 @@
 //! text) and for reference trajectories. The core modules never depend
 //! on these; the command line uses them at the file boundary.
 
+pub mod gnss_file;
 pub mod imu_csv;
 pub mod imu_file;
 pub mod kfgins;
+pub mod navego;
 pub mod psins;
 pub mod reference;
 pub mod text_imu;

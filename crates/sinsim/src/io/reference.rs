@@ -1,6 +1,8 @@
 //! Reference trajectories to compare a navigation solution with: sinsim's `truth.csv` (degrees), or a
 //! PSINS `avp` CSV such as `psins-fog-mems/fog_mems_fogavp.csv` (`t_s, pitch_rad, roll_rad, yaw_rad, vE_mps,
-//! vN_mps, vU_mps, lat_rad, lon_rad, h_m`; ENU, yaw counter-clockwise). The layout is found from the header.
+//! vN_mps, vU_mps, lat_rad, lon_rad, h_m`; ENU, yaw counter-clockwise), or a NED reference such as NaveGo's
+//! `ref.csv` (`t_s, lat_rad, lon_rad, h_m, vN_mps, vE_mps, vD_mps, roll_rad, pitch_rad, yaw_rad`; body
+//! forward-right-down, yaw clockwise; converted). The layout is found from the header.
 
 use super::ReadError;
 use crate::attitude::Euler;
@@ -38,6 +40,21 @@ const AVP_COLUMNS: [&str; 10] = [
     "yaw_rad",
 ];
 
+/// The columns of a NED reference (NaveGo's `ref.csv`: radians, NED velocity, body forward-right-down,
+/// yaw clockwise), in the order of [`TRUTH_COLUMNS`]' quantities (the vertical is `vD_mps`).
+const NED_COLUMNS: [&str; 10] = [
+    "t_s",
+    "lat_rad",
+    "lon_rad",
+    "h_m",
+    "vE_mps",
+    "vN_mps",
+    "vD_mps",
+    "pitch_rad",
+    "roll_rad",
+    "yaw_rad",
+];
+
 /// Parses a whole reference file (layout from its header).
 pub fn parse(text: &str, origin: &str) -> Result<Vec<TruthState>, ReadError> {
     ReferenceReader::new(text.as_bytes(), origin)?.collect()
@@ -54,6 +71,7 @@ pub fn open(path: &Path) -> Result<ReferenceReader<BufReader<File>>, ReadError> 
 struct Layout {
     index: [usize; 10],
     degrees: bool,
+    ned: bool,
 }
 
 /// A streaming reader of a reference trajectory: an iterator over its states, one row held at a time.
@@ -101,18 +119,27 @@ impl<R: BufRead> ReferenceReader<R> {
             Layout {
                 index,
                 degrees: true,
+                ned: false,
             }
         } else if let Some(index) = need(AVP_COLUMNS) {
             Layout {
                 index,
                 degrees: false,
+                ned: false,
+            }
+        } else if let Some(index) = need(NED_COLUMNS) {
+            Layout {
+                index,
+                degrees: false,
+                ned: true,
             }
         } else {
             return Err(err(
                 Some(1),
                 "unknown reference layout: expected sinsim truth.csv columns (t_s, lat_deg, lon_deg, h_m, vE_mps, \
-                 vN_mps, vU_mps, pitch_deg, roll_deg, yaw_deg) or a PSINS avp CSV (t_s, pitch_rad, roll_rad, yaw_rad, \
-                 vE_mps, vN_mps, vU_mps, lat_rad, lon_rad, h_m)"
+                 vN_mps, vU_mps, pitch_deg, roll_deg, yaw_deg), a PSINS avp CSV (t_s, pitch_rad, roll_rad, yaw_rad, \
+                 vE_mps, vN_mps, vU_mps, lat_rad, lon_rad, h_m) or a NED reference (t_s, lat_rad, lon_rad, h_m, \
+                 vN_mps, vE_mps, vD_mps, roll_rad, pitch_rad, yaw_rad)"
                     .into(),
             ));
         };
@@ -189,13 +216,18 @@ impl<R: BufRead> ReferenceReader<R> {
             }
             self.prev_t = Some(v[0]);
             self.rows += 1;
+            let (vu, attitude) = if self.layout.ned {
+                (-v[6], super::kfgins::from_ned_euler(v[8], v[7], v[9]))
+            } else {
+                (v[6], Euler::new(a(v[7]), a(v[8]), a(v[9])))
+            };
             return Ok(Some(TruthState {
                 t: v[0],
                 lat: a(v[1]),
                 lon: a(v[2]),
                 height: v[3],
-                vel: NavVec::new(v[4], v[5], v[6]),
-                attitude: Euler::new(a(v[7]), a(v[8]), a(v[9])),
+                vel: NavVec::new(v[4], v[5], vu),
+                attitude,
             }));
         }
     }

@@ -6,6 +6,7 @@
 mod export;
 pub mod figures;
 pub mod files;
+mod fuse;
 mod fusion;
 pub mod plot;
 pub mod resources;
@@ -14,6 +15,7 @@ mod run;
 pub mod summary;
 
 pub use export::{write_gnss, GnssExport, GnssReport};
+pub use fuse::{write_fuse, FuseInputs, FuseReport};
 pub use fusion::FusionResult;
 pub use run::{write_run, RunOptions, RunReport};
 
@@ -30,6 +32,8 @@ pub enum ReportError {
     Write(String),
     /// The output path cannot take the output (a file where a directory is needed): a bad argument.
     BadOutput(String),
+    /// An input file cannot be read or holds what it may not: a bad argument.
+    Input(String),
 }
 
 impl fmt::Display for ReportError {
@@ -37,7 +41,9 @@ impl fmt::Display for ReportError {
         match self {
             ReportError::Sim(e) => write!(f, "{e}"),
             ReportError::Cancelled => write!(f, "cancelled"),
-            ReportError::Write(m) | ReportError::BadOutput(m) => write!(f, "{m}"),
+            ReportError::Write(m) | ReportError::BadOutput(m) | ReportError::Input(m) => {
+                write!(f, "{m}")
+            }
         }
     }
 }
