@@ -107,7 +107,7 @@ fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {
     Ok([v[0], v[1], v[2]])
 }
 
-type Stream<T> = Box<dyn Iterator<Item = Result<T, ReadError>>>;
+use sinsim::report::Stream;
 
 /// `sinsim fuse`.
 pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {

@@ -110,7 +110,7 @@ pub fn parse(text: &str, origin: &str, sigma: SigmaOverride) -> Result<Vec<GnssF
                 "the file gives no σ of its fixes; give --gnss-sigma E,N,U (metres)".into(),
             )
         })?;
-        if let Some(s) = sigma_position.iter().find(|s| !(**s > 0.0)) {
+        if let Some(s) = sigma_position.iter().find(|s| s.is_nan() || **s <= 0.0) {
             return Err(err(Some(n + 1), format!("position σ {s} m; allowed: > 0")));
         }
         let velocity = vel.filter(|_| sigma.velocity.is_some());

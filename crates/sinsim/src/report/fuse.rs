@@ -19,10 +19,13 @@ use std::io::Write;
 use std::iter::Peekable;
 use std::path::{Path, PathBuf};
 
+/// A stream of records read from a file.
+pub type Stream<T> = Box<dyn Iterator<Item = std::result::Result<T, ReadError>>>;
+
 /// What `sinsim fuse` works on.
 pub struct FuseInputs {
     /// The IMU increments, in time order.
-    pub imu: Box<dyn Iterator<Item = std::result::Result<ImuIncrement, ReadError>>>,
+    pub imu: Stream<ImuIncrement>,
     /// The IMU file's name and format, for the summary.
     pub imu_file: (String, String),
     /// The fixes, in time order.
@@ -30,10 +33,7 @@ pub struct FuseInputs {
     /// The GNSS file's name.
     pub gnss_file: String,
     /// A reference to compare with, in time order, and its name.
-    pub truth: Option<(
-        Box<dyn Iterator<Item = std::result::Result<TruthState, ReadError>>>,
-        String,
-    )>,
+    pub truth: Option<(Stream<TruthState>, String)>,
     /// The state at the start of the first IMU interval.
     pub start: NavState,
     /// The settings: `[imu]` (the filter's sensor model), `[nav]`, `[gnss]` (lever arm, latency),
@@ -64,9 +64,7 @@ fn read_err(e: ReadError) -> ReportError {
 
 /// Advances `truth` to the row at `t` (within 1 µs), if there is one.
 fn truth_at(
-    truth: &mut Option<
-        Peekable<Box<dyn Iterator<Item = std::result::Result<TruthState, ReadError>>>>,
-    >,
+    truth: &mut Option<Peekable<Stream<TruthState>>>,
     t: f64,
 ) -> Result<Option<TruthState>> {
     let Some(it) = truth.as_mut() else {

@@ -15,7 +15,7 @@ mod run;
 pub mod summary;
 
 pub use export::{write_gnss, GnssExport, GnssReport};
-pub use fuse::{write_fuse, FuseInputs, FuseReport};
+pub use fuse::{write_fuse, FuseInputs, FuseReport, Stream};
 pub use fusion::FusionResult;
 pub use run::{write_run, RunOptions, RunReport};
 
