@@ -366,7 +366,90 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
     (s / n.max(1) as f64).sqrt()
 }
 
-/// Writes section 7 into `md` and its figures into `figs`.
+/// The filter's model of NaveGo's synthetic ADIS16488 (its data set's README).
+const NAVEGO_MODEL: &str =
+    "[imu.gyro]\nturn_on_bias_dps = 0.2\narw_dpsh = 0.3\nbias_instability_dph = 6.5\n\
+    correlation_s = 100.0\n[imu.accel]\nturn_on_bias_mg = 16.0\nvrw_mps_psqrth = 0.029\n\
+    bias_instability_mg = 0.1\ncorrelation_s = 100.0\n[gnss]\nposition_sigma_m = 1.0\n[fusion]\n\
+    smoother = true\ninitial_sigma_position_m = 5.0\ninitial_sigma_velocity_mps = 0.5\n\
+    initial_sigma_attitude_arcsec = [3600, 3600, 7200]\n[initial]\nlat_deg = 0.0\nlon_deg = 0.0\n\
+    [[segment]]\nkind = \"static\"\nduration_s = 1.0\n";
+
+/// The filter and smoother on NaveGo's synthetic set, when `../shared/data/navego-synthetic` is there.
+fn navego(md: &mut String) -> Result<(), Failure> {
+    use sinsim::io::gnss_file::{self, SigmaOverride};
+    use sinsim::io::{navego, reference};
+    use sinsim::report::{write_fuse, FuseInputs};
+    let d = std::path::Path::new("../shared/data/navego-synthetic");
+    if !d.join("imu2.csv").exists() {
+        let _ = writeln!(
+            md,
+            "### NaveGo's synthetic data set\n\nNot run: `{}` is not present here.\n",
+            d.display()
+        );
+        return Ok(());
+    }
+    let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
+    let imu = navego::open(&d.join("imu2.csv")).map_err(input)?;
+    let fixes = gnss_file::read(
+        &d.join("gnss.csv"),
+        SigmaOverride {
+            position: Some([5.0, 5.0, 10.0]),
+            velocity: Some([0.05; 3]),
+        },
+    )
+    .map_err(input)?;
+    let mut truth = reference::open(&d.join("ref.csv")).map_err(input)?;
+    let first = truth
+        .next()
+        .ok_or_else(|| Failure::Input("ref.csv: no rows".into()))?
+        .map_err(input)?;
+    let tmp = std::env::temp_dir().join(format!("sinsim-validate-navego-{}", std::process::id()));
+    let r = write_fuse(
+        FuseInputs {
+            imu: Box::new(imu),
+            imu_file: ("imu2.csv".into(), "navego".into()),
+            fixes,
+            gnss_file: "gnss.csv".into(),
+            truth: Some((Box::new(truth), "ref.csv".into())),
+            start: sinsim::NavState::from_truth(&first),
+            model: Scenario::from_toml_str(NAVEGO_MODEL, "<NaveGo model>")?,
+        },
+        &tmp,
+        &mut |_| true,
+    )?;
+    let _ = std::fs::remove_dir_all(&tmp);
+    let (f, s) = r.rms.expect("a reference");
+    let s = s.expect("a smoother");
+    let row = |name: &str, x: &sinsim::sim::Rms| {
+        format!(
+            "| {name} | {} m | {} m | {} m/s | {} / {} / {}° |",
+            n3(x.horizontal_m),
+            n3(x.vertical_m),
+            n3(x.velocity_mps.iter().map(|v| v * v).sum::<f64>().sqrt()),
+            n3(x.attitude[0].to_degrees()),
+            n3(x.attitude[1].to_degrees()),
+            n3(x.attitude[2].to_degrees())
+        )
+    };
+    let _ = writeln!(
+        md,
+        "### NaveGo's synthetic data set\n\n\
+         `sinsim fuse` on NaveGo's synthetic car (437 s, a simulated ADIS16488 at 200 Hz with static biases \
+         of 0.2 °/s and 16 mg, 5 Hz GNSS with σ 5/5/10 m and 0.05 m/s, per its README) against its \
+         reference, the filter told the data set's error profile; {} fixes used, {} rejected. Test: \
+         `fuse_on_navego_synthetic_data`.\n\n\
+         | solution | RMS horizontal | RMS vertical | RMS velocity | RMS pitch / roll / yaw |\n\
+         | --- | --- | --- | --- | --- |\n{}\n{}\n| GNSS alone (the fixes' σ) | 7.07 m | 10 m | 0.087 m/s | — |\n",
+        r.stats.used,
+        r.stats.rejected,
+        row("filter", &f),
+        row("smoother", &s)
+    );
+    Ok(())
+}
+
+/// Writes section 6 into `md` and its figures into `figs`.
 pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
     say!("validate: GNSS/INS consistency and outage drift");
     let mut car = Scenario::from_toml_str(CAR, "<consistency car>")?;
@@ -582,5 +665,5 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
         1,
         (1400, 600),
     ));
-    Ok(())
+    navego(md)
 }
