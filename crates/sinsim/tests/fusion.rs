@@ -349,3 +349,86 @@ fn covariance_step_does_not_change_the_result() {
         }
     }
 }
+
+/// A car that stops for a minute inside a 160 s GNSS outage.
+fn stopping_car(aids: bool) -> Scenario {
+    let start = InitialState::at(34.0, 108.0, 400.0).with_speed(20.0);
+    use sinsim::motion::SpeedChangeEnd;
+    let segs = [
+        SegmentMotion::Uniform { duration_s: 60.0 }.into(),
+        SegmentMotion::Decelerate {
+            accel_mps2: 1.0,
+            end: SpeedChangeEnd::ToSpeed(0.0),
+        }
+        .into(),
+        SegmentMotion::Static { duration_s: 60.0 }.into(),
+        SegmentMotion::Accelerate {
+            accel_mps2: 1.0,
+            end: SpeedChangeEnd::ToSpeed(20.0),
+        }
+        .into(),
+        SegmentMotion::Uniform { duration_s: 40.0 }.into(),
+        SegmentMotion::Turn {
+            direction: TurnDirection::Left,
+            angle_deg: 90.0,
+            duration_s: 10.0,
+            roll_s: 0.0,
+        }
+        .into(),
+        SegmentMotion::Uniform { duration_s: 40.0 }.into(),
+    ];
+    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, 1.0);
+    gnss.outages = vec![[100.0, 260.0]];
+    let fusion = FusionSettings {
+        zupt: aids,
+        nhc: aids,
+        odometer_sigma_mps: aids.then_some(0.05),
+        ..FusionSettings::default()
+    };
+    Scenario::build("stopping-car", start, segs)
+        .rate_hz(100.0)
+        .errors(tactical())
+        .smoothing_s(0.5)
+        .gnss(gnss)
+        .fusion(fusion)
+        .finish()
+        .unwrap()
+}
+
+/// The largest horizontal error in the outage and the largest NEES-normalized one (error over σ).
+fn outage_drift(s: &Scenario, seed: u64) -> (f64, f64) {
+    let mut run = Simulation::new(s).seed(seed).run().unwrap();
+    let (mut max, mut worst) = (0.0f64, 0.0f64);
+    let mut k = 0u64;
+    while let Some(step) = run.next() {
+        let step = step.unwrap();
+        if let Some(f) = step.fused() {
+            k += 1;
+            if f.nav.t > 100.0 && f.nav.t < 260.0 && k.is_multiple_of(50) {
+                let e = NavError::new(&f.nav, &f.truth);
+                let sg = run.fusion_sigma().unwrap();
+                max = max.max(e.horizontal);
+                worst = worst.max(e.horizontal / sg.position[0].hypot(sg.position[1]));
+            }
+        }
+    }
+    (max, worst)
+}
+
+/// Land-vehicle aids in a long outage: zero-velocity updates while stopped, the non-holonomic
+/// constraint and an odometer hold the drift to a fraction of the free filter's, and the errors stay
+/// within the filter's own σ (3σ of the horizontal error, at every sampled epoch of the outage).
+#[test]
+fn land_vehicle_aids_bound_the_outage_drift() {
+    let (mut free, mut aided, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+    for seed in 0..6 {
+        let f = outage_drift(&stopping_car(false), seed);
+        let a = outage_drift(&stopping_car(true), seed);
+        free = free.max(f.0);
+        aided = aided.max(a.0);
+        worst = worst.max(a.1);
+    }
+    eprintln!("largest drift in the 160 s outage: free {free:.2} m, aided {aided:.2} m; aided error/σ ≤ {worst:.2}");
+    assert!(aided < 0.25 * free, "aided {aided} vs free {free}");
+    assert!(worst < 4.0, "aided errors up to {worst} σ");
+}

@@ -62,13 +62,35 @@ struct StepSums {
 /// First stream number of the drawn initial error (the receiver's streams start at 1001).
 const INITIAL_ERROR_STREAM: u64 = 2001;
 
+/// Stream number of the odometer's noise.
+const ODOMETER_STREAM: u64 = 3001;
+
+/// Speeds [m/s] below which the vehicle counts as at rest (ZUPT) and above which the non-holonomic
+/// constraint is applied (a car at rest may be pushed sideways by nothing, but its heading is then not
+/// worth constraining through a zero velocity).
+const REST_SPEED: f64 = 1e-6;
+
+/// The land-vehicle aids that are on, with their σ [m/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Aids {
+    zupt: Option<f64>,
+    nhc: Option<f64>,
+    odometer: Option<f64>,
+}
+
 /// A GNSS/INS filter; see the module documentation.
 #[derive(Debug, Clone)]
 pub struct Fusion {
     nav: Strapdown,
     sensors: SensorModel,
     step_s: f64,
-    gate: [f64; 2],
+    /// The gate's χ² threshold by measurement dimension (index = degrees of freedom, 1…6).
+    gate: [f64; 7],
+    /// The land-vehicle aids: ZUPT σ, NHC σ, odometer σ [m/s], when on.
+    aids: Aids,
+    /// The vehicle's true speed at the current sample (simulations only), for ZUPT and the odometer.
+    truth_speed: Option<f64>,
+    odometer_noise: NoiseStream,
     lever: Vector3<f64>,
     latency: f64,
     gyro_bias: Vector3<f64>,
@@ -150,7 +172,14 @@ impl Fusion {
             nav: Strapdown::new(start, config),
             sensors,
             step_s: settings.covariance_step_s,
-            gate: [gate(3.0), gate(6.0)],
+            gate: std::array::from_fn(|m| if m == 0 { 0.0 } else { gate(m as f64) }),
+            aids: Aids {
+                zupt: settings.zupt.then_some(settings.zupt_sigma_mps),
+                nhc: settings.nhc.then_some(settings.nhc_sigma_mps),
+                odometer: settings.odometer_sigma_mps,
+            },
+            truth_speed: None,
+            odometer_noise: NoiseStream::numbered(seed, ODOMETER_STREAM),
             lever: Vector3::from(lever),
             latency,
             gyro_bias: Vector3::zeros(),
@@ -247,6 +276,58 @@ impl Fusion {
         }
         if self.sums.dt >= self.step_s - 1e-9 {
             self.propagate();
+            self.body_aids();
+        }
+    }
+
+    /// Tells the filter the vehicle's true speed at the sample about to be pushed (a simulation knows it):
+    /// ZUPT applies while it is zero, and the odometer measures it with its noise.
+    pub fn set_truth_speed(&mut self, speed: f64) {
+        self.truth_speed = Some(speed);
+    }
+
+    /// The land-vehicle pseudo-measurements, once per covariance step: zero velocity at rest (ZUPT),
+    /// zero lateral and vertical body velocity when moving (the non-holonomic constraint of a car), and
+    /// the odometer's forward speed. Body velocity of the navigator: v_b = Cᵀv, and with the errors
+    /// δv_b = Cᵀδv − Cᵀ[v×]φ.
+    fn body_aids(&mut self) {
+        let s = *self.nav.state();
+        let now = s.t;
+        let at_rest = self.truth_speed.is_some_and(|v| v < REST_SPEED);
+        if let (Some(sz), true) = (self.aids.zupt, at_rest) {
+            let mut h = SMatrix::<f64, 3, N>::zeros();
+            h.fixed_view_mut::<3, 3>(0, VEL)
+                .copy_from(&Matrix3::identity());
+            let y = *s.vel.vector();
+            self.correct_with(now, &h, &y, &[sz * sz; 3], self.gate[3], false);
+        }
+        let c = *s.cnb().matrix();
+        let v = *s.vel.vector();
+        let ct = c.transpose();
+        let dphi = -(ct * model::skew(&v));
+        let vb = ct * v;
+        let body_rows = |rows: &[usize]| {
+            let mut h = SMatrix::<f64, 2, N>::zeros();
+            for (k, &r) in rows.iter().enumerate() {
+                for j in 0..3 {
+                    h[(k, VEL + j)] = ct[(r, j)];
+                    h[(k, ATT + j)] = dphi[(r, j)];
+                }
+            }
+            h
+        };
+        let moving = vb.norm() > 0.5;
+        if let (Some(sn), true) = (self.aids.nhc, moving) {
+            let h = body_rows(&[0, 2]);
+            let y = nalgebra::Vector2::new(vb.x, vb.z);
+            self.correct_with(now, &h, &y, &[sn * sn; 2], self.gate[2], false);
+        }
+        if let (Some(so), Some(speed)) = (self.aids.odometer, self.truth_speed) {
+            let measured = speed + so * self.odometer_noise.normal();
+            let h2 = body_rows(&[1, 1]);
+            let h = h2.fixed_rows::<1>(0).into_owned();
+            let y = nalgebra::Vector1::new(vb.y - measured);
+            self.correct_with(now, &h, &y, &[so * so], self.gate[1], false);
         }
     }
 
@@ -328,9 +409,9 @@ impl Fusion {
                     sv[1] * sv[1],
                     sv[2] * sv[2],
                 ];
-                self.correct_with(fix.t, &h, &y, &r, self.gate[1]);
+                self.correct_with(fix.t, &h, &y, &r, self.gate[6], true);
             }
-            _ => self.correct_with(fix.t, &h_pos, &y_pos, &r_pos, self.gate[0]),
+            _ => self.correct_with(fix.t, &h_pos, &y_pos, &r_pos, self.gate[3], true),
         }
     }
 
@@ -343,6 +424,7 @@ impl Fusion {
         y: &SMatrix<f64, M, 1>,
         r: &[f64; M],
         gate: f64,
+        fix: bool,
     ) {
         let rm = SMatrix::<f64, M, M>::from_diagonal(&SMatrix::<f64, M, 1>::from_fn(|i, _| r[i]));
         let ph = self.p * h.transpose();
@@ -352,6 +434,14 @@ impl Fusion {
             return;
         };
         let nis = (y.transpose() * s_inv * y)[(0, 0)];
+        if !fix {
+            // A pseudo-measurement: gated, not counted with the fixes, no lockout bookkeeping.
+            if nis.is_nan() || nis > gate {
+                return;
+            }
+            self.apply(h, y, &rm, &ph, &s_inv);
+            return;
+        }
         self.last_nis = Some((t_fix, nis, M));
         if nis.is_nan() {
             self.stats.rejected += 1;
@@ -369,11 +459,23 @@ impl Fusion {
         self.stats.used += 1;
         self.stats.nis_sum += nis;
         self.stats.nis_dof += M as u64;
+        self.apply(h, y, &rm, &ph, &s_inv);
+    }
+
+    /// The Kalman gain, the Joseph-form covariance update and the feedback of one measurement.
+    fn apply<const M: usize>(
+        &mut self,
+        h: &SMatrix<f64, M, N>,
+        y: &SMatrix<f64, M, 1>,
+        rm: &SMatrix<f64, M, M>,
+        ph: &SMatrix<f64, N, M>,
+        s_inv: &SMatrix<f64, M, M>,
+    ) {
         let k = ph * s_inv;
         let dx: Vector = k * y;
         let ikh = Mat::identity() - k * h;
         let p_minus = self.p;
-        self.p = ikh * self.p * ikh.transpose() + k * rm * k.transpose();
+        self.p = ikh * self.p * ikh.transpose() + k * *rm * k.transpose();
         self.p = (self.p + self.p.transpose()) * 0.5;
         // Feedback: the navigator (and its history, for fixes still to come) and the bias estimates.
         self.nav.correct(|s| correct(s, &dx));

@@ -26,6 +26,16 @@ pub struct FusionSettings {
     pub draw_initial_error: bool,
     /// Run the fixed-interval Rauch–Tung–Striebel smoother after the filter.
     pub smoother: bool,
+    /// Zero-velocity updates while the vehicle is at rest (a simulation knows when).
+    pub zupt: bool,
+    /// Their σ [m/s].
+    pub zupt_sigma_mps: f64,
+    /// The non-holonomic constraint of a land vehicle: no lateral or vertical body velocity.
+    pub nhc: bool,
+    /// Its σ [m/s] (how far the vehicle breaks it: side slip, bumps).
+    pub nhc_sigma_mps: f64,
+    /// An odometer measuring the forward speed with this white noise σ [m/s], if any.
+    pub odometer_sigma_mps: Option<f64>,
     /// Process-noise and bias overrides; `None` takes the `[imu]` model's value.
     pub noise: NoiseOverrides,
 }
@@ -128,6 +138,11 @@ impl Default for FusionSettings {
             gate_probability: 0.9999,
             draw_initial_error: false,
             smoother: false,
+            zupt: false,
+            zupt_sigma_mps: 0.01,
+            nhc: false,
+            nhc_sigma_mps: 0.1,
+            odometer_sigma_mps: None,
             noise: NoiseOverrides::default(),
         }
     }

@@ -156,6 +156,31 @@ pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
     s.gate_probability = p;
     s.draw_initial_error = r.draw_initial_error.unwrap_or(false);
     s.smoother = r.smoother.unwrap_or(false);
+    s.zupt = r.zupt.unwrap_or(false);
+    s.nhc = r.nhc.unwrap_or(false);
+    s.zupt_sigma_mps = positive(
+        "zupt_sigma_mps",
+        r.zupt_sigma_mps,
+        s.zupt_sigma_mps,
+        10.0,
+        "m/s",
+    )?;
+    s.nhc_sigma_mps = positive(
+        "nhc_sigma_mps",
+        r.nhc_sigma_mps,
+        s.nhc_sigma_mps,
+        10.0,
+        "m/s",
+    )?;
+    if let Some(o) = r.odometer_sigma_mps {
+        s.odometer_sigma_mps = Some(positive("odometer_sigma_mps", Some(o), o, 10.0, "m/s")?);
+    }
+    if r.zupt_sigma_mps.is_some() && !s.zupt {
+        return Err("`zupt_sigma_mps` needs `zupt = true`".into());
+    }
+    if r.nhc_sigma_mps.is_some() && !s.nhc {
+        return Err("`nhc_sigma_mps` needs `nhc = true`".into());
+    }
     for (key, v) in &r.noise {
         let Some(k) = NOISE_KEYS.iter().find(|k| k.key == key) else {
             let names: Vec<&str> = NOISE_KEYS.iter().map(|k| k.key).collect();
@@ -218,6 +243,11 @@ pub(super) fn raw_fusion(s: &FusionSettings) -> RawFusion {
         gate_probability: Some(s.gate_probability),
         draw_initial_error: Some(s.draw_initial_error),
         smoother: Some(s.smoother),
+        zupt: s.zupt.then_some(true),
+        zupt_sigma_mps: s.zupt.then_some(s.zupt_sigma_mps),
+        nhc: s.nhc.then_some(true),
+        nhc_sigma_mps: s.nhc.then_some(s.nhc_sigma_mps),
+        odometer_sigma_mps: s.odometer_sigma_mps,
         noise,
     }
 }

@@ -163,6 +163,16 @@ pub(super) struct RawFusion {
     pub(super) draw_initial_error: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) smoother: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) zupt: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) zupt_sigma_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) nhc: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) nhc_sigma_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) odometer_sigma_mps: Option<f64>,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub(super) noise: BTreeMap<String, f64>,
 }

@@ -78,6 +78,7 @@ impl Aiding {
     ) -> Option<Box<Aided>> {
         let fix = self.fix(plan, &sample.truth);
         let fused = self.fusion.as_mut().and_then(|f| {
+            f.set_truth_speed(sample.truth.vel.norm());
             f.push(measured).map(|nav| {
                 let (gyro_bias, accel_bias) = f.biases();
                 FusedUpdate {
