@@ -50,6 +50,9 @@ pub struct FuseArgs {
     /// Output directory.
     #[arg(long, short, default_value = "fuse")]
     pub out: PathBuf,
+    /// Do not draw fusion.png/.svg (the filter's errors and 3σ against the reference).
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// The settings file as a scenario: a whole scenario file as it is; tables alone completed with a
@@ -235,6 +238,7 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
             truth,
             start,
             model,
+            figures: !a.no_plots,
         },
         &a.out,
         &mut |_| !interrupt.pending(),

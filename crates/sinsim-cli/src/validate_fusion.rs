@@ -414,6 +414,7 @@ fn navego(md: &mut String) -> Result<(), Failure> {
             truth: Some((Box::new(truth), "ref.csv".into())),
             start: sinsim::NavState::from_truth(&first),
             model: Scenario::from_toml_str(NAVEGO_MODEL, "<NaveGo model>")?,
+            figures: false,
         },
         &tmp,
         &mut |_| true,

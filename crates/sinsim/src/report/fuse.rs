@@ -3,6 +3,7 @@
 //! simulated run: `fused.csv`, `fused_errors.csv` (with a reference), `smoothed*.csv`, `summary.json`.
 
 use super::files::{StagedDir, TableWriter};
+use super::fusion::{draw, Curves};
 use super::rows::{
     fused_error_row, fused_row, joined, BIAS_COLUMNS, ERROR_COLUMNS, SIGMA_COLUMNS, TRUTH_COLUMNS,
 };
@@ -39,6 +40,8 @@ pub struct FuseInputs {
     /// The settings: `[imu]` (the filter's sensor model), `[nav]`, `[gnss]` (lever arm, latency),
     /// `[fusion]` and `[output]` (thinning, format) of a scenario.
     pub model: Scenario,
+    /// Draw `fusion.png`/`.svg` (with a reference).
+    pub figures: bool,
 }
 
 /// What [`write_fuse`] did.
@@ -130,12 +133,16 @@ pub fn write_fuse(
         })
         .transpose()?;
     let mut tally = FusionTally::new(&[]);
+    let mut curves = (inputs.figures && has_truth).then(|| (Curves::default(), 1u64, 0u64));
+    let mut stored = 0u64;
     let row = |filter: &mut Fusion,
                nav: &NavState,
                truth_row: Option<TruthState>,
                fused_w: &mut TableWriter,
                errors_w: &mut Option<TableWriter>,
-               tally: &mut FusionTally|
+               tally: &mut FusionTally,
+               curves: &mut Option<(Curves, u64, u64)>,
+               stored: &mut u64|
      -> Result<()> {
         let (g, a) = filter.biases();
         fused_w.row(&fused_row(&nav.as_truth(), &g, &a))?;
@@ -144,6 +151,20 @@ pub fn write_fuse(
             let s: FusedSigma = filter.sigma();
             w.row(&fused_error_row(&e, &s))?;
             tally.record(&e, None);
+            // 3000 to 6000 points per curve for a file of unknown length: every row until 6000 points,
+            // then every other point kept and rows taken at twice the stride, and so on.
+            if let Some((c, stride, kept)) = curves.as_mut() {
+                if stored.is_multiple_of(*stride) {
+                    c.add(&e, &s);
+                    *kept += 1;
+                    if *kept == 6000 {
+                        c.thin();
+                        *kept = 3000;
+                        *stride *= 2;
+                    }
+                }
+                *stored += 1;
+            }
         }
         filter.mark_output(truth_row.unwrap_or_else(|| nav.as_truth()));
         Ok(())
@@ -157,6 +178,8 @@ pub fn write_fuse(
         &mut fused_w,
         &mut errors_w,
         &mut tally,
+        &mut curves,
+        &mut stored,
     )?;
     let mut fix = inputs.fixes.iter().filter(|f| f.t > t0 - 1e-9).peekable();
     let (mut samples, mut updates, mut fixes_in_span) = (0u64, 0u64, 0u64);
@@ -185,6 +208,8 @@ pub fn write_fuse(
                     &mut fused_w,
                     &mut errors_w,
                     &mut tally,
+                    &mut curves,
+                    &mut stored,
                 )?;
             }
         }
@@ -240,6 +265,14 @@ pub fn write_fuse(
             w.finish()?;
             files.push(format!("smoothed_errors.{}", format.name()));
         }
+    }
+    if let Some((c, _, _)) = &curves {
+        let name = Path::new(&inputs.imu_file.0)
+            .file_name()
+            .map_or(inputs.imu_file.0.clone(), |n| {
+                n.to_string_lossy().into_owned()
+            });
+        files.extend(draw(&mut dir, &name, c, None, &[])?);
     }
     let rms = tally
         .with_gnss

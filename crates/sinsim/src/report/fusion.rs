@@ -35,7 +35,7 @@ const POINTS: u64 = 3000;
 
 /// One figure series set: horizontal error and 3σ, vertical error and 3σ, yaw error and 3σ.
 #[derive(Default)]
-struct Curves {
+pub(super) struct Curves {
     horizontal: Vec<(f64, f64)>,
     horizontal_3s: Vec<(f64, f64)>,
     vertical: Vec<(f64, f64)>,
@@ -45,7 +45,25 @@ struct Curves {
 }
 
 impl Curves {
-    fn add(&mut self, e: &NavError, s: &FusedSigma) {
+    /// Keeps every other point of every curve (for series of unknown length).
+    pub(super) fn thin(&mut self) {
+        for v in [
+            &mut self.horizontal,
+            &mut self.horizontal_3s,
+            &mut self.vertical,
+            &mut self.vertical_3s,
+            &mut self.yaw,
+            &mut self.yaw_3s,
+        ] {
+            let mut i = 0;
+            v.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+        }
+    }
+
+    pub(super) fn add(&mut self, e: &NavError, s: &FusedSigma) {
         let t = e.t;
         self.horizontal.push((t, e.horizontal));
         self.horizontal_3s
@@ -346,7 +364,7 @@ fn summary_json(
 }
 
 /// `fusion.png`/`.svg`: the filter's (and the smoother's) errors with their 3σ, outages shaded.
-fn draw(
+pub(super) fn draw(
     dir: &mut StagedDir,
     name: &str,
     f: &Curves,
