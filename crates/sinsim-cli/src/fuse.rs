@@ -2,10 +2,8 @@
 //! (sinsim's gnss.csv, KF-GINS positions, NaveGo's gnss.csv), optionally a reference — with the outputs
 //! of a simulated run.
 
-use crate::nav::numbers;
+use crate::nav::{numbers, parse_init};
 use crate::{load_scenario, Failure};
-use sinsim::attitude::Euler;
-use sinsim::frames::NavVec;
 use sinsim::io::gnss_file::{self, SigmaOverride};
 use sinsim::io::imu_file::{self, ImuFileFormat};
 use sinsim::io::{navego, reference, ReadError};
@@ -161,37 +159,7 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
         )),
     };
     let start = match &a.init {
-        Some(init) => {
-            let v = numbers(
-                "--init",
-                init,
-                &[
-                    "lat_deg",
-                    "lon_deg",
-                    "h_m",
-                    "vE_mps",
-                    "vN_mps",
-                    "vU_mps",
-                    "pitch_deg",
-                    "roll_deg",
-                    "yaw_deg",
-                ],
-            )?;
-            if v[0].abs() >= 90.0 {
-                return Err(Failure::Input(format!(
-                    "--init: latitude {}° out of range; allowed -90 < lat < 90",
-                    v[0]
-                )));
-            }
-            NavState::from_truth(&TruthState {
-                t: t_first,
-                lat: v[0].to_radians(),
-                lon: v[1].to_radians(),
-                height: v[2],
-                vel: NavVec::new(v[3], v[4], v[5]),
-                attitude: Euler::from_degrees(v[6], v[7], v[8]),
-            })
-        }
+        Some(init) => NavState::from_truth(&parse_init(init, t_first)?),
         None => {
             let Some((t, name)) = truth.take() else {
                 return Err(Failure::Input(

@@ -70,6 +70,52 @@ pub struct NavArgs {
     pub times: Vec<f64>,
 }
 
+/// The state `--init lat,lon,h,vE,vN,vU,pitch,roll,yaw` gives (deg, m, m/s ENU, deg) at time `t`,
+/// checked: latitude, height and velocity in range.
+pub(crate) fn parse_init(init: &str, t: f64) -> Result<TruthState, Failure> {
+    let v = numbers(
+        "--init",
+        init,
+        &[
+            "lat_deg",
+            "lon_deg",
+            "h_m",
+            "vE_mps",
+            "vN_mps",
+            "vU_mps",
+            "pitch_deg",
+            "roll_deg",
+            "yaw_deg",
+        ],
+    )?;
+    if v[0].abs() >= 90.0 {
+        return Err(Failure::Input(format!(
+            "--init: latitude {}° out of range; allowed -90 < lat < 90",
+            v[0]
+        )));
+    }
+    if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&v[2]) {
+        return Err(Failure::Input(format!(
+            "--init: height {} m out of range; allowed -10000 to 100000 m",
+            shown_number(v[2])
+        )));
+    }
+    if let Some(x) = v[3..6].iter().find(|x| x.abs() > MAX_SPEED) {
+        return Err(Failure::Input(format!(
+            "--init: velocity {} m/s out of range; allowed: each within ±{MAX_SPEED} m/s",
+            shown_number(*x)
+        )));
+    }
+    Ok(TruthState {
+        t,
+        lat: v[0].to_radians(),
+        lon: v[1].to_radians(),
+        height: v[2],
+        vel: NavVec::new(v[3], v[4], v[5]),
+        attitude: Euler::from_degrees(v[6], v[7], v[8]),
+    })
+}
+
 pub(crate) fn numbers(flag: &str, s: &str, names: &[&str]) -> Result<Vec<f64>, Failure> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != names.len() {
@@ -183,39 +229,7 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     // The initial state: --init at the start of the first interval, the reference's first row, or the
     // header of a PSINS count log.
     let start: TruthState = match (&a.init, first_ref, &header) {
-        (Some(init), _, _) => {
-            let v = numbers(
-                "--init",
-                init,
-                &["lat_deg", "lon_deg", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_deg", "roll_deg", "yaw_deg"],
-            )?;
-            if v[0].abs() >= 90.0 {
-                return Err(Failure::Input(format!(
-                    "--init: latitude {}° out of range; allowed -90 < lat < 90",
-                    v[0]
-                )));
-            }
-            if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&v[2]) {
-                return Err(Failure::Input(format!(
-                    "--init: height {} m out of range; allowed -10000 to 100000 m",
-                    shown_number(v[2])
-                )));
-            }
-            if let Some(x) = v[3..6].iter().find(|x| x.abs() > MAX_SPEED) {
-                return Err(Failure::Input(format!(
-                    "--init: velocity {} m/s out of range; allowed: each within ±{MAX_SPEED} m/s",
-                    shown_number(*x)
-                )));
-            }
-            TruthState {
-                t: first.t - first.dt,
-                lat: v[0].to_radians(),
-                lon: v[1].to_radians(),
-                height: v[2],
-                vel: NavVec::new(v[3], v[4], v[5]),
-                attitude: Euler::from_degrees(v[6], v[7], v[8]),
-            }
-        }
+        (Some(init), _, _) => parse_init(init, first.t - first.dt)?,
         (None, Some(r), _) => r,
         (None, None, Some(h)) => {
             if h.position[0].abs() >= 90.0 {

@@ -2,6 +2,7 @@
 //! velocity and attitude over Monte Carlo runs inside the χ² band), the bias estimates converge to the
 //! realized biases within their σ, and the errors stay within the filter's own σ.
 
+use sinsim::analysis::montecarlo::Consistency;
 use sinsim::fusion::FusionSettings;
 use sinsim::gnss::{GnssPreset, GnssSettings};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
@@ -91,6 +92,29 @@ fn nees_series(s: &Scenario, seed: u64) -> Vec<[f64; 3]> {
     out
 }
 
+/// Asserts that the NEES of each block, averaged over the runs of `series` (one per run, the same
+/// epochs), is inside the two-sided 95 % χ²(3N)/N band at ≥ 90 % of the epochs (Bar-Shalom, Li,
+/// Kirubarajan, *Estimation with Applications to Tracking and Navigation*, §5.4.2).
+fn assert_in_band(label: &str, series: &[Vec<[f64; 3]>]) {
+    let runs = series.len() as u64;
+    let n = series[0].len();
+    let (lo, hi) = Consistency::band(runs, 3, 0.95);
+    for (b, name) in ["position", "velocity", "attitude"].iter().enumerate() {
+        let mean: Vec<f64> = (0..n)
+            .map(|i| series.iter().map(|r| r[i][b]).sum::<f64>() / runs as f64)
+            .collect();
+        let inside = mean.iter().filter(|m| (lo..=hi).contains(*m)).count();
+        eprintln!(
+            "{label} {name}: mean NEES {:.3}, {inside}/{n} epochs inside [{lo:.3}, {hi:.3}]",
+            mean.iter().sum::<f64>() / n as f64
+        );
+        assert!(
+            inside as f64 >= 0.9 * n as f64,
+            "{label} {name}: only {inside} of {n} epochs inside the band"
+        );
+    }
+}
+
 /// The NEES averaged over N runs is χ²(3N)/N distributed when the covariance is honest: at least 90 % of
 /// the epochs must fall inside its two-sided 95 % band (Bar-Shalom, Li, Kirubarajan, *Estimation with
 /// Applications to Tracking and Navigation*, §5.4.2).
@@ -109,31 +133,7 @@ fn nees_is_inside_the_chi_square_band() {
     let s = car(gnss, fusion);
     let runs = 24;
     let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&s, 100 + k)).collect();
-    let n = series[0].len();
-    let chi = ChiSquared::new(3.0 * runs as f64).unwrap();
-    let (lo, hi) = (
-        chi.inverse_cdf(0.025) / runs as f64,
-        chi.inverse_cdf(0.975) / runs as f64,
-    );
-    for (b, name) in ["position", "velocity", "attitude"].iter().enumerate() {
-        let mean: Vec<f64> = (0..n)
-            .map(|i| series.iter().map(|r| r[i][b]).sum::<f64>() / runs as f64)
-            .collect();
-        let inside = mean.iter().filter(|m| (lo..=hi).contains(*m)).count();
-        let overall = mean.iter().sum::<f64>() / n as f64;
-        let outside: Vec<String> = mean
-            .iter()
-            .enumerate()
-            .filter(|(_, m)| !(lo..=hi).contains(*m))
-            .map(|(i, m)| format!("{}:{m:.2}", i + 1))
-            .collect();
-        eprintln!("{name} outside: {}", outside.join(" "));
-        eprintln!("{name}: mean NEES {overall:.3}, {inside}/{n} epochs inside [{lo:.3}, {hi:.3}]");
-        assert!(
-            inside as f64 >= 0.9 * n as f64,
-            "{name}: only {inside} of {n} epochs inside the band"
-        );
-    }
+    assert_in_band("filter", &series);
 }
 
 /// Filter and smoother over one run, sampled once per second: (t, filter horizontal error, filter σ_h,
@@ -247,23 +247,7 @@ fn smoother_nees_is_inside_the_chi_square_band() {
                 .collect()
         })
         .collect();
-    let n = all[0].len();
-    let chi = ChiSquared::new(3.0 * runs as f64).unwrap();
-    let (lo, hi) = (
-        chi.inverse_cdf(0.025) / runs as f64,
-        chi.inverse_cdf(0.975) / runs as f64,
-    );
-    for (b, name) in ["position", "velocity", "attitude"].iter().enumerate() {
-        let mean: Vec<f64> = (0..n)
-            .map(|i| all.iter().map(|r| r[i][b]).sum::<f64>() / runs as f64)
-            .collect();
-        let inside = mean.iter().filter(|m| (lo..=hi).contains(*m)).count();
-        eprintln!(
-            "smoothed {name}: mean NEES {:.3}, {inside}/{n} inside [{lo:.3}, {hi:.3}]",
-            mean.iter().sum::<f64>() / n as f64
-        );
-        assert!(inside as f64 >= 0.9 * n as f64, "{name}: {inside} of {n}");
-    }
+    assert_in_band("smoothed", &all);
 }
 
 /// The bias estimates converge to the realized biases within their σ: over the runs, the squared
