@@ -79,6 +79,46 @@ pub fn check(path: &Path) -> Result<(), Failure> {
             }
         }
     }
+    if let Some(g) = &scenario.gnss {
+        let fixes = (scenario.plan()?.duration() * g.rate_hz + 1e-9).floor();
+        say!(
+            "GNSS: {} at {} Hz ({fixes} fix times), position σ {:?} m (reported {:?} m), velocity σ {}, \
+             lever arm {:?} m (right, forward, up), latency {} s, {} outage{}",
+            g.preset.map_or("custom", |p| p.name()),
+            g.rate_hz,
+            g.position_sigma_m,
+            g.reported_position_sigma(),
+            g.velocity_sigma_mps
+                .map_or("none".to_string(), |v| format!("{v:?} m/s")),
+            g.lever_arm_m,
+            g.latency_s,
+            g.outages.len(),
+            if g.outages.len() == 1 { "" } else { "s" }
+        );
+    }
+    if let Some(f) = &scenario.fusion {
+        let aids: Vec<&str> = [
+            (f.zupt, "ZUPT"),
+            (f.nhc, "non-holonomic"),
+            (f.odometer_sigma_mps.is_some(), "odometer"),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, n)| *n)
+        .collect();
+        say!(
+            "fusion: {} states, covariance step {} s, gate {}{}{}",
+            f.states,
+            f.covariance_step_s,
+            f.gate_probability,
+            if f.smoother { ", RTS smoother" } else { "" },
+            if aids.is_empty() {
+                String::new()
+            } else {
+                format!(", aids: {}", aids.join(", "))
+            }
+        );
+    }
     say!("ok");
     Ok(())
 }
