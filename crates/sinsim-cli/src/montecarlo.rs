@@ -161,7 +161,14 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
                 w.row(&[*t, *m, *dof as f64, a, b])?;
             }
             w.finish()?;
-            files.extend(["nees.csv", "nis.csv"]);
+            let mut w = CsvWriter::new(dir.file("mc_fused_stats.csv")?, &col_refs)?;
+            for (k, t) in stats.times.iter().enumerate() {
+                let mut row = vec![*t];
+                push_mean_std(&mut row, &NAMES, &c.fused_mean[k], &c.fused_std[k]);
+                w.row(&row)?;
+            }
+            w.finish()?;
+            files.extend(["nees.csv", "nis.csv", "mc_fused_stats.csv"]);
             let inside = |b: usize| {
                 c.nees.iter().filter(|x| (lo..=hi).contains(&x[b])).count() as f64
                     / c.nees.len().max(1) as f64

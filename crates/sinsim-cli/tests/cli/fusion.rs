@@ -350,6 +350,17 @@ fn montecarlo_of_a_fusion_scenario_proves_the_covariance_honest() {
         "NIS: {inside} of {}",
         nis.len()
     );
+    // The filter's error statistics beside the pure inertial ones: at the end (179 s, GNSS on), the
+    // fused horizontal σ is centimetres, the inertial one metres.
+    let (fh, fused) = csv(&out.join("mc_fused_stats.csv"));
+    let (ih, inertial) = csv(&out.join("mc_stats.csv"));
+    assert_eq!(fh, ih);
+    let c = fh.iter().position(|h| h == "pos_E_m_std").unwrap();
+    let (f_end, i_end) = (fused.last().unwrap()[c], inertial.last().unwrap()[c]);
+    assert!(
+        f_end < 0.1 && i_end > 1.0,
+        "fused σ_E {f_end} m, inertial {i_end} m"
+    );
     let s: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("mc_summary.json")).unwrap()).unwrap();
     let c = &s["fusion_consistency"];

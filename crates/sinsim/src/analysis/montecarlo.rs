@@ -37,6 +37,9 @@ struct Sums {
     n: u64,
     s1: Vec<[f64; COMPONENTS]>,
     s2: Vec<[f64; COMPONENTS]>,
+    /// With fusion: Σx and Σx² of the fused solution's error components at each time.
+    f1: Vec<[f64; COMPONENTS]>,
+    f2: Vec<[f64; COMPONENTS]>,
     /// With fusion: Σ NEES of the position, velocity and attitude blocks at each time.
     nees: Vec<[f64; 3]>,
     /// With fusion: Σ NIS and the count at each fix index, the fix's time and dimension.
@@ -59,6 +62,7 @@ struct NisSum {
 struct RunSeries {
     times: Vec<f64>,
     errors: Vec<[f64; COMPONENTS]>,
+    fused: Vec<[f64; COMPONENTS]>,
     nees: Vec<[f64; 3]>,
     nis: Vec<(f64, f64, usize)>,
     used: u64,
@@ -72,10 +76,27 @@ impl Sums {
             n: 0,
             s1: vec![[0.0; COMPONENTS]; len],
             s2: vec![[0.0; COMPONENTS]; len],
+            f1: Vec::new(),
+            f2: Vec::new(),
             nees: Vec::new(),
             nis: Vec::new(),
             used: 0,
             rejected: 0,
+        }
+    }
+    /// Adds `x` and its squares into the sums `s1`, `s2` (grown to its length).
+    fn add_squares(
+        s1: &mut Vec<[f64; COMPONENTS]>,
+        s2: &mut Vec<[f64; COMPONENTS]>,
+        x: &[[f64; COMPONENTS]],
+    ) {
+        s1.resize(x.len().max(s1.len()), [0.0; COMPONENTS]);
+        s2.resize(x.len().max(s2.len()), [0.0; COMPONENTS]);
+        for (k, v) in x.iter().enumerate() {
+            for c in 0..COMPONENTS {
+                s1[k][c] += v[c];
+                s2[k][c] += v[c] * v[c];
+            }
         }
     }
     fn add_nis(&mut self, k: usize, t: f64, dof: usize, sum: f64, n: u64) {
@@ -95,6 +116,7 @@ impl Sums {
     }
     fn add_run(&mut self, r: &RunSeries) {
         self.n += 1;
+        Self::add_squares(&mut self.f1, &mut self.f2, &r.fused);
         for (k, x) in r.errors.iter().enumerate() {
             for c in 0..COMPONENTS {
                 self.s1[k][c] += x[c];
@@ -117,6 +139,14 @@ impl Sums {
     }
     fn merge(&mut self, o: &Sums) {
         self.n += o.n;
+        for (dst, src) in [(&mut self.f1, &o.f1), (&mut self.f2, &o.f2)] {
+            dst.resize(src.len().max(dst.len()), [0.0; COMPONENTS]);
+            for (a, b) in dst.iter_mut().zip(src) {
+                for c in 0..COMPONENTS {
+                    a[c] += b[c];
+                }
+            }
+        }
         for k in 0..self.s1.len() {
             for c in 0..COMPONENTS {
                 self.s1[k][c] += o.s1[k][c];
@@ -137,6 +167,24 @@ impl Sums {
         self.used += o.used;
         self.rejected += o.rejected;
     }
+}
+
+/// Mean and standard deviation (with N − 1) from Σx and Σx² over `n` runs.
+#[allow(clippy::type_complexity)]
+fn mean_std(
+    s1: &[[f64; COMPONENTS]],
+    s2: &[[f64; COMPONENTS]],
+    n: f64,
+) -> (Vec<[f64; COMPONENTS]>, Vec<[f64; COMPONENTS]>) {
+    let mean: Vec<[f64; COMPONENTS]> = s1.iter().map(|s| s.map(|x| x / n)).collect();
+    let std = s2
+        .iter()
+        .zip(&mean)
+        .map(|(s2, m)| {
+            std::array::from_fn(|c| ((s2[c] - n * m[c] * m[c]) / (n - 1.0)).max(0.0).sqrt())
+        })
+        .collect();
+    (mean, std)
 }
 
 /// Per-time statistics of a Monte Carlo run.
@@ -162,6 +210,10 @@ pub struct McStats {
 pub struct Consistency {
     /// Mean NEES [position, velocity, attitude] at each of [`McStats::times`] (3 degrees of freedom each).
     pub nees: Vec<[f64; 3]>,
+    /// Mean of the fused solution's error components at each of [`McStats::times`].
+    pub fused_mean: Vec<[f64; COMPONENTS]>,
+    /// Their standard deviation (with N − 1).
+    pub fused_std: Vec<[f64; COMPONENTS]>,
     /// (fix time [s], mean NIS, measurement dimension, runs) at each fix epoch.
     pub nis: Vec<(f64, f64, usize, u64)>,
     /// Fixes used by the filter over all runs.
@@ -199,6 +251,7 @@ fn one_run(
     let mut out = RunSeries {
         times: vec![0.0],
         errors: vec![run.initial_error().components()],
+        fused: Vec::new(),
         nees: Vec::new(),
         nis: Vec::new(),
         used: 0,
@@ -207,6 +260,7 @@ fn one_run(
     if fusion {
         let start = run.fusion_state().expect("has fusion");
         let e = NavError::new(&start, &run.initial_truth());
+        out.fused.push(e.components());
         out.nees.push(run.fusion_nees(&e).expect("has fusion"));
     }
     let mut rec = Recorder::new(&run, &[])
@@ -220,6 +274,7 @@ fn one_run(
             out.errors.push(e.components());
             if let Some(f) = step.fused() {
                 let fe = NavError::new(&f.nav, &f.truth);
+                out.fused.push(fe.components());
                 out.nees.push(run.fusion_nees(&fe).expect("has fusion"));
             }
         }
@@ -288,20 +343,11 @@ pub fn monte_carlo(
     }
     let tot = total.expect("at least one block");
     let n = tot.n as f64;
-    let mean: Vec<[f64; COMPONENTS]> = tot.s1.iter().map(|s| s.map(|x| x / n)).collect();
-    let std = tot
-        .s2
-        .iter()
-        .zip(&mean)
-        .map(|(s2, m)| {
-            let mut out = [0.0; COMPONENTS];
-            for c in 0..COMPONENTS {
-                out[c] = ((s2[c] - n * m[c] * m[c]) / (n - 1.0)).max(0.0).sqrt();
-            }
-            out
-        })
-        .collect();
+    let (mean, std) = mean_std(&tot.s1, &tot.s2, n);
+    let (fused_mean, fused_std) = mean_std(&tot.f1, &tot.f2, n);
     let fusion = scenario.fusion.is_some().then(|| Consistency {
+        fused_mean,
+        fused_std,
         nees: tot.nees.iter().map(|x| x.map(|v| v / n)).collect(),
         nis: tot
             .nis
