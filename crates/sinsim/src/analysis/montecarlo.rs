@@ -169,13 +169,11 @@ impl Sums {
     }
 }
 
+/// One value of every component at each time.
+type Series = Vec<[f64; COMPONENTS]>;
+
 /// Mean and standard deviation (with N − 1) from Σx and Σx² over `n` runs.
-#[allow(clippy::type_complexity)]
-fn mean_std(
-    s1: &[[f64; COMPONENTS]],
-    s2: &[[f64; COMPONENTS]],
-    n: f64,
-) -> (Vec<[f64; COMPONENTS]>, Vec<[f64; COMPONENTS]>) {
+fn mean_std(s1: &[[f64; COMPONENTS]], s2: &[[f64; COMPONENTS]], n: f64) -> (Series, Series) {
     let mean: Vec<[f64; COMPONENTS]> = s1.iter().map(|s| s.map(|x| x / n)).collect();
     let std = s2
         .iter()
