@@ -336,6 +336,11 @@ fn covariance_step_does_not_change_the_result() {
 
 /// A car that stops for a minute inside a 160 s GNSS outage.
 fn stopping_car(aids: bool) -> Scenario {
+    stopping_car_with(aids, 1.0, vec![[100.0, 260.0]])
+}
+
+/// The stopping car with GNSS at `rate_hz` and `outages`.
+fn stopping_car_with(aids: bool, rate_hz: f64, outages: Vec<[f64; 2]>) -> Scenario {
     let start = InitialState::at(34.0, 108.0, 400.0).with_speed(20.0);
     use sinsim::motion::SpeedChangeEnd;
     let segs = [
@@ -361,8 +366,8 @@ fn stopping_car(aids: bool) -> Scenario {
         .into(),
         SegmentMotion::Uniform { duration_s: 40.0 }.into(),
     ];
-    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, 1.0);
-    gnss.outages = vec![[100.0, 260.0]];
+    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, rate_hz);
+    gnss.outages = outages;
     let fusion = FusionSettings {
         zupt: aids,
         nhc: aids,
@@ -415,4 +420,27 @@ fn land_vehicle_aids_bound_the_outage_drift() {
     eprintln!("largest drift in the 160 s outage: free {free:.2} m, aided {aided:.2} m; aided error/σ ≤ {worst:.2}");
     assert!(aided < 0.25 * free, "aided {aided} vs free {free}");
     assert!(worst < 4.0, "aided errors up to {worst} σ");
+}
+
+/// With fixes at 10 Hz (which restart every covariance step) the aids still apply at their own 10 Hz
+/// clock: at rest, zero-velocity updates of 1 mm/s take the velocity σ well below what 10 Hz of RTK
+/// positions give.
+#[test]
+fn aids_apply_between_fast_fixes() {
+    let sigma_at_rest = |aids: bool| {
+        let mut s = stopping_car_with(aids, 10.0, Vec::new());
+        s.fusion.as_mut().unwrap().zupt_sigma_mps = 0.001;
+        let mut run = Simulation::new(&s).seed(1).run().unwrap();
+        let mut sigma = f64::NAN;
+        while let Some(step) = run.next() {
+            let step = step.unwrap();
+            if step.fused().is_some_and(|f| (f.nav.t - 140.0).abs() < 1e-9) {
+                sigma = run.fusion_sigma().unwrap().velocity[0];
+            }
+        }
+        sigma
+    };
+    let (with, without) = (sigma_at_rest(true), sigma_at_rest(false));
+    eprintln!("σ_vE at rest: {with:.2e} with aids, {without:.2e} without");
+    assert!(with < 0.5 * without, "{with} vs {without}");
 }

@@ -78,6 +78,14 @@ struct Aids {
     odometer: Option<f64>,
 }
 
+impl Aids {
+    const NONE: Aids = Aids {
+        zupt: None,
+        nhc: None,
+        odometer: None,
+    };
+}
+
 /// A GNSS/INS filter; see the module documentation.
 #[derive(Debug, Clone)]
 pub struct Fusion {
@@ -110,6 +118,8 @@ pub struct Fusion {
     epochs: Option<Vec<Epoch>>,
     phi_since: Mat,
     propagated_since_epoch: bool,
+    /// Time since the land-vehicle aids were last applied [s].
+    since_aids: f64,
 }
 
 impl Fusion {
@@ -196,6 +206,7 @@ impl Fusion {
             epochs,
             phi_since: Mat::identity(),
             propagated_since_epoch: false,
+            since_aids: 0.0,
         }
     }
 
@@ -276,7 +287,16 @@ impl Fusion {
         }
         if self.sums.dt >= self.step_s - 1e-9 {
             self.propagate();
-            self.body_aids();
+        }
+        // The aids keep their own clock: fixes restart the covariance step, and at 10 Hz of fixes the
+        // step would never fill.
+        self.since_aids += dt;
+        if self.since_aids >= self.step_s - 1e-9 {
+            self.since_aids = 0.0;
+            if self.aids != Aids::NONE {
+                self.propagate();
+                self.body_aids();
+            }
         }
     }
 
