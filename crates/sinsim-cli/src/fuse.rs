@@ -3,7 +3,7 @@
 //! of a simulated run.
 
 use crate::nav::{numbers, parse_init};
-use crate::{load_scenario, Failure};
+use crate::Failure;
 use sinsim::io::gnss_file::{self, SigmaOverride};
 use sinsim::io::imu_file::{self, ImuFileFormat};
 use sinsim::io::{navego, reference, ReadError};
@@ -53,44 +53,21 @@ pub struct FuseArgs {
     pub no_plots: bool,
 }
 
-/// The settings file as a scenario: a whole scenario file as it is; tables alone completed with a
-/// placeholder start and segment (appended, so the file's own line numbers stay).
+/// The settings file (`--model`): its tables checked as a scenario's, what a scenario needs besides
+/// filled in by the library; without one, the tactical preset's sensor model.
 fn model(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
-    let Some(p) = path else {
-        let text = "[imu]\npreset = \"tactical\"\n[initial]\nlat_deg = 0.0\nlon_deg = 0.0\n\
-                    [gnss]\nposition_sigma_m = 1.0\n[fusion]\n\
-                    [[segment]]\nkind = \"static\"\nduration_s = 1.0\n";
-        return Ok(Scenario::from_toml_str(text, "<default fusion model>")?);
+    let (text, origin) = match path {
+        None => (
+            "[imu]\npreset = \"tactical\"\n".to_string(),
+            "<default fusion model>".to_string(),
+        ),
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?,
+            p.display().to_string(),
+        ),
     };
-    let text = std::fs::read_to_string(p)
-        .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?;
-    let has_table = |name: &str| {
-        text.lines().any(|l| {
-            l.trim_start()
-                .trim_start_matches('[')
-                .trim_start()
-                .starts_with(name)
-                && l.trim_start().starts_with('[')
-        })
-    };
-    if has_table("segment") {
-        return load_scenario(Some(p));
-    }
-    let mut full = text.clone();
-    if !full.ends_with('\n') {
-        full.push('\n');
-    }
-    if !has_table("initial") {
-        full.push_str("[initial]\nlat_deg = 0.0\nlon_deg = 0.0\n");
-    }
-    if !has_table("gnss") {
-        // [fusion] needs a receiver; on files only its lever arm and latency matter (the σ come from the
-        // fix file or --gnss-sigma).
-        full.push_str("[gnss]\nposition_sigma_m = 1.0\n");
-    }
-    full.push_str("[[segment]]\nkind = \"static\"\nduration_s = 1.0\n");
-
-    Ok(Scenario::from_toml_str(&full, &p.display().to_string())?)
+    Ok(Scenario::settings_from_toml_str(&text, &origin)?)
 }
 
 fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {

@@ -251,3 +251,50 @@ pub(super) fn raw_fusion(s: &FusionSettings) -> RawFusion {
         noise,
     }
 }
+
+impl super::Scenario {
+    /// The filter's settings from a file of `[imu]`, `[nav]`, `[gnss]`, `[fusion]` and `[output]` tables
+    /// (for running the filter on recorded data): what a scenario needs besides — a start, a segment, a
+    /// receiver's σ (the fixes bring their own) and a `[fusion]` table — is filled in, and every given key
+    /// is checked as in a scenario file, with its line. A whole scenario file reads as it is.
+    pub fn settings_from_toml_str(text: &str, origin: &str) -> Result<Self, super::ScenarioError> {
+        use super::raw::{RawFusion, RawInitial, RawScenario, RawSegment};
+        if text.len() > super::MAX_SCENARIO_BYTES {
+            return Err(super::ScenarioError {
+                origin: origin.to_string(),
+                line: None,
+                column: None,
+                segment: None,
+                message: super::too_large(text.len() as u64),
+            });
+        }
+        if let Some(e) = super::explain::cr_only(text, origin) {
+            return Err(e);
+        }
+        let mut raw: RawScenario =
+            toml::from_str(text).map_err(|e| super::explain::explain(&e, text, origin))?;
+        if raw.initial.is_none() {
+            raw.initial = Some(RawInitial {
+                lat_deg: Some(0.0),
+                lon_deg: Some(0.0),
+                ..RawInitial::default()
+            });
+        }
+        if raw.segments.is_empty() {
+            raw.segments.push(toml::Spanned::new(
+                0..0,
+                RawSegment {
+                    kind: Some("static".into()),
+                    duration_s: Some(1.0),
+                    ..RawSegment::default()
+                },
+            ));
+        }
+        let g = raw.gnss.get_or_insert_with(RawGnss::default);
+        if g.preset.is_none() && g.position_sigma_m.is_none() {
+            g.position_sigma_m = Some(Value::Float(1.0));
+        }
+        raw.fusion.get_or_insert_with(RawFusion::default);
+        Self::from_raw(raw, text, origin)
+    }
+}

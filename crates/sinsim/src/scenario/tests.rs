@@ -294,3 +294,20 @@ fn gnss_and_fusion_round_trip() {
     ));
     assert_eq!(a.smoother, b.smoother);
 }
+
+#[test]
+fn filter_settings_alone() {
+    // Tables alone: a lever arm without any σ, the filter's keys; the rest is filled in.
+    let text = "[imu]\npreset = \"tactical\"\n[gnss]\nlever_arm_m = [0.1, 0.2, 0.3]\n[fusion]\nnhc = true\n";
+    let s = Scenario::settings_from_toml_str(text, "m.toml").unwrap();
+    assert_eq!(s.gnss.as_ref().unwrap().lever_arm_m, [0.1, 0.2, 0.3]);
+    assert!(s.fusion.as_ref().unwrap().nhc);
+    assert_eq!(s.imu.preset, Preset::Tactical);
+    // Without [fusion], the default filter; a bad key keeps its line.
+    let s = Scenario::settings_from_toml_str("[imu.gyro]\narw_dpsh = 0.1\n", "m.toml").unwrap();
+    assert_eq!(s.fusion.unwrap().states, 15);
+    let e = Scenario::settings_from_toml_str("[fusion]\n\ngate_probability = 2\n", "m.toml")
+        .unwrap_err();
+    assert_eq!(e.line, Some(1));
+    assert!(e.message.contains("gate_probability"), "{e}");
+}
