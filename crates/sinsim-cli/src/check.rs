@@ -80,7 +80,7 @@ pub fn check(path: &Path) -> Result<(), Failure> {
         }
     }
     if let Some(g) = &scenario.gnss {
-        let fixes = (scenario.plan()?.duration() * g.rate_hz + 1e-9).floor();
+        let fixes = (duration * g.rate_hz + 1e-9).floor();
         say!(
             "GNSS: {} at {} Hz ({fixes} fix times), position σ {:?} m (reported {:?} m), velocity σ {}, \
              lever arm {:?} m (right, forward, up), latency {} s, {} outage{}",

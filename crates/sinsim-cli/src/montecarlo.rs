@@ -155,8 +155,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
                 &["t_s", "nis", "dof", "nis_lo", "nis_hi"],
             )?;
             let mut nis_inside = 0;
-            for (t, m, dof, n) in &c.nis {
-                let (a, b) = Consistency::band(*n, *dof, 0.95);
+            for ((t, m, dof, _), (a, b)) in c.nis.iter().zip(c.nis_bands(0.95)) {
                 nis_inside += usize::from((a..=b).contains(m));
                 w.row(&[*t, *m, *dof as f64, a, b])?;
             }

@@ -174,10 +174,8 @@ fn consistency(s: &Scenario, runs: u64) -> Result<ConsistencyRow, Failure> {
     let nis_in = c
         .nis
         .iter()
-        .filter(|(_, m, dof, n)| {
-            let (a, b) = Consistency::band(*n, *dof, 0.95);
-            (a..=b).contains(m)
-        })
+        .zip(c.nis_bands(0.95))
+        .filter(|((_, m, _, _), (a, b))| (*a..=*b).contains(m))
         .count();
     let nis_mean = c.nis.iter().map(|x| x.1 / x.2 as f64).sum::<f64>() / c.nis.len() as f64;
     let row = format!(
@@ -370,10 +368,9 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 const NAVEGO_MODEL: &str =
     "[imu.gyro]\nturn_on_bias_dps = 0.2\narw_dpsh = 0.3\nbias_instability_dph = 6.5\n\
     correlation_s = 100.0\n[imu.accel]\nturn_on_bias_mg = 16.0\nvrw_mps_psqrth = 0.029\n\
-    bias_instability_mg = 0.1\ncorrelation_s = 100.0\n[gnss]\nposition_sigma_m = 1.0\n[fusion]\n\
-    smoother = true\ninitial_sigma_position_m = 5.0\ninitial_sigma_velocity_mps = 0.5\n\
-    initial_sigma_attitude_arcsec = [3600, 3600, 7200]\n[initial]\nlat_deg = 0.0\nlon_deg = 0.0\n\
-    [[segment]]\nkind = \"static\"\nduration_s = 1.0\n";
+    bias_instability_mg = 0.1\ncorrelation_s = 100.0\n[fusion]\nsmoother = true\n\
+    initial_sigma_position_m = 5.0\ninitial_sigma_velocity_mps = 0.5\n\
+    initial_sigma_attitude_arcsec = [3600, 3600, 7200]\n";
 
 /// The filter and smoother on NaveGo's synthetic set, when `../shared/data/navego-synthetic` is there.
 fn navego(md: &mut String) -> Result<(), Failure> {
@@ -413,7 +410,7 @@ fn navego(md: &mut String) -> Result<(), Failure> {
             gnss_file: "gnss.csv".into(),
             truth: Some((Box::new(truth), "ref.csv".into())),
             start: sinsim::NavState::from_truth(&first),
-            model: Scenario::from_toml_str(NAVEGO_MODEL, "<NaveGo model>")?,
+            model: Scenario::settings_from_toml_str(NAVEGO_MODEL, "<NaveGo model>")?,
             figures: false,
         },
         &tmp,

@@ -232,6 +232,24 @@ impl Consistency {
             chi.inverse_cdf((1.0 + p) / 2.0) / runs as f64,
         )
     }
+    /// The band of probability `p` of each fix epoch's mean NIS ([`Consistency::nis`] order). Epochs
+    /// share their (runs, dimension) nearly always, so each distinct pair's quantiles are computed once.
+    pub fn nis_bands(&self, p: f64) -> Vec<(f64, f64)> {
+        let mut known: Vec<((u64, usize), (f64, f64))> = Vec::new();
+        self.nis
+            .iter()
+            .map(
+                |&(_, _, dof, n)| match known.iter().find(|(k, _)| *k == (n, dof)) {
+                    Some((_, band)) => *band,
+                    None => {
+                        let band = Self::band(n, dof, p);
+                        known.push(((n, dof), band));
+                        band
+                    }
+                },
+            )
+            .collect()
+    }
 }
 
 /// One run's error series at every `every`-th update (and t = 0).

@@ -140,17 +140,25 @@ impl FusionOutput {
         if has_fusion {
             let truth = run.initial_truth();
             let nav = run.fusion_state().expect("has fusion");
-            out.row(run, &nav, &truth, ([0.0; 3], [0.0; 3]))?;
+            out.row(
+                run,
+                &nav,
+                &truth,
+                &NavError::new(&nav, &truth),
+                ([0.0; 3], [0.0; 3]),
+            )?;
         }
         Ok(out)
     }
 
-    /// A stored row of the filter (and an epoch of the smoother) at the last step.
+    /// A stored row of the filter (and an epoch of the smoother) at the last step, whose error against
+    /// `truth` is `error`.
     fn row(
         &mut self,
         run: &mut Run,
         nav: &NavState,
         truth: &TruthState,
+        error: &NavError,
         biases: ([f64; 3], [f64; 3]),
     ) -> Result<()> {
         let solution = nav.as_truth();
@@ -159,14 +167,13 @@ impl FusionOutput {
         }
         let need_sigma = self.fused_errors.is_some() || self.curves.is_some();
         if need_sigma {
-            let e = NavError::new(nav, truth);
             let sigma = run.fusion_sigma().expect("has fusion");
             if let Some(w) = self.fused_errors.as_mut() {
-                w.row(&fused_error_row(&e, &sigma))?;
+                w.row(&fused_error_row(error, &sigma))?;
             }
             if let Some(c) = self.curves.as_mut() {
                 if self.rows.is_multiple_of(self.every_row) {
-                    c.add(&e, &sigma);
+                    c.add(error, &sigma);
                 }
             }
         }
@@ -183,8 +190,9 @@ impl FusionOutput {
         let Some(f) = step.fused() else {
             return Ok(());
         };
+        // Every update counts in the tally; its error serves the stored row as well.
+        let e = NavError::new(&f.nav, &f.truth);
         if let Some(tally) = self.tally.as_mut() {
-            let e = NavError::new(&f.nav, &f.truth);
             let sigma = tally.wants_sigma(f.nav.t, self.update_dt).then(|| {
                 let s = run.fusion_sigma().expect("has fusion");
                 s.position[0].hypot(s.position[1])
@@ -192,7 +200,7 @@ impl FusionOutput {
             tally.record(&e, sigma);
         }
         if stored {
-            self.row(run, &f.nav, &f.truth, (f.gyro_bias, f.accel_bias))?;
+            self.row(run, &f.nav, &f.truth, &e, (f.gyro_bias, f.accel_bias))?;
         }
         Ok(())
     }
