@@ -539,9 +539,9 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     let _ = writeln!(
         md,
         "## 5. Monte Carlo against the linear covariance analysis\n\n\
-         `sinsim covariance` propagates the standard SINS error model (27 states: misalignment, velocity \
-         and position errors, and per triad the turn-on, Gauss–Markov and random-walk biases; the model \
-         and its sources are in [`analysis/covariance.rs`](../crates/sinsim/src/analysis/covariance.rs)) \
+         `sinsim covariance` propagates the standard SINS error model (33 states: misalignment, velocity \
+         and position errors, and per triad the turn-on, Gauss–Markov and random-walk biases and the \
+         turn-on scale factor; the model and its sources are in [`analysis/covariance.rs`](../crates/sinsim/src/analysis/covariance.rs)) \
          along the scenario's own trajectory; `sinsim montecarlo` simulates independent noise draws \
          through the full nonlinear pipeline. On `examples/tactical-flight.toml` (six minutes of turns, a \
          climb and an acceleration; STIM300-class IMU plus random walks, scale factors and misalignments), \

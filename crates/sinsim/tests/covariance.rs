@@ -12,9 +12,18 @@ use sinsim::scenario::Scenario;
 /// and scale-factor and misalignment errors, so that every term of the linear model is exercised.
 const TACTICAL_FLIGHT: &str = include_str!("../../../examples/tactical-flight.toml");
 
+/// The same flight with turn-on scale-factor errors on both triads (a new draw per run), so that the
+/// model's scale-factor states are tested against the Monte Carlo too.
 #[test]
 fn monte_carlo_sigma_agrees_with_the_linear_covariance() {
-    let s = Scenario::from_toml_str(TACTICAL_FLIGHT, "tactical-6min").unwrap();
+    let text = TACTICAL_FLIGHT
+        .replace("[imu.gyro]\n", "[imu.gyro]\nturn_on_scale_ppm = 3000\n")
+        .replace(
+            "[imu.accel]\n",
+            "[imu.accel]\nturn_on_scale_ppm = [1000, 1000, 300]\n",
+        );
+    assert!(text.matches("turn_on_scale_ppm").count() == 2);
+    let s = Scenario::from_toml_str(&text, "tactical-6min").unwrap();
     let plan = s.plan().unwrap();
     let rate = s.imu.rate_hz;
     assert!((plan.duration() - 360.0).abs() < 1.0, "{}", plan.duration());

@@ -238,6 +238,49 @@ fn turn_on_bias_is_a_random_constant() {
     assert!(out.iter().all(|s| s.dtheta.z() == out[0].dtheta.z()));
 }
 
+/// Turn-on scale factor: a random constant per run added to the fixed scale, σ as given (over 4 000
+/// seeds the sample σ has relative standard error 1/√8000 = 1.1 %, tolerance 5 %, and the mean is the
+/// fixed part within 4σ/√4000); an increment x comes out as (1 + s + s_on)·x exactly, and the other
+/// streams (the white noise here) are unchanged by the new term.
+#[test]
+fn turn_on_scale_is_a_random_constant_on_top_of_the_fixed_scale() {
+    let mut m = ImuErrorModel::default();
+    m.accel.scale = [200e-6; 3];
+    m.accel.turn_on_scale_sigma = [500e-6; 3];
+    let draws: Vec<f64> = (0..4000u64)
+        .map(|seed| ErrorInjector::new(&m, seed).scale_factors().1[1])
+        .collect();
+    let (mean, v) = mean_var(&draws);
+    assert!((v.sqrt() / 500e-6 - 1.0).abs() < 0.05, "σ {}", v.sqrt());
+    assert!(
+        (mean - 200e-6).abs() < 4.0 * 500e-6 / 4000f64.sqrt(),
+        "mean {mean}"
+    );
+    let mut inj = ErrorInjector::new(&m, 7);
+    let s = inj.scale_factors().1;
+    let dt = 0.01;
+    let ideal = ImuIncrement {
+        t: dt,
+        dt,
+        dtheta: BodyVec::new(0.0, 0.0, 0.0),
+        dvel: BodyVec::new(1.0 * dt, 2.0 * dt, 9.8 * dt),
+    };
+    let out = inj.apply(&ideal).dvel.to_array();
+    for (k, x) in [1.0 * dt, 2.0 * dt, 9.8 * dt].iter().enumerate() {
+        assert!((out[k] - (1.0 + s[k]) * x).abs() < 1e-16, "axis {k}");
+    }
+    let mut noisy = ImuErrorModel::default();
+    noisy.gyro.white = [1e-4; 3];
+    let mut with_scale = noisy.clone();
+    with_scale.gyro.turn_on_scale_sigma = [1e-3; 3];
+    let a = errors_alone(&noisy, 3, 50, dt);
+    let b = errors_alone(&with_scale, 3, 50, dt);
+    assert_eq!(
+        a, b,
+        "zero rate: the scale adds nothing, and the noise streams are the same"
+    );
+}
+
 /// The same seed gives identical output; another seed different output; and changing the gyro-x ARW does
 /// not change the noise of any other channel (independent streams).
 #[test]

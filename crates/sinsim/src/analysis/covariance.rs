@@ -2,10 +2,11 @@
 //! trajectory, giving the theoretical mean and σ of every navigation error component over time — what a
 //! Monte Carlo of infinitely many runs would give, as far as the errors stay small enough to be linear.
 //!
-//! State (27): misalignment φ [E, N, U] (C^n_b(nav) = exp(−[φ×])·C^n_b(truth), as
+//! State (33): misalignment φ [E, N, U] (C^n_b(nav) = exp(−[φ×])·C^n_b(truth), as
 //! [`NavError::misalignment`](crate::records::NavError)), velocity error δv [E, N, U], position
-//! error δL, δλ, δh, and per sensor triad the turn-on bias, the Gauss–Markov bias and the random-walk bias
-//! (3 each, body axes). The error equations (Titterton & Weston ch. 12; Yan Gongmin's PSINS `etm`, ENU
+//! error δL, δλ, δh, per sensor triad the turn-on bias, the Gauss–Markov bias and the random-walk bias
+//! (3 each, body axes), and the turn-on scale-factor errors of both triads (3 each, random constants
+//! entering as δω^b ∋ diag(ω^b)·s_g, δf^b ∋ diag(f^b)·s_a). The error equations (Titterton & Weston ch. 12; Yan Gongmin's PSINS `etm`, ENU
 //! form), with ω_in = ω_ie + ω_en and δω the errors those rates take from δv and δp:
 //!
 //! ```text
@@ -45,7 +46,7 @@ use crate::trajectory::TruthGenerator;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Number of states.
-pub const STATES: usize = 27;
+pub const STATES: usize = 33;
 type Mat = SMatrix<f64, STATES, STATES>;
 type Vct = SVector<f64, STATES>;
 
@@ -54,6 +55,8 @@ const DV: usize = 3;
 const DP: usize = 6;
 const GYRO: usize = 9; // turn-on, Gauss–Markov, random walk: GYRO, GYRO + 3, GYRO + 6
 const ACCEL: usize = 18;
+const GYRO_SCALE: usize = 27;
+const ACCEL_SCALE: usize = 30;
 
 /// The linear error components reported, in the order of the Monte Carlo's first nine:
 /// attitude [pitch, roll, yaw] [rad], velocity [E, N, U] [m/s], position [E, N, U] [m].
@@ -102,6 +105,9 @@ struct StepInputs {
     /// Deterministic inputs ∫(−C δΔθ) and ∫ C δΔv.
     u_phi: Vector3<f64>,
     u_dv: Vector3<f64>,
+    /// ∫ C·diag(ω^b) dt and ∫ C·diag(f^b) dt: what the turn-on scale factors drive.
+    c_omega: Matrix3<f64>,
+    c_force: Matrix3<f64>,
     samples: usize,
 }
 
@@ -118,6 +124,8 @@ impl StepInputs {
             q_accel: Matrix3::zeros(),
             u_phi: Vector3::zeros(),
             u_dv: Vector3::zeros(),
+            c_omega: Matrix3::zeros(),
+            c_force: Matrix3::zeros(),
             samples: 0,
         }
     }
@@ -198,6 +206,8 @@ fn dynamics(s: &StepInputs, gyro: &TriadErrors, accel: &TriadErrors, vertical: V
         set(&mut f, PHI, GYRO + 3 * k, &(-s.cnb));
         set(&mut f, DV, ACCEL + 3 * k, &s.cnb);
     }
+    set(&mut f, PHI, GYRO_SCALE, &(-s.c_omega));
+    set(&mut f, DV, ACCEL_SCALE, &s.c_force);
     for (base, t) in [(GYRO, gyro), (ACCEL, accel)] {
         set(
             &mut f,
@@ -299,6 +309,10 @@ pub fn covariance(
             p[(base + 3 + k, base + 3 + k)] = t.gm_sigma[k].powi(2);
         }
     }
+    for k in 0..3 {
+        p[(GYRO_SCALE + k, GYRO_SCALE + k)] = gyro.turn_on_scale_sigma[k].powi(2);
+        p[(ACCEL_SCALE + k, ACCEL_SCALE + k)] = accel.turn_on_scale_sigma[k].powi(2);
+    }
     let gm_psd = |t: &TriadErrors| [0, 1, 2].map(|k| 2.0 * t.gm_sigma[k].powi(2) / t.gm_tau[k]);
     let (gm_g, gm_a) = (gm_psd(gyro), gm_psd(accel));
     let n2 = |v: [f64; 3]| diag(v.map(|x| x * x));
@@ -356,6 +370,8 @@ pub fn covariance(
         s.vel += truth.vel.vector();
         s.cnb += c_mid * dt;
         s.f_n += c_mid * dv;
+        s.c_omega += c_mid * Matrix3::from_diagonal(dth);
+        s.c_force += c_mid * Matrix3::from_diagonal(dv);
         s.q_gyro += c_mid * white_g * c_mid.transpose() * dt;
         s.q_accel += c_mid * white_a * c_mid.transpose() * dt;
         s.u_phi -= c_mid * (m_g * dth + b_g * dt + model.g_sensitivity * dv);
@@ -380,6 +396,8 @@ pub fn covariance(
             vel: s.vel / k,
             cnb: s.cnb / h,
             f_n: s.f_n / h,
+            c_omega: s.c_omega / h,
+            c_force: s.c_force / h,
             ..StepInputs::new()
         };
         let f = dynamics(&mean, gyro, accel, scenario.nav.vertical);

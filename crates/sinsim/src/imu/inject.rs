@@ -1,7 +1,8 @@
 //! Applying the error model to ideal increments, sample by sample (`docs/imu-errors.md`).
 //!
 //! For each triad and each sample interval of length Δt, with true increments x (Δθ or Δv):
-//! 1. scale factor and misalignment: y = (I + S + M)·x;
+//! 1. scale factor and misalignment: y = (I + S + S_on + M)·x (S_on the turn-on scale-factor error,
+//!    diagonal, drawn once per run);
 //! 2. biases: y += (b + b_on + b_GM,k + b_RW,k)·Δt (constant, turn-on, Gauss–Markov, random walk; the
 //!    processes are held over the interval and advanced after it);
 //! 3. gyros only: g-sensitivity y += G·Δv (G times the true specific-force increment);
@@ -35,6 +36,8 @@ struct Axis {
 struct TriadState {
     errors: TriadErrors,
     matrix: Matrix3<f64>,
+    /// The turn-on scale-factor errors drawn for this run.
+    turn_on_scale: [f64; 3],
     axes: [Axis; 3],
     /// Δt for which `phi` and `gm_gain` were computed.
     cached_dt: f64,
@@ -71,9 +74,20 @@ impl TriadState {
                 rw_noise: NoiseStream::new(seed, triad, a, Term::RandomWalk),
             }
         });
+        let turn_on_scale = std::array::from_fn(|a| {
+            let sigma = errors.turn_on_scale_sigma[a];
+            if sigma > 0.0 {
+                sigma * NoiseStream::turn_on_scale(seed, triad, a).normal()
+            } else {
+                0.0
+            }
+        });
+        let matrix =
+            errors.scale_misalign_matrix() + Matrix3::from_diagonal(&Vector3::from(turn_on_scale));
         Self {
             errors: errors.clone(),
-            matrix: errors.scale_misalign_matrix(),
+            matrix,
+            turn_on_scale,
             axes,
             cached_dt: f64::NAN,
             phi: [0.0; 3],
@@ -146,6 +160,13 @@ impl ErrorInjector {
             self.gyro.axes.each_ref().map(|a| a.turn_on),
             self.accel.axes.each_ref().map(|a| a.turn_on),
         )
+    }
+
+    /// The scale-factor errors of this run: the constant part plus the turn-on draw, per axis (gyro,
+    /// accel) [-].
+    pub fn scale_factors(&self) -> ([f64; 3], [f64; 3]) {
+        let of = |t: &TriadState| std::array::from_fn(|a| t.errors.scale[a] + t.turn_on_scale[a]);
+        (of(&self.gyro), of(&self.accel))
     }
 
     /// The biases as they are now: constant + turn-on + Gauss–Markov + random walk, per axis (gyro

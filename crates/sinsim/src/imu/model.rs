@@ -13,6 +13,11 @@ pub struct TriadErrors {
     pub turn_on_sigma: [f64; 3],
     /// Scale-factor error [-] (1e-6 per ppm).
     pub scale: [f64; 3],
+    /// σ of the turn-on scale-factor error, a random constant drawn once per run and added to `scale`
+    /// [-]: what a unit's data sheet gives as scale-factor repeatability, and what a filter that
+    /// estimates scale factors needs for an honest Monte Carlo (a fixed scale error is the same in every
+    /// run, so no ensemble can test a σ against it).
+    pub turn_on_scale_sigma: [f64; 3],
     /// Misalignment / cross-coupling [rad]: xy, xz, yx, yz, zx, zy; "xy" is the part of the y input
     /// that the x axis senses.
     pub misalign: [f64; 6],
@@ -36,6 +41,7 @@ impl Default for TriadErrors {
             bias: [0.0; 3],
             turn_on_sigma: [0.0; 3],
             scale: [0.0; 3],
+            turn_on_scale_sigma: [0.0; 3],
             misalign: [0.0; 6],
             white: [0.0; 3],
             gm_sigma: [0.0; 3],
@@ -70,6 +76,7 @@ impl TriadErrors {
         zero(&self.bias)
             && zero(&self.turn_on_sigma)
             && zero(&self.scale)
+            && zero(&self.turn_on_scale_sigma)
             && zero(&self.misalign)
             && zero(&self.white)
             && zero(&self.gm_sigma)

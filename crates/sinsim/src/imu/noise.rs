@@ -3,7 +3,8 @@
 //! Every stream is a ChaCha8 generator keyed by the run's seed (`rand_chacha`'s `seed_from_u64`, which
 //! expands the 64-bit seed with PCG32 — a documented, portable procedure) and set to its own 64-bit stream
 //! number: 1 + 4·(3·sensor + axis) + term, with sensor 0 = gyro, 1 = accelerometer, axis 0..2 = x..z and
-//! term 0 = turn-on bias, 1 = white noise, 2 = Gauss–Markov bias, 3 = bias random walk. Normal deviates
+//! term 0 = turn-on bias, 1 = white noise, 2 = Gauss–Markov bias, 3 = bias random walk; the turn-on
+//! scale-factor errors came later and take 25 + 3·sensor + axis. Normal deviates
 //! come from `rand_distr::StandardNormal` (ziggurat). So the same seed gives the same numbers on every
 //! machine and thread count, and changing one term of one axis (or turning it off) leaves every other
 //! channel's noise unchanged.
@@ -42,6 +43,12 @@ impl NoiseStream {
     /// The stream for `term` of `axis` (0..3) of `triad`, under `seed`.
     pub fn new(seed: u64, triad: Triad, axis: usize, term: Term) -> Self {
         Self::numbered(seed, 1 + 4 * (3 * triad as u64 + axis as u64) + term as u64)
+    }
+
+    /// The stream of the turn-on scale-factor error of `axis` of `triad` (numbers 25…30, after the
+    /// four terms of [`Term`], so that adding it left every earlier stream as it was).
+    pub fn turn_on_scale(seed: u64, triad: Triad, axis: usize) -> Self {
+        Self::numbered(seed, 25 + 3 * triad as u64 + axis as u64)
     }
 
     /// Stream number `stream` under `seed`: for the later stages' noise (the GNSS receiver numbers its

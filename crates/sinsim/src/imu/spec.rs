@@ -11,6 +11,7 @@ enum Quantity {
     Bias,
     TurnOn,
     Scale,
+    TurnOnScale,
     Misalign,
     White,
     GmSigma,
@@ -27,6 +28,7 @@ impl Quantity {
             Quantity::Bias => "the constant bias",
             Quantity::TurnOn => "the turn-on bias σ",
             Quantity::Scale => "the scale-factor error",
+            Quantity::TurnOnScale => "the turn-on scale-factor σ",
             Quantity::Misalign => "the misalignment",
             Quantity::White => "the white noise (random walk of the increments)",
             Quantity::GmSigma => "the bias instability σ",
@@ -45,6 +47,7 @@ impl Quantity {
                 (|_| true, "any finite number")
             }
             Quantity::TurnOn
+            | Quantity::TurnOnScale
             | Quantity::White
             | Quantity::GmSigma
             | Quantity::RandomWalk
@@ -69,7 +72,7 @@ impl Quantity {
                 }
             }
             // 10 % and 0.1 rad (5.7°).
-            Quantity::Scale | Quantity::Misalign => 0.1,
+            Quantity::Scale | Quantity::TurnOnScale | Quantity::Misalign => 0.1,
             // 1 rad/√s or 100 m/s/√s of white noise; the same per √s of random walk.
             Quantity::White | Quantity::RandomWalk => {
                 if gyro {
@@ -120,6 +123,7 @@ const GYRO_KEYS: &[Key] = &[
     Key("turn_on_bias_dph", Quantity::TurnOn, DEG_PER_HOUR),
     Key("turn_on_bias_dps", Quantity::TurnOn, DEG_PER_S),
     Key("scale_ppm", Quantity::Scale, PPM),
+    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM),
     Key("misalign_arcsec", Quantity::Misalign, ARCSEC),
     Key("misalign_urad", Quantity::Misalign, 1e-6),
     Key("arw_dpsh", Quantity::White, DEG_PER_SQRT_HOUR),
@@ -148,6 +152,7 @@ const ACCEL_KEYS: &[Key] = &[
     Key("turn_on_bias_mg", Quantity::TurnOn, MILLI_G),
     Key("turn_on_bias_ug", Quantity::TurnOn, MICRO_G),
     Key("scale_ppm", Quantity::Scale, PPM),
+    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM),
     Key("misalign_arcsec", Quantity::Misalign, ARCSEC),
     Key("misalign_urad", Quantity::Misalign, 1e-6),
     Key("vrw_mg_psqrthz", Quantity::White, MILLI_G),
@@ -309,6 +314,7 @@ pub fn apply(model: &mut ImuErrorModel, sensor: Sensor, table: &KeyTable) -> Res
             Quantity::Bias => triad.bias = axes(&si),
             Quantity::TurnOn => triad.turn_on_sigma = axes(&si),
             Quantity::Scale => triad.scale = axes(&si),
+            Quantity::TurnOnScale => triad.turn_on_scale_sigma = axes(&si),
             Quantity::Misalign => {
                 triad.misalign = if si.len() == 1 {
                     [si[0]; 6]
@@ -356,6 +362,7 @@ pub fn effective(model: &ImuErrorModel, sensor: Sensor) -> Vec<(&'static str, Ve
             Quantity::Bias => t.bias.to_vec(),
             Quantity::TurnOn => t.turn_on_sigma.to_vec(),
             Quantity::Scale => t.scale.to_vec(),
+            Quantity::TurnOnScale => t.turn_on_scale_sigma.to_vec(),
             Quantity::Misalign => t.misalign.to_vec(),
             Quantity::White => t.white.to_vec(),
             Quantity::GmSigma => t.gm_sigma.to_vec(),
