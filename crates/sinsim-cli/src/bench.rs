@@ -272,13 +272,15 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             n as f64 / p
         );
     }
-    let per_epoch = sinsim::fusion::EPOCH_BYTES as f64;
-    say!(
-        "  smoother memory: at most {:.1} kB per epoch (a fix or a stored row): {:.0} MB per hour at \
-         {gnss_rate} Hz of fixes and 1 Hz of rows",
-        per_epoch / 1e3,
-        per_epoch * 3600.0 * (gnss_rate + 1.0) / 1e6
-    );
+    for states in [15, 21] {
+        let per_epoch = sinsim::fusion::epoch_bytes_for(states) as f64;
+        say!(
+            "  smoother memory, {states} states: at most {:.1} kB per epoch (a fix or a stored row): \
+             {:.0} MB per hour at {gnss_rate} Hz of fixes and 1 Hz of rows",
+            per_epoch / 1e3,
+            per_epoch * 3600.0 * (gnss_rate + 1.0) / 1e6
+        );
+    }
     // Printed so the optimizer cannot drop the work.
     say!("  (checksum {checksum:.6e})");
     Ok(())

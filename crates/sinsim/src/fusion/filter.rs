@@ -1,13 +1,14 @@
 //! The closed-loop error-state Kalman filter around sinsim's own strapdown navigator.
 //!
-//! The navigator runs on the IMU increments less the filter's bias estimates. The covariance is
+//! The navigator runs on the IMU increments less the filter's bias estimates (and divided by its 1 + ŝ
+//! with the 21-state model). The covariance is
 //! propagated in steps of at most `covariance_step_s` (and up to every fix and every output row) with
 //! the navigator's mean attitude and specific force over the step; at a fix the filter updates
 //! (Joseph form), feeds the estimated errors back into the navigator and the bias estimates, and resets
 //! them to zero. A fix measured at t arrives `latency` later: it is compared with the navigator's
 //! solution at t (kept in a short history) and related to the current errors by δr(t) = δr − Δ·δv.
 
-use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, N, POS, VEL};
+use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, BIASES, POS, SA, SCALES, SG, VEL};
 use super::settings::{FusionSettings, SensorModel};
 use super::smoother::{self, Epoch, Packed, SmoothedRow};
 use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
@@ -17,7 +18,7 @@ use crate::imu::noise::NoiseStream;
 use crate::imu::ImuErrorModel;
 use crate::nav::{NavConfig, Strapdown};
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, TruthState};
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::VecDeque;
 
@@ -30,6 +31,17 @@ pub struct FusedSigma {
     pub velocity: [f64; 3],
     /// Position [E, N, U] [m].
     pub position: [f64; 3],
+}
+
+/// The filter's estimates of the sensor errors at one instant (body axes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorEstimates {
+    /// Gyro bias [rad/s].
+    pub gyro_bias: [f64; 3],
+    /// Accelerometer bias [m/s²].
+    pub accel_bias: [f64; 3],
+    /// Scale-factor errors (gyro, accelerometer) [-], with the 21-state model.
+    pub scale_factors: Option<([f64; 3], [f64; 3])>,
 }
 
 /// Counts of what the filter did with the fixes.
@@ -57,6 +69,9 @@ struct StepSums {
     dt: f64,
     cnb_dt: Matrix3<f64>,
     dv_n: Vector3<f64>,
+    /// Σ C·diag(Δθ) and Σ C·diag(Δv), for the scale-factor columns of F.
+    c_dtheta: Matrix3<f64>,
+    c_dvel: Matrix3<f64>,
 }
 
 /// First stream number of the drawn initial error (the receiver's streams start at 1001).
@@ -86,9 +101,9 @@ impl Aids {
     };
 }
 
-/// A GNSS/INS filter; see the module documentation.
+/// The filter with `N` error states (15 or 21); [`Fusion`] holds one of the two.
 #[derive(Debug, Clone)]
-pub struct Fusion {
+struct Filter<const N: usize> {
     nav: Strapdown,
     sensors: SensorModel,
     step_s: f64,
@@ -103,30 +118,31 @@ pub struct Fusion {
     latency: f64,
     gyro_bias: Vector3<f64>,
     accel_bias: Vector3<f64>,
-    p: Mat,
+    /// Scale-factor estimates (zero without scale-factor states).
+    gyro_scale: Vector3<f64>,
+    accel_scale: Vector3<f64>,
+    p: Mat<N>,
     sums: StepSums,
     buffer: Vec<ImuIncrement>,
     history: VecDeque<NavState>,
     pending: VecDeque<GnssFix>,
     omega_eb: Vector3<f64>,
+    omega_ib: Vector3<f64>,
     stats: FusionStats,
     /// The last fix's (measurement time, NIS, dimension), until taken.
     last_nis: Option<(f64, f64, usize)>,
     /// Fixes rejected in a row.
     rejected_in_row: u32,
     /// The smoother's epochs (when it is on) and the transition since the last one.
-    epochs: Option<Vec<Epoch>>,
-    phi_since: Mat,
+    epochs: Option<Vec<Epoch<N>>>,
+    phi_since: Mat<N>,
     propagated_since_epoch: bool,
     /// Time since the land-vehicle aids were last applied [s].
     since_aids: f64,
 }
 
-impl Fusion {
-    /// A filter whose navigator starts from `initial` with `config`, modelling the sensors as
-    /// `settings` says (from `imu` where not overridden), for an antenna at `lever` [m, body axes] whose
-    /// fixes arrive `latency` seconds late. `seed` keys the drawn initial error, if asked for.
-    pub fn new(
+impl<const N: usize> Filter<N> {
+    fn new(
         initial: NavState,
         config: NavConfig,
         settings: &FusionSettings,
@@ -143,12 +159,16 @@ impl Fusion {
             p0[ATT + i] = settings.initial_sigma_attitude[i];
             p0[BG + i] = sensors.gyro_bias0[i];
             p0[BA + i] = sensors.accel_bias0[i];
+            if N > SG {
+                p0[SG + i] = sensors.gyro_scale0[i];
+                p0[SA + i] = sensors.accel_scale0[i];
+            }
         }
         let mut start = initial;
         if settings.draw_initial_error {
             // Navigation = truth + δx: the navigator starts off by a draw from N(0, P0) (position,
             // velocity, attitude; the biases are drawn by the sensor model itself).
-            let mut dx = Vector::zeros();
+            let mut dx = Vector::<N>::zeros();
             for i in 0..9 {
                 dx[i] =
                     p0[i] * NoiseStream::numbered(seed, INITIAL_ERROR_STREAM + i as u64).normal();
@@ -171,10 +191,12 @@ impl Fusion {
                 nav: start,
                 gyro_bias: Vector3::zeros(),
                 accel_bias: Vector3::zeros(),
-                phi: Mat::identity(),
+                gyro_scale: Vector3::zeros(),
+                accel_scale: Vector3::zeros(),
+                phi: Mat::<N>::identity(),
                 p_minus: None,
                 p_plus: Packed::pack(&p),
-                dx: Vector::zeros(),
+                dx: Vector::<N>::zeros(),
                 output: None,
             }]
         });
@@ -194,54 +216,45 @@ impl Fusion {
             latency,
             gyro_bias: Vector3::zeros(),
             accel_bias: Vector3::zeros(),
+            gyro_scale: Vector3::zeros(),
+            accel_scale: Vector3::zeros(),
             p,
             sums: StepSums::default(),
             buffer: Vec::with_capacity(config.subsamples),
             history,
             pending: VecDeque::new(),
             omega_eb: Vector3::zeros(),
+            omega_ib: Vector3::zeros(),
             stats: FusionStats::default(),
             last_nis: None,
             rejected_in_row: 0,
             epochs,
-            phi_since: Mat::identity(),
+            phi_since: Mat::<N>::identity(),
             propagated_since_epoch: false,
             since_aids: 0.0,
         }
     }
 
-    /// The current solution.
-    pub fn state(&self) -> &NavState {
-        self.nav.state()
-    }
-
-    /// The bias estimates: gyro [rad/s], accelerometer [m/s²] (body axes).
-    pub fn biases(&self) -> ([f64; 3], [f64; 3]) {
-        (self.gyro_bias.into(), self.accel_bias.into())
-    }
-
-    /// What the filter did with the fixes so far.
-    pub fn stats(&self) -> FusionStats {
-        self.stats
-    }
-
-    /// The (measurement time, NIS, measurement dimension) of the last fix the filter tested since the last
-    /// call, gated or not: for NIS statistics over Monte Carlo runs.
-    pub fn take_nis(&mut self) -> Option<(f64, f64, usize)> {
-        self.last_nis.take()
-    }
-
-    /// Queues a fix; it is used at the first navigation update at or after its arrival time.
-    pub fn add_fix(&mut self, fix: GnssFix) {
-        self.pending.push_back(fix);
-    }
-
-    /// Takes one measured IMU sample; returns the solution after a navigation update when this sample
-    /// completes one (and after the fixes that have arrived by then).
-    pub fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
+    fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
         let mut s = *measured;
-        s.dtheta = BodyVec::from_vector(s.dtheta.vector() - self.gyro_bias * s.dt);
-        s.dvel = BodyVec::from_vector(s.dvel.vector() - self.accel_bias * s.dt);
+        let compensate = |x: &Vector3<f64>, bias: &Vector3<f64>, scale: &Vector3<f64>| {
+            let y = x - bias * s.dt;
+            if N > SG {
+                y.component_div(&scale.add_scalar(1.0))
+            } else {
+                y
+            }
+        };
+        s.dtheta = BodyVec::from_vector(compensate(
+            s.dtheta.vector(),
+            &self.gyro_bias,
+            &self.gyro_scale,
+        ));
+        s.dvel = BodyVec::from_vector(compensate(
+            s.dvel.vector(),
+            &self.accel_bias,
+            &self.accel_scale,
+        ));
         self.buffer.push(s);
         if self.buffer.len() < self.nav.config().subsamples {
             return None;
@@ -264,11 +277,16 @@ impl Fusion {
         let state = *self.nav.state();
         let cnb1 = *state.cnb().matrix();
         let w_ie = Local::new(state.lat, state.height).earth_rate_n();
-        self.omega_eb = dth / dt - cnb1.transpose() * w_ie.vector();
+        self.omega_ib = dth / dt;
+        self.omega_eb = self.omega_ib - cnb1.transpose() * w_ie.vector();
         let c_mid = (cnb0 + cnb1) * 0.5;
         self.sums.dt += dt;
         self.sums.cnb_dt += c_mid * dt;
         self.sums.dv_n += c_mid * dv;
+        if N > SG {
+            self.sums.c_dtheta += c_mid * Matrix3::from_diagonal(&dth);
+            self.sums.c_dvel += c_mid * Matrix3::from_diagonal(&dv);
+        }
         let t = state.t;
         self.history.push_back(state);
         // Keep what a fix that has not yet arrived can still need.
@@ -298,12 +316,6 @@ impl Fusion {
                 self.body_aids();
             }
         }
-    }
-
-    /// Tells the filter the vehicle's true speed at the sample about to be pushed (a simulation knows it):
-    /// ZUPT applies while it is zero, and the odometer measures it with its noise.
-    pub fn set_truth_speed(&mut self, speed: f64) {
-        self.truth_speed = Some(speed);
     }
 
     /// The land-vehicle pseudo-measurements, once per covariance step: zero velocity at rest (ZUPT),
@@ -364,9 +376,11 @@ impl Fusion {
             vel: *s.vel.vector(),
             f_n: sums.dv_n / sums.dt,
             cnb: sums.cnb_dt / sums.dt,
+            c_omega: sums.c_dtheta / sums.dt,
+            c_force: sums.c_dvel / sums.dt,
         };
-        let f = model::dynamics(&means);
-        let q = model::noise_density(&means, &self.sensors);
+        let f = model::dynamics::<N>(&means);
+        let q = model::noise_density::<N>(&means, &self.sensors);
         let (phi, qd) = model::discretize(&f, &q, sums.dt);
         self.p = phi * self.p * phi.transpose() + qd;
         if self.epochs.is_some() {
@@ -409,13 +423,14 @@ impl Fusion {
         let l_n = cnb * self.lever;
         let predicted = sol.position().offset_enu(l_n.into());
         let y_pos = Vector3::from(fix.position.enu_to(&predicted));
-        let h_pos = model::position_rows(&l_n, now - fix.t);
+        let h_pos = model::position_rows::<N>(&l_n, now - fix.t);
         let r_pos = fix.sigma_position.map(|s| s * s);
         match (fix.velocity, fix.sigma_velocity) {
             (Some(v), Some(sv)) => {
                 let v_pred = sol.vel.vector() + cnb * self.omega_eb.cross(&self.lever);
                 let y_vel = v_pred - v.vector();
-                let h_vel = model::velocity_rows(&cnb, &self.omega_eb, &self.lever);
+                let h_vel =
+                    model::velocity_rows::<N>(&cnb, &self.omega_eb, &self.omega_ib, &self.lever);
                 let mut h = SMatrix::<f64, 6, N>::zeros();
                 h.fixed_rows_mut::<3>(0).copy_from(&h_pos);
                 h.fixed_rows_mut::<3>(3).copy_from(&h_vel);
@@ -492,8 +507,8 @@ impl Fusion {
         s_inv: &SMatrix<f64, M, M>,
     ) {
         let k = ph * s_inv;
-        let dx: Vector = k * y;
-        let ikh = Mat::identity() - k * h;
+        let dx: Vector<N> = k * y;
+        let ikh = Mat::<N>::identity() - k * h;
         let p_minus = self.p;
         self.p = ikh * self.p * ikh.transpose() + k * *rm * k.transpose();
         self.p = (self.p + self.p.transpose()) * 0.5;
@@ -504,18 +519,24 @@ impl Fusion {
         }
         self.gyro_bias += dx.fixed_rows::<3>(BG);
         self.accel_bias += dx.fixed_rows::<3>(BA);
+        if N > SG {
+            self.gyro_scale += dx.fixed_rows::<3>(SG);
+            self.accel_scale += dx.fixed_rows::<3>(SA);
+        }
         if self.epochs.is_some() {
             self.push_epoch(Some(Packed::pack(&p_minus)), dx, None);
         }
     }
 
     /// Closes the smoother's current interval with an epoch at the current time.
-    fn push_epoch(&mut self, p_minus: Option<Packed>, dx: Vector, output: Option<TruthState>) {
+    fn push_epoch(&mut self, p_minus: Option<Packed>, dx: Vector<N>, output: Option<TruthState>) {
         let epoch = Epoch {
             nav: *self.nav.state(),
             gyro_bias: self.gyro_bias,
             accel_bias: self.accel_bias,
-            phi: std::mem::replace(&mut self.phi_since, Mat::identity()),
+            gyro_scale: self.gyro_scale,
+            accel_scale: self.accel_scale,
+            phi: std::mem::replace(&mut self.phi_since, Mat::<N>::identity()),
             p_minus,
             p_plus: Packed::pack(&self.p),
             dx,
@@ -529,7 +550,7 @@ impl Fusion {
 
     /// Marks the current time as an output row of the smoother (with the truth there, for its errors);
     /// does nothing without a smoother.
-    pub fn mark_output(&mut self, truth: TruthState) {
+    fn mark_output(&mut self, truth: TruthState) {
         if self.epochs.is_none() {
             return;
         }
@@ -538,32 +559,32 @@ impl Fusion {
         let last = self.epochs.as_mut().and_then(|e| e.last_mut());
         match last {
             Some(e) if !self.propagated_since_epoch && e.nav.t == t => e.output = Some(truth),
-            _ => self.push_epoch(None, Vector::zeros(), Some(truth)),
+            _ => self.push_epoch(None, Vector::<N>::zeros(), Some(truth)),
         }
     }
 
     /// Epochs the smoother holds so far.
-    pub fn smoother_epochs(&self) -> usize {
+    fn smoother_epochs(&self) -> usize {
         self.epochs.as_ref().map_or(0, Vec::len)
     }
 
     /// Runs the smoother's backward pass (consuming its epochs) and returns the smoothed output rows in
     /// time order; empty without a smoother.
-    pub fn smooth(&mut self) -> Vec<SmoothedRow> {
+    fn smooth(&mut self) -> Vec<SmoothedRow> {
         match self.epochs.take() {
-            Some(e) => smoother::backward(e, correct),
+            Some(e) => smoother::backward(e, correct::<N>),
             None => Vec::new(),
         }
     }
 
     /// The covariance brought up to the current time.
-    pub fn covariance(&mut self) -> &Mat {
+    fn covariance(&mut self) -> &Mat<N> {
         self.propagate();
         &self.p
     }
 
     /// The filter's 1σ now (the covariance is brought up to date first).
-    pub fn sigma(&mut self) -> FusedSigma {
+    fn sigma(&mut self) -> FusedSigma {
         self.propagate();
         sigma_of(&self.p, self.nav.state())
     }
@@ -571,14 +592,179 @@ impl Fusion {
     /// The normalized estimation error squared of the position, velocity and misalignment blocks for
     /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
     /// each when the covariance is honest).
-    pub fn nees(&mut self, error: &NavError) -> [f64; 3] {
+    fn nees(&mut self, error: &NavError) -> [f64; 3] {
         self.propagate();
         nees_of(&self.p, error)
     }
 }
 
-/// The 1σ of covariance `p` for the solution `nav`, in the units and axes of the error files.
-pub fn sigma_of(p: &Mat, nav: &NavState) -> FusedSigma {
+/// A GNSS/INS filter: the 15-state model (position, velocity, attitude, gyro and accelerometer biases)
+/// or the 21-state one (and the scale factors), as `[fusion] states` says; see the module documentation.
+/// The number of states is a type parameter inside, so the 15-state filter pays nothing for the other.
+#[derive(Debug, Clone)]
+pub struct Fusion(Model);
+
+#[derive(Debug, Clone)]
+enum Model {
+    Biases(Box<Filter<BIASES>>),
+    Scales(Box<Filter<SCALES>>),
+}
+
+/// Runs `$e` on the filter inside, whichever its number of states.
+macro_rules! each {
+    ($self:expr, $f:ident => $e:expr) => {
+        match $self {
+            Model::Biases($f) => $e,
+            Model::Scales($f) => $e,
+        }
+    };
+}
+
+impl Fusion {
+    /// A filter whose navigator starts from `initial` with `config`, modelling the sensors as
+    /// `settings` says (from `imu` where not overridden), for an antenna at `lever` [m, body axes] whose
+    /// fixes arrive `latency` seconds late. `seed` keys the drawn initial error, if asked for.
+    /// `settings.states` is 15 or 21 (the scenario checks it); 21 adds the scale factors.
+    pub fn new(
+        initial: NavState,
+        config: NavConfig,
+        settings: &FusionSettings,
+        imu: &ImuErrorModel,
+        lever: [f64; 3],
+        latency: f64,
+        seed: u64,
+    ) -> Self {
+        Self(if settings.states == SCALES {
+            Model::Scales(Box::new(Filter::new(
+                initial, config, settings, imu, lever, latency, seed,
+            )))
+        } else {
+            Model::Biases(Box::new(Filter::new(
+                initial, config, settings, imu, lever, latency, seed,
+            )))
+        })
+    }
+
+    /// The number of error states (15 or 21).
+    pub fn states(&self) -> usize {
+        match self.0 {
+            Model::Biases(_) => BIASES,
+            Model::Scales(_) => SCALES,
+        }
+    }
+
+    /// The current solution.
+    pub fn state(&self) -> &NavState {
+        each!(&self.0, f => f.nav.state())
+    }
+
+    /// The bias estimates: gyro [rad/s], accelerometer [m/s²] (body axes).
+    pub fn biases(&self) -> ([f64; 3], [f64; 3]) {
+        each!(&self.0, f => (f.gyro_bias.into(), f.accel_bias.into()))
+    }
+
+    /// The scale-factor estimates (gyro, accelerometer) [-] of the 21-state filter; `None` with 15.
+    pub fn scale_factors(&self) -> Option<([f64; 3], [f64; 3])> {
+        match &self.0 {
+            Model::Biases(_) => None,
+            Model::Scales(f) => Some((f.gyro_scale.into(), f.accel_scale.into())),
+        }
+    }
+
+    /// All the sensor estimates now.
+    pub fn estimates(&self) -> SensorEstimates {
+        let (gyro_bias, accel_bias) = self.biases();
+        SensorEstimates {
+            gyro_bias,
+            accel_bias,
+            scale_factors: self.scale_factors(),
+        }
+    }
+
+    /// What the filter did with the fixes so far.
+    pub fn stats(&self) -> FusionStats {
+        each!(&self.0, f => f.stats)
+    }
+
+    /// The (measurement time, NIS, measurement dimension) of the last fix the filter tested since the last
+    /// call, gated or not: for NIS statistics over Monte Carlo runs.
+    pub fn take_nis(&mut self) -> Option<(f64, f64, usize)> {
+        each!(&mut self.0, f => f.last_nis.take())
+    }
+
+    /// Queues a fix; it is used at the first navigation update at or after its arrival time.
+    pub fn add_fix(&mut self, fix: GnssFix) {
+        each!(&mut self.0, f => f.pending.push_back(fix))
+    }
+
+    /// Takes one measured IMU sample; returns the solution after a navigation update when this sample
+    /// completes one (and after the fixes that have arrived by then).
+    pub fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
+        each!(&mut self.0, f => f.push(measured))
+    }
+
+    /// Tells the filter the vehicle's true speed at the sample about to be pushed (a simulation knows it):
+    /// ZUPT applies while it is zero, and the odometer measures it with its noise.
+    pub fn set_truth_speed(&mut self, speed: f64) {
+        each!(&mut self.0, f => f.truth_speed = Some(speed))
+    }
+
+    /// Marks the current time as an output row of the smoother (with the truth there, for its errors);
+    /// does nothing without a smoother.
+    pub fn mark_output(&mut self, truth: TruthState) {
+        each!(&mut self.0, f => f.mark_output(truth))
+    }
+
+    /// Epochs the smoother holds so far.
+    pub fn smoother_epochs(&self) -> usize {
+        each!(&self.0, f => f.smoother_epochs())
+    }
+
+    /// Memory [bytes] one smoother epoch of this filter takes at most.
+    pub fn epoch_bytes(&self) -> usize {
+        epoch_bytes_for(self.states())
+    }
+
+    /// Runs the smoother's backward pass (consuming its epochs) and returns the smoothed output rows in
+    /// time order; empty without a smoother.
+    pub fn smooth(&mut self) -> Vec<SmoothedRow> {
+        each!(&mut self.0, f => f.smooth())
+    }
+
+    /// The covariance brought up to the current time, states × states in the order of
+    /// [`super::model`]'s blocks.
+    pub fn covariance(&mut self) -> DMatrix<f64> {
+        each!(&mut self.0, f => {
+            let p = f.covariance();
+            DMatrix::from_column_slice(p.nrows(), p.ncols(), p.as_slice())
+        })
+    }
+
+    /// The filter's 1σ now (the covariance is brought up to date first).
+    pub fn sigma(&mut self) -> FusedSigma {
+        each!(&mut self.0, f => f.sigma())
+    }
+
+    /// The normalized estimation error squared of the position, velocity and misalignment blocks for
+    /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
+    /// each when the covariance is honest).
+    pub fn nees(&mut self, error: &NavError) -> [f64; 3] {
+        each!(&mut self.0, f => f.nees(error))
+    }
+}
+
+/// Memory [bytes] one smoother epoch takes at most with `states` error states (15 or 21).
+pub fn epoch_bytes_for(states: usize) -> usize {
+    if states == SCALES {
+        smoother::epoch_bytes::<SCALES>()
+    } else {
+        smoother::epoch_bytes::<BIASES>()
+    }
+}
+
+/// The 1σ of covariance `p` (any filter's, or its first nine states: position, velocity,
+/// misalignment) for the solution `nav`, in the units and axes of the error files.
+pub fn sigma_of<const N: usize>(p: &Mat<N>, nav: &NavState) -> FusedSigma {
     let d = |i: usize| p[(i, i)].max(0.0).sqrt();
     // Euler-angle errors from the misalignment: e ≈ −J·φ with J the Jacobian of the Euler angles of
     // exp([φ×])·C^n_b(nav), by central differences (the Euler convention is then the library's own).
@@ -609,7 +795,7 @@ pub fn sigma_of(p: &Mat, nav: &NavState) -> FusedSigma {
 
 /// The NEES of the position, velocity and misalignment blocks of covariance `p` for the true error
 /// `error`: eᵀ·P⁻¹·e per block.
-pub fn nees_of(p: &Mat, error: &NavError) -> [f64; 3] {
+pub fn nees_of<const N: usize>(p: &Mat<N>, error: &NavError) -> [f64; 3] {
     let block = |i: usize, e: [f64; 3]| {
         let b = p.fixed_view::<3, 3>(i, i).into_owned();
         let e = Vector3::from(e);
@@ -624,7 +810,7 @@ pub fn nees_of(p: &Mat, error: &NavError) -> [f64; 3] {
 }
 
 /// Removes the estimated errors `dx` from a navigation state (navigation = truth + δx).
-fn correct(s: &mut NavState, dx: &Vector) {
+fn correct<const N: usize>(s: &mut NavState, dx: &Vector<N>) {
     let p = s
         .position()
         .offset_enu([-dx[POS], -dx[POS + 1], -dx[POS + 2]]);

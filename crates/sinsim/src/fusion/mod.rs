@@ -6,6 +6,9 @@ pub mod model;
 mod settings;
 mod smoother;
 
-pub use filter::{nees_of, sigma_of, FusedSigma, Fusion, FusionStats, GATE_LOCKOUT};
+pub use filter::{
+    epoch_bytes_for, nees_of, sigma_of, FusedSigma, Fusion, FusionStats, SensorEstimates,
+    GATE_LOCKOUT,
+};
 pub use settings::{FusionSettings, NoiseKey, NoiseOverrides, SensorModel, NOISE_KEYS};
-pub use smoother::{SmoothedRow, EPOCH_BYTES};
+pub use smoother::SmoothedRow;

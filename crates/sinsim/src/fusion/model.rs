@@ -1,27 +1,34 @@
-//! The error-state model of the loosely coupled filter: the 15 states, their continuous dynamics F and
-//! process noise Q over a covariance step, and the GNSS measurement matrices.
+//! The error-state model of the loosely coupled filter: the 15 or 21 states, their continuous dynamics F
+//! and process noise Q over a covariance step, and the GNSS measurement matrices.
 //!
 //! States (navigation minus truth, ENU): δr [m], δv [m/s], φ [rad] with C^n_b(nav) = (I − [φ×])·C^n_b(true)
 //! (the misalignment of [`crate::records::NavError`]), and the residual gyro and accelerometer biases δb_g
-//! [rad/s], δb_a [m/s²] (sensor output minus truth after the filter's compensation). The dynamics are the
+//! [rad/s], δb_a [m/s²] (sensor output minus truth after the filter's compensation), and with 21 states
+//! the residual scale-factor errors δs_g, δs_a [-] (diagonal: the sensed rate is (1 + s)·ω + b per axis,
+//! and the filter divides by its 1 + ŝ). The dynamics are the
 //! usual φ-angle model in the local-level frame (Savage, *Strapdown Analytics*, ch. 12; in ENU as in Yan
 //! Gongmin's PSINS):
 //!
 //! - δṙ = δv (the couplings through the radii, ~v/R ≈ 3e-6 /s, are left out);
 //! - δv̇ = fⁿ × φ + C^n_b·δb_a − (2ω_ie + ω_en) × δv + v × (2δω_ie + δω_en) + δg, δg_U = (2g/R)·δr_U;
 //! - φ̇ = −ω_in × φ + δω_in − C^n_b·δb_g, δω_in from δr_N (latitude) and δv;
-//! - ḃ = w: random walks (see [`super::FusionSettings::sensor_model`]).
+//! - ḃ = w: random walks (see [`super::FusionSettings::sensor_model`]);
+//! - scale factors (21 states): φ̇ ∋ −C^n_b·diag(ω^b_ib)·δs_g, δv̇ ∋ C^n_b·diag(f^b)·δs_a, ṡ = 0 (random
+//!   constants, as the simulated turn-on scale error is; Groves, *Principles of GNSS, Inertial, and
+//!   Multisensor Integrated Navigation Systems*, §14.2.7).
 
 use super::settings::SensorModel;
 use crate::earth::Local;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-/// Number of error states.
-pub const N: usize = 15;
-/// The state covariance and transition matrices.
-pub type Mat = SMatrix<f64, N, N>;
+/// Error states without scale factors.
+pub const BIASES: usize = 15;
+/// Error states with the scale factors.
+pub const SCALES: usize = 21;
+/// The state covariance and transition matrices of an `N`-state filter.
+pub type Mat<const N: usize> = SMatrix<f64, N, N>;
 /// An error-state vector.
-pub type Vector = SVector<f64, N>;
+pub type Vector<const N: usize> = SVector<f64, N>;
 
 /// First index of each block.
 pub const POS: usize = 0;
@@ -33,6 +40,10 @@ pub const ATT: usize = 6;
 pub const BG: usize = 9;
 /// Accelerometer bias block.
 pub const BA: usize = 12;
+/// Gyro scale-factor block (21 states).
+pub const SG: usize = 15;
+/// Accelerometer scale-factor block (21 states).
+pub const SA: usize = 18;
 
 /// The skew-symmetric matrix [a×] with [a×]·b = a × b.
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
@@ -52,14 +63,18 @@ pub struct StepMeans {
     pub f_n: Vector3<f64>,
     /// Mean C^n_b.
     pub cnb: Matrix3<f64>,
+    /// Mean C^n_b·diag(ω^b_ib): what a gyro scale error does to the misalignment rate.
+    pub c_omega: Matrix3<f64>,
+    /// Mean C^n_b·diag(f^b): what an accelerometer scale error does to the velocity rate.
+    pub c_force: Matrix3<f64>,
 }
 
-fn set(m: &mut Mat, r: usize, c: usize, b: &Matrix3<f64>) {
+fn set<const N: usize>(m: &mut Mat<N>, r: usize, c: usize, b: &Matrix3<f64>) {
     m.fixed_view_mut::<3, 3>(r, c).copy_from(b);
 }
 
 /// The continuous dynamics matrix F at `s`.
-pub fn dynamics(s: &StepMeans) -> Mat {
+pub fn dynamics<const N: usize>(s: &StepMeans) -> Mat<N> {
     let l = Local::new(s.lat, s.height);
     let (rm, rn) = (l.rm + s.height, l.rn + s.height);
     let tan = l.sin_lat / l.cos_lat;
@@ -94,12 +109,16 @@ pub fn dynamics(s: &StepMeans) -> Mat {
     set(&mut f, ATT, VEL, &den_dv);
     set(&mut f, ATT, POS, &(die_dr + den_dr));
     set(&mut f, ATT, BG, &(-s.cnb));
+    if N > SG {
+        set(&mut f, ATT, SG, &(-s.c_omega));
+        set(&mut f, VEL, SA, &s.c_force);
+    }
     f
 }
 
 /// The continuous process noise spectral density at `s`: the white noise of the sensors rotated into n,
-/// and the bias walks.
-pub fn noise_density(s: &StepMeans, m: &SensorModel) -> Mat {
+/// and the bias walks (the scale factors are random constants: no noise).
+pub fn noise_density<const N: usize>(s: &StepMeans, m: &SensorModel) -> Mat<N> {
     let mut q = Mat::zeros();
     let rot = |w: &[f64; 3]| {
         let d = Matrix3::from_diagonal(&Vector3::from(*w).component_mul(&Vector3::from(*w)));
@@ -117,16 +136,16 @@ pub fn noise_density(s: &StepMeans, m: &SensorModel) -> Mat {
 /// Φ = I + FΔ + (FΔ)²/2 and Q_d = (Q + Φ·Q·Φᵀ)·Δ/2 over a step of `dt`: second order in FΔ, whose
 /// largest terms over the default 0.1 s step are ~1e-4 (ω_ie) and ~1e-3·g (the specific force) — the
 /// neglected third-order terms are far below the noise.
-pub fn discretize(f: &Mat, q: &Mat, dt: f64) -> (Mat, Mat) {
+pub fn discretize<const N: usize>(f: &Mat<N>, q: &Mat<N>, dt: f64) -> (Mat<N>, Mat<N>) {
     let fd = f * dt;
-    let phi = Mat::identity() + fd + fd * fd * 0.5;
+    let phi = Mat::<N>::identity() + fd + fd * fd * 0.5;
     let qd = (q + phi * q * phi.transpose()) * (0.5 * dt);
     (phi, qd)
 }
 
 /// The rows of H for a GNSS position fix `delay` seconds old, with the lever arm `l_n` = C^n_b·l [m]
 /// resolved in n: δr_a = δr − delay·δv + (C^n_b l) × φ.
-pub fn position_rows(l_n: &Vector3<f64>, delay: f64) -> SMatrix<f64, 3, N> {
+pub fn position_rows<const N: usize>(l_n: &Vector3<f64>, delay: f64) -> SMatrix<f64, 3, N> {
     let mut h = SMatrix::<f64, 3, N>::zeros();
     h.fixed_view_mut::<3, 3>(0, POS)
         .copy_from(&Matrix3::identity());
@@ -136,10 +155,12 @@ pub fn position_rows(l_n: &Vector3<f64>, delay: f64) -> SMatrix<f64, 3, N> {
     h
 }
 
-/// The rows of H for a GNSS velocity fix: δv_a = δv + (C^n_b(ω^b_eb × l)) × φ − C^n_b·[l×]·δb_g.
-pub fn velocity_rows(
+/// The rows of H for a GNSS velocity fix: δv_a = δv + (C^n_b(ω^b_eb × l)) × φ − C^n_b·[l×]·δω^b, where
+/// the rate error δω^b = δb_g (+ diag(ω^b_ib)·δs_g with 21 states).
+pub fn velocity_rows<const N: usize>(
     cnb: &Matrix3<f64>,
     omega_eb: &Vector3<f64>,
+    omega_ib: &Vector3<f64>,
     lever: &Vector3<f64>,
 ) -> SMatrix<f64, 3, N> {
     let mut h = SMatrix::<f64, 3, N>::zeros();
@@ -147,8 +168,12 @@ pub fn velocity_rows(
         .copy_from(&Matrix3::identity());
     h.fixed_view_mut::<3, 3>(0, ATT)
         .copy_from(&skew(&(cnb * omega_eb.cross(lever))));
-    h.fixed_view_mut::<3, 3>(0, BG)
-        .copy_from(&(-cnb * skew(lever)));
+    let rate = -cnb * skew(lever);
+    h.fixed_view_mut::<3, 3>(0, BG).copy_from(&rate);
+    if N > SG {
+        h.fixed_view_mut::<3, 3>(0, SG)
+            .copy_from(&(rate * Matrix3::from_diagonal(omega_ib)));
+    }
     h
 }
 
@@ -167,8 +192,10 @@ mod tests {
             vel: Vector3::zeros(),
             f_n: Vector3::new(0.0, 0.0, g),
             cnb: Matrix3::identity(),
+            c_omega: Matrix3::zeros(),
+            c_force: Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, g)),
         };
-        let f = dynamics(&s);
+        let f = dynamics::<BIASES>(&s);
         assert!((f[(VEL, ATT + 1)] + g).abs() < 1e-12);
         assert!((f[(VEL + 1, ATT)] - g).abs() < 1e-12);
         let l = Local::new(0.5, 0.0);
@@ -179,13 +206,20 @@ mod tests {
         let w = crate::earth::OMEGA_IE;
         assert!((f[(ATT, ATT + 1)] - w * 0.5f64.sin()).abs() < 1e-18);
         assert!((f[(ATT, ATT + 2)] + w * 0.5f64.cos()).abs() < 1e-18);
+        // With scale factors: a level accelerometer triad's z scale error is a vertical bias of s·g, and
+        // a gyro scale error does nothing without a rate.
+        let f21 = dynamics::<SCALES>(&s);
+        assert!((f21[(VEL + 2, SA + 2)] - g).abs() < 1e-12);
+        assert_eq!(f21[(VEL, SA)], 0.0);
+        assert_eq!(f21.fixed_view::<3, 3>(ATT, SG).norm(), 0.0);
+        assert_eq!(f21.fixed_view::<15, 15>(0, 0), f);
     }
 
     #[test]
     fn lever_arm_rows() {
         // An antenna 1 m East of the IMU: a misalignment about Up (φ_U) moves it by (l × φ) = [1,0,0] ×
         // [0,0,φ_U] = [0, −φ_U, 0].
-        let h = position_rows(&Vector3::new(1.0, 0.0, 0.0), 0.0);
+        let h = position_rows::<BIASES>(&Vector3::new(1.0, 0.0, 0.0), 0.0);
         assert_eq!(h[(1, ATT + 2)], -1.0);
         assert_eq!(h[(0, POS)], 1.0);
     }

@@ -1,13 +1,14 @@
 //! The `[fusion]` and `[fusion.noise]` settings: the filter's states, initial uncertainty, process
 //! noise overrides, covariance step and innovation gate.
 
-use crate::imu::units::{ARCSEC, DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
+use crate::imu::units::{ARCSEC, DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR, PPM};
 use crate::imu::ImuErrorModel;
 
 /// What `[fusion]` sets (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FusionSettings {
-    /// Error states: 15 (position, velocity, attitude, gyro and accelerometer biases).
+    /// Error states: 15 (position, velocity, attitude, gyro and accelerometer biases) or 21 (and the
+    /// gyro and accelerometer scale factors).
     pub states: usize,
     /// Initial 1σ of the position error, per axis [m].
     pub initial_sigma_position_m: f64,
@@ -59,6 +60,10 @@ pub struct NoiseOverrides {
     pub gyro_initial_bias: Option<f64>,
     /// Initial 1σ of the accelerometer bias [m/s²].
     pub accel_initial_bias: Option<f64>,
+    /// Initial 1σ of the gyro scale-factor error [-] (21 states).
+    pub gyro_scale: Option<f64>,
+    /// Initial 1σ of the accelerometer scale-factor error [-] (21 states).
+    pub accel_scale: Option<f64>,
 }
 
 /// A `[fusion.noise]` key: name, unit factor to SI, and the field it sets.
@@ -74,7 +79,7 @@ pub struct NoiseKey {
 }
 
 /// Every `[fusion.noise]` key.
-pub const NOISE_KEYS: [NoiseKey; 8] = [
+pub const NOISE_KEYS: [NoiseKey; 10] = [
     NoiseKey {
         key: "arw_dpsh",
         unit: DEG_PER_SQRT_HOUR,
@@ -123,6 +128,18 @@ pub const NOISE_KEYS: [NoiseKey; 8] = [
         zero_ok: true,
         field: |n| &mut n.accel_initial_bias,
     },
+    NoiseKey {
+        key: "gyro_scale_ppm",
+        unit: PPM,
+        zero_ok: true,
+        field: |n| &mut n.gyro_scale,
+    },
+    NoiseKey {
+        key: "accel_scale_ppm",
+        unit: PPM,
+        zero_ok: true,
+        field: |n| &mut n.accel_scale,
+    },
 ];
 
 impl Default for FusionSettings {
@@ -165,6 +182,10 @@ pub struct SensorModel {
     pub gyro_bias0: [f64; 3],
     /// Initial accelerometer bias σ [m/s²].
     pub accel_bias0: [f64; 3],
+    /// Initial gyro scale-factor σ [-].
+    pub gyro_scale0: [f64; 3],
+    /// Initial accelerometer scale-factor σ [-].
+    pub accel_scale0: [f64; 3],
 }
 
 impl FusionSettings {
@@ -174,7 +195,8 @@ impl FusionSettings {
     /// change, 2σ²/τ (plus the random walk's): the filter holds its bias estimate between updates, so the
     /// error of a bias made of a constant and a Gauss–Markov part grows like the Gauss–Markov part's
     /// change, whose variance is 2σ²·t/τ for t ≪ τ. The initial bias σ is the root sum square of the
-    /// constant bias, the turn-on σ and the instability σ.
+    /// constant bias, the turn-on σ and the instability σ; of the scale factors, that of the fixed and the
+    /// turn-on scale error.
     pub fn sensor_model(&self, imu: &ImuErrorModel) -> SensorModel {
         let n = &self.noise;
         let axes = |f: &dyn Fn(usize) -> f64| -> [f64; 3] { std::array::from_fn(f) };
@@ -194,6 +216,9 @@ impl FusionSettings {
                 })
             })
         };
+        let scale0 = |over: Option<f64>, t: &crate::imu::model::TriadErrors| {
+            axes(&|i| over.unwrap_or_else(|| t.scale[i].hypot(t.turn_on_scale_sigma[i])))
+        };
         SensorModel {
             gyro_white: axes(&|i| n.gyro_white.unwrap_or(g.white[i])),
             accel_white: axes(&|i| n.accel_white.unwrap_or(a.white[i])),
@@ -201,6 +226,8 @@ impl FusionSettings {
             accel_bias_walk: walk(n.accel_bias_instability, n.accel_correlation_s, a),
             gyro_bias0: bias0(n.gyro_initial_bias, n.gyro_bias_instability, g),
             accel_bias0: bias0(n.accel_initial_bias, n.accel_bias_instability, a),
+            gyro_scale0: scale0(n.gyro_scale, g),
+            accel_scale0: scale0(n.accel_scale, a),
         }
     }
 }

@@ -3,13 +3,12 @@
 //! simulated run: `fused.csv`, `fused_errors.csv` (with a reference), `smoothed*.csv`, `summary.json`.
 
 use super::files::{StagedDir, TableWriter};
-use super::fusion::{draw, Curves};
+use super::fusion::{draw, final_sensors, Curves};
 use super::rows::{
-    fused_error_row, fused_row, joined, BIAS_COLUMNS, ERROR_COLUMNS, SIGMA_COLUMNS, TRUTH_COLUMNS,
+    fused_columns, fused_error_row, fused_row, joined, ERROR_COLUMNS, SIGMA_COLUMNS,
 };
 use super::{Context, ReportError, Result};
 use crate::fusion::{sigma_of, FusedSigma, Fusion, FusionStats};
-use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
 use crate::io::ReadError;
 use crate::names::Named;
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, TruthState};
@@ -119,7 +118,7 @@ pub fn write_fuse(
         &mut dir,
         OutputFile::Fused.name(),
         format,
-        &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
+        &fused_columns(filter.scale_factors().is_some()),
     )?;
     let error_columns = joined(&ERROR_COLUMNS, &SIGMA_COLUMNS);
     let mut errors_w = has_truth
@@ -144,8 +143,7 @@ pub fn write_fuse(
                curves: &mut Option<(Curves, u64, u64)>,
                stored: &mut u64|
      -> Result<()> {
-        let (g, a) = filter.biases();
-        fused_w.row(&fused_row(&nav.as_truth(), &g, &a))?;
+        fused_w.row(&fused_row(&nav.as_truth(), &filter.estimates()))?;
         if let (Some(tr), Some(w)) = (truth_row, errors_w.as_mut()) {
             let e = NavError::new(nav, &tr);
             let s: FusedSigma = filter.sigma();
@@ -230,8 +228,8 @@ pub fn write_fuse(
         files.push(format!("fused_errors.{}", format.name()));
     }
     let stats = filter.stats();
-    let (eg, ea) = filter.biases();
-    let p = *filter.covariance();
+    let estimates = filter.estimates();
+    let p = filter.covariance();
     let smoothed = filter.smooth();
     let mut smoothed_tally = FusionTally::new(&[]);
     if settings.smoother {
@@ -239,7 +237,7 @@ pub fn write_fuse(
             &mut dir,
             OutputFile::Smoothed.name(),
             format,
-            &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
+            &fused_columns(estimates.scale_factors.is_some()),
         )?;
         let mut sew = has_truth
             .then(|| {
@@ -252,7 +250,7 @@ pub fn write_fuse(
             })
             .transpose()?;
         for r in &smoothed {
-            sw.row(&fused_row(&r.nav.as_truth(), &r.gyro_bias, &r.accel_bias))?;
+            sw.row(&fused_row(&r.nav.as_truth(), &r.sensors))?;
             if let Some(w) = sew.as_mut() {
                 let e = NavError::new(&r.nav, &r.truth);
                 w.row(&fused_error_row(&e, &sigma_of(&r.p, &r.nav)))?;
@@ -290,7 +288,7 @@ pub fn write_fuse(
         })
     };
     files.push("summary.json".into());
-    let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
+    let (biases, scales) = final_sensors(&estimates, &p, None);
     let summary = json!({
         "imu": inputs.imu_file.0,
         "format": inputs.imu_file.1,
@@ -309,12 +307,8 @@ pub fn write_fuse(
         "smoother": settings.smoother,
         "rms_filter": rms_json(rms.map(|r| r.0)),
         "rms_smoother": rms_json(rms.and_then(|r| r.1)),
-        "final_biases": {
-            "gyro_estimate_dph": eg.map(|x| x / DEG_PER_HOUR),
-            "gyro_sigma_dph": [sd(9) / DEG_PER_HOUR, sd(10) / DEG_PER_HOUR, sd(11) / DEG_PER_HOUR],
-            "accel_estimate_ug": ea.map(|x| x / MICRO_G),
-            "accel_sigma_ug": [sd(12) / MICRO_G, sd(13) / MICRO_G, sd(14) / MICRO_G],
-        },
+        "final_biases": biases,
+        "final_scale_factors": scales,
         "files": files,
     });
     let mut f = dir.file("summary.json")?;

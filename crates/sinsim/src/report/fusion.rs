@@ -4,16 +4,17 @@
 use super::files::{StagedDir, TableWriter};
 use super::plot::{figure, Panel};
 use super::rows::{
-    fused_error_row, fused_row, gnss_columns, gnss_row, joined, BIAS_COLUMNS, ERROR_COLUMNS,
-    SIGMA_COLUMNS, TRUTH_COLUMNS,
+    fused_columns, fused_error_row, fused_row, gnss_columns, gnss_row, joined, ERROR_COLUMNS,
+    SIGMA_COLUMNS,
 };
 use super::Result;
-use crate::fusion::{model, sigma_of, FusedSigma, FusionStats};
-use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
+use crate::fusion::{model, sigma_of, FusedSigma, FusionStats, SensorEstimates};
+use crate::imu::units::{DEG_PER_HOUR, MICRO_G, PPM};
 use crate::names::Named;
 use crate::records::{NavError, NavState, TruthState};
 use crate::scenario::{OutputFile, Scenario};
 use crate::sim::{FusionTally, OutageDrift, Rms, Run, Step};
+use nalgebra::DMatrix;
 use serde_json::{json, Value};
 
 /// What a run's filter and smoother did, for callers that print it.
@@ -113,12 +114,8 @@ impl FusionOutput {
             .as_ref()
             .is_some_and(|g| g.velocity_sigma_mps.is_some());
         let gnss = open(dir, s, OutputFile::Gnss, &gnss_columns(velocity))?.map(|w| (w, velocity));
-        let fused = open(
-            dir,
-            s,
-            OutputFile::Fused,
-            &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
-        )?;
+        let scales = s.fusion.as_ref().is_some_and(|f| f.states == model::SCALES);
+        let fused = open(dir, s, OutputFile::Fused, &fused_columns(scales))?;
         let fused_errors = open(
             dir,
             s,
@@ -140,13 +137,11 @@ impl FusionOutput {
         if has_fusion {
             let truth = run.initial_truth();
             let nav = run.fusion_state().expect("has fusion");
-            out.row(
-                run,
-                &nav,
-                &truth,
-                &NavError::new(&nav, &truth),
-                ([0.0; 3], [0.0; 3]),
-            )?;
+            let start = SensorEstimates {
+                scale_factors: scales.then_some(([0.0; 3], [0.0; 3])),
+                ..SensorEstimates::default()
+            };
+            out.row(run, &nav, &truth, &NavError::new(&nav, &truth), &start)?;
         }
         Ok(out)
     }
@@ -159,11 +154,11 @@ impl FusionOutput {
         nav: &NavState,
         truth: &TruthState,
         error: &NavError,
-        biases: ([f64; 3], [f64; 3]),
+        sensors: &SensorEstimates,
     ) -> Result<()> {
         let solution = nav.as_truth();
         if let Some(w) = self.fused.as_mut() {
-            w.row(&fused_row(&solution, &biases.0, &biases.1))?;
+            w.row(&fused_row(&solution, sensors))?;
         }
         let need_sigma = self.fused_errors.is_some() || self.curves.is_some();
         if need_sigma {
@@ -200,7 +195,7 @@ impl FusionOutput {
             tally.record(&e, sigma);
         }
         if stored {
-            self.row(run, &f.nav, &f.truth, &e, (f.gyro_bias, f.accel_bias))?;
+            self.row(run, &f.nav, &f.truth, &e, &f.sensors)?;
         }
         Ok(())
     }
@@ -234,12 +229,8 @@ impl FusionOutput {
         let smoothed = run.fusion_smooth();
         let mut smoothed_tally = FusionTally::new(outages);
         let mut smoothed_curves = (figures && !smoothed.is_empty()).then(Curves::default);
-        let mut sw = open(
-            dir,
-            s,
-            OutputFile::Smoothed,
-            &joined(&TRUTH_COLUMNS, &BIAS_COLUMNS),
-        )?;
+        let scales = s.fusion.as_ref().is_some_and(|f| f.states == model::SCALES);
+        let mut sw = open(dir, s, OutputFile::Smoothed, &fused_columns(scales))?;
         let mut sew = open(
             dir,
             s,
@@ -251,7 +242,7 @@ impl FusionOutput {
             let e = NavError::new(&r.nav, &r.truth);
             let sigma = sigma_of(&r.p, &r.nav);
             if let Some(w) = sw.as_mut() {
-                w.row(&fused_row(&r.nav.as_truth(), &r.gyro_bias, &r.accel_bias))?;
+                w.row(&fused_row(&r.nav.as_truth(), &r.sensors))?;
             }
             if let Some(w) = sew.as_mut() {
                 w.row(&fused_error_row(&e, &sigma))?;
@@ -334,12 +325,13 @@ fn summary_json(
     let f = s.fusion.as_ref().expect("fusion");
     let g = s.gnss.as_ref().expect("fusion has gnss");
     let stats = run.fusion_stats().expect("has fusion");
-    let (eg, ea) = run.fusion_biases().expect("has fusion");
-    let (tg, ta) = run.true_biases();
+    let estimates = run.fusion_estimates().expect("has fusion");
     let p = run.fusion_covariance().expect("has fusion");
-    let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
-    let gyro_sigma: [f64; 3] = std::array::from_fn(|i| sd(model::BG + i) / DEG_PER_HOUR);
-    let accel_sigma: [f64; 3] = std::array::from_fn(|i| sd(model::BA + i) / MICRO_G);
+    let (biases, scales) = final_sensors(
+        &estimates,
+        &p,
+        Some((run.true_biases(), run.true_scale_factors())),
+    );
     json!({
         "states": f.states,
         "smoother": f.smoother,
@@ -360,15 +352,66 @@ fn summary_json(
         "nis_mean_per_dof": (stats.nis_dof > 0).then(|| stats.nis_sum / stats.nis_dof as f64),
         "filter": tally_json(filter),
         "smoother_errors": smoother.map(tally_json),
-        "final_biases": {
-            "gyro_estimate_dph": eg.map(|x| x / DEG_PER_HOUR),
-            "gyro_true_dph": tg.map(|x| x / DEG_PER_HOUR),
-            "gyro_sigma_dph": gyro_sigma,
-            "accel_estimate_ug": ea.map(|x| x / MICRO_G),
-            "accel_true_ug": ta.map(|x| x / MICRO_G),
-            "accel_sigma_ug": accel_sigma,
-        },
+        "final_biases": biases,
+        "final_scale_factors": scales,
     })
+}
+
+/// The biases and scale factors (gyro, accelerometer) the simulation realized.
+type TrueSensors = (([f64; 3], [f64; 3]), ([f64; 3], [f64; 3]));
+
+/// The `final_biases` and `final_scale_factors` objects of a summary: the filter's estimates at the
+/// end, its σ (from the covariance `p`), and where known (`truth`) what the simulation realized then;
+/// the scale factors are null without scale-factor states.
+pub(super) fn final_sensors(
+    e: &SensorEstimates,
+    p: &DMatrix<f64>,
+    truth: Option<TrueSensors>,
+) -> (Value, Value) {
+    let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
+    let triad =
+        |name: &str, unit: &str, per: f64, est: [f64; 3], at: usize, t: Option<[f64; 3]>| {
+            let mut m = serde_json::Map::new();
+            m.insert(
+                format!("{name}_estimate_{unit}"),
+                json!(est.map(|x| x / per)),
+            );
+            if let Some(t) = t {
+                m.insert(format!("{name}_true_{unit}"), json!(t.map(|x| x / per)));
+            }
+            let sigma: [f64; 3] = std::array::from_fn(|i| sd(at + i) / per);
+            m.insert(format!("{name}_sigma_{unit}"), json!(sigma));
+            m
+        };
+    let mut biases = triad(
+        "gyro",
+        "dph",
+        DEG_PER_HOUR,
+        e.gyro_bias,
+        model::BG,
+        truth.map(|t| t.0 .0),
+    );
+    biases.extend(triad(
+        "accel",
+        "ug",
+        MICRO_G,
+        e.accel_bias,
+        model::BA,
+        truth.map(|t| t.0 .1),
+    ));
+    let scales = e.scale_factors.map(|(g, a)| {
+        let mut m = triad("gyro", "ppm", PPM, g, model::SG, truth.map(|t| t.1 .0));
+        m.extend(triad(
+            "accel",
+            "ppm",
+            PPM,
+            a,
+            model::SA,
+            truth.map(|t| t.1 .1),
+        ));
+        Value::Object(m)
+    });
+    (Value::Object(biases), scales.unwrap_or(Value::Null))
 }
 
 /// `fusion.png`/`.svg`: the filter's (and the smoother's) errors with their 3σ, outages shaded.

@@ -1,8 +1,8 @@
 //! The rows of the series files: the columns and units every writer and reader of sinsim's files share.
 
 use crate::attitude::wrap_pi;
-use crate::fusion::FusedSigma;
-use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
+use crate::fusion::{FusedSigma, SensorEstimates};
+use crate::imu::units::{DEG_PER_HOUR, MICRO_G, PPM};
 use crate::records::{GnssFix, ImuIncrement, NavError, TruthState};
 
 /// Columns of `truth.csv` and `nav.csv` (the layout the reference reader accepts).
@@ -91,11 +91,30 @@ pub fn joined(a: &[&'static str], b: &[&'static str]) -> Vec<&'static str> {
     a.iter().chain(b).copied().collect()
 }
 
-/// One row of `fused.csv`: the solution in nav.csv's columns, then the bias estimates.
-pub fn fused_row(s: &TruthState, gyro_bias: &[f64; 3], accel_bias: &[f64; 3]) -> Vec<f64> {
+/// The scale-factor columns of `fused.csv` and `smoothed.csv` with the 21-state filter [ppm].
+pub const SCALE_COLUMNS: [&str; 6] = [
+    "sg_x_ppm", "sg_y_ppm", "sg_z_ppm", "sa_x_ppm", "sa_y_ppm", "sa_z_ppm",
+];
+
+/// The columns of `fused.csv` and `smoothed.csv`: nav.csv's, the biases, and with `scales` the scale
+/// factors.
+pub fn fused_columns(scales: bool) -> Vec<&'static str> {
+    let mut c = joined(&TRUTH_COLUMNS, &BIAS_COLUMNS);
+    if scales {
+        c.extend(SCALE_COLUMNS);
+    }
+    c
+}
+
+/// One row of `fused.csv`: the solution in nav.csv's columns, then the sensor estimates.
+pub fn fused_row(s: &TruthState, e: &SensorEstimates) -> Vec<f64> {
     let mut r = truth_row(s).to_vec();
-    r.extend(gyro_bias.map(|b| b / DEG_PER_HOUR));
-    r.extend(accel_bias.map(|b| b / MICRO_G));
+    r.extend(e.gyro_bias.map(|b| b / DEG_PER_HOUR));
+    r.extend(e.accel_bias.map(|b| b / MICRO_G));
+    if let Some((g, a)) = e.scale_factors {
+        r.extend(g.map(|x| x / PPM));
+        r.extend(a.map(|x| x / PPM));
+    }
     r
 }
 

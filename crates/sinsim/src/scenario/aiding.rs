@@ -93,12 +93,13 @@ pub(super) fn gnss(r: &RawGnss, imu_rate_hz: f64) -> Result<GnssSettings, String
 pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
     let mut s = FusionSettings::default();
     if let Some(n) = r.states {
-        if n != 15 {
+        if n != 15 && n != 21 {
             return Err(format!(
                 "`states` = {n} is not available; allowed: 15 (position, velocity, attitude, gyro and \
-                 accelerometer biases)"
+                 accelerometer biases) or 21 (and the gyro and accelerometer scale factors)"
             ));
         }
+        s.states = n as usize;
     }
     let positive = |key: &str, v: Option<f64>, default: f64, max: f64, unit: &str| {
         let x = v.unwrap_or(default);

@@ -4,7 +4,7 @@
 use super::Aided;
 use crate::earth::Local;
 use crate::frames::{BodyVec, NavVec};
-use crate::fusion::Fusion;
+use crate::fusion::{Fusion, SensorEstimates};
 use crate::gnss::{antenna, Receiver};
 use crate::motion::MotionPlan;
 use crate::records::{GnssFix, ImuIncrement, NavState, Sample, TruthState};
@@ -16,10 +16,8 @@ pub struct FusedUpdate {
     pub nav: NavState,
     /// The truth at the same time.
     pub truth: TruthState,
-    /// The filter's gyro bias estimate [rad/s] (body axes).
-    pub gyro_bias: [f64; 3],
-    /// The filter's accelerometer bias estimate [m/s²].
-    pub accel_bias: [f64; 3],
+    /// The filter's sensor-error estimates then.
+    pub sensors: SensorEstimates,
 }
 
 /// The truth at `t` within the sample interval that ends at `end` (t ≤ end.t), and the body's rate
@@ -79,14 +77,10 @@ impl Aiding {
         let fix = self.fix(plan, &sample.truth);
         let fused = self.fusion.as_mut().and_then(|f| {
             f.set_truth_speed(sample.truth.vel.norm());
-            f.push(measured).map(|nav| {
-                let (gyro_bias, accel_bias) = f.biases();
-                FusedUpdate {
-                    nav,
-                    truth: sample.truth,
-                    gyro_bias,
-                    accel_bias,
-                }
+            f.push(measured).map(|nav| FusedUpdate {
+                nav,
+                truth: sample.truth,
+                sensors: f.estimates(),
             })
         });
         (fix.is_some() || fused.is_some()).then(|| Box::new(Aided { fix, fused }))

@@ -31,7 +31,7 @@ pub use aiding::FusedUpdate;
 pub use fusion_tally::{FusionTally, OutageDrift, Rms, RmsSums};
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 
-use crate::fusion::{FusedSigma, Fusion, FusionStats, SmoothedRow, EPOCH_BYTES};
+use crate::fusion::{FusedSigma, Fusion, FusionStats, SensorEstimates, SmoothedRow};
 use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
 use crate::motion::MotionPlan;
@@ -464,8 +464,9 @@ impl Run {
     }
 
     /// The filter's covariance brought up to the last step.
-    pub fn fusion_covariance(&mut self) -> Option<crate::fusion::model::Mat> {
-        self.fusion_mut().map(|f| *f.covariance())
+    /// States × states, in the order of [`crate::fusion::model`]'s blocks.
+    pub fn fusion_covariance(&mut self) -> Option<nalgebra::DMatrix<f64>> {
+        self.fusion_mut().map(|f| f.covariance())
     }
 
     /// The filter's solution now (at t = 0 before any step: its start, with the drawn initial error).
@@ -478,6 +479,11 @@ impl Run {
         self.fusion_ref().map(|f| f.biases())
     }
 
+    /// The filter's sensor-error estimates now (biases, and scale factors with 21 states).
+    pub fn fusion_estimates(&self) -> Option<SensorEstimates> {
+        self.fusion_ref().map(|f| f.estimates())
+    }
+
     /// The smoother's memory for a run that stores every `update_every`-th update as a row: fails when it
     /// would exceed [`MAX_SMOOTHER_BYTES`], saying how to thin the rows.
     pub fn check_smoother_memory(&self, update_every: u64) -> Result<(), SimError> {
@@ -488,7 +494,8 @@ impl Run {
             self.plan.duration() * a.receiver.settings().rate_hz
         });
         let rows = self.update_count() as f64 / update_every.max(1) as f64;
-        let bytes = (fixes + rows + 1.0) * EPOCH_BYTES as f64;
+        let per_epoch = self.fusion_ref().map_or(0, |f| f.epoch_bytes());
+        let bytes = (fixes + rows + 1.0) * per_epoch as f64;
         if bytes > MAX_SMOOTHER_BYTES {
             return Err(SimError::TooMuchMemory {
                 origin: self.origin.clone(),
@@ -513,6 +520,12 @@ impl Run {
     /// rad/s, accelerometer m/s²), to compare with the filter's estimates.
     pub fn true_biases(&self) -> ([f64; 3], [f64; 3]) {
         self.injector.current_biases()
+    }
+
+    /// The scale-factor errors of this run (fixed plus turn-on; gyro, accelerometer) [-], to compare with
+    /// the filter's estimates.
+    pub fn true_scale_factors(&self) -> ([f64; 3], [f64; 3]) {
+        self.injector.scale_factors()
     }
 
     /// The turn-on biases drawn for this run (gyro rad/s, accelerometer m/s²).
