@@ -103,9 +103,19 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
         s.fusion = Some(f);
         s
     };
-    let fused = [aided(false), aided(true)];
+    // The largest filter: 21 states and a single-point receiver's correlated error, 24 in all.
+    let largest = {
+        let mut s = aided(false);
+        let rate_hz = s.gnss.as_ref().map_or(1.0, |g| g.rate_hz);
+        s.gnss = Some(GnssSettings::preset(GnssPreset::Spp, rate_hz));
+        if let Some(f) = s.fusion.as_mut() {
+            f.states = 21;
+        }
+        s
+    };
+    let fused = [aided(false), aided(true), largest];
     let gnss_rate = fused[0].gnss.as_ref().map_or(0.0, |g| g.rate_hz);
-    let mut fusion_rates: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    let mut fusion_rates: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut smoother_epochs = 0;
     for _ in 0..repeat {
         // The generator alone.
@@ -261,6 +271,7 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
     for (name, rates) in [
         format!("pipeline + 15-state filter, GNSS {gnss_rate} Hz"),
         format!("pipeline + filter + RTS smoother, {smoother_epochs} rows"),
+        format!("pipeline + 24-state filter, SPP, GNSS {gnss_rate} Hz"),
     ]
     .iter()
     .zip(fusion_rates)
@@ -272,7 +283,7 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             n as f64 / p
         );
     }
-    for states in [15, 21] {
+    for states in [15, 24] {
         let per_epoch = sinsim::fusion::epoch_bytes_for(states) as f64;
         say!(
             "  smoother memory, {states} states: at most {:.1} kB per epoch (a fix or a stored row): \

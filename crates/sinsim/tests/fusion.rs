@@ -36,6 +36,11 @@ fn tactical() -> ImuErrorModel {
 
 /// A car: 20 m/s north, turns, speed changes, 240 s.
 fn car(gnss: GnssSettings, fusion: FusionSettings) -> Scenario {
+    car_with(tactical(), gnss, fusion)
+}
+
+/// The car with the IMU `imu`.
+fn car_with(imu: ImuErrorModel, gnss: GnssSettings, fusion: FusionSettings) -> Scenario {
     let start = InitialState::at(34.0, 108.0, 400.0).with_speed(20.0);
     let segs = [
         SegmentMotion::Uniform { duration_s: 40.0 }.into(),
@@ -66,7 +71,7 @@ fn car(gnss: GnssSettings, fusion: FusionSettings) -> Scenario {
     ];
     Scenario::build("car", start, segs)
         .rate_hz(100.0)
-        .errors(tactical())
+        .errors(imu)
         .smoothing_s(0.5)
         .gnss(gnss)
         .fusion(fusion)
@@ -443,4 +448,136 @@ fn aids_apply_between_fast_fixes() {
     let (with, without) = (sigma_at_rest(true), sigma_at_rest(false));
     eprintln!("σ_vE at rest: {with:.2e} with aids, {without:.2e} without");
     assert!(with < 0.5 * without, "{with} vs {without}");
+}
+
+/// The tactical IMU with turn-on scale-factor errors of 1000 ppm on every axis (a new draw per run):
+/// what the 21-state filter models and the 15-state one does not.
+fn tactical_with_scale_errors() -> ImuErrorModel {
+    let mut m = tactical();
+    m.gyro.turn_on_scale_sigma = [1000e-6; 3];
+    m.accel.turn_on_scale_sigma = [1000e-6; 3];
+    m
+}
+
+/// RTK fixes with velocity, a lever arm, a 30 s outage: the car of the NEES test.
+fn scale_gnss() -> GnssSettings {
+    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, 1.0);
+    gnss.position_sigma_m = [0.05, 0.05, 0.1];
+    gnss.velocity_sigma_mps = Some([0.02, 0.02, 0.04]);
+    gnss.lever_arm_m = [0.3, 1.2, 1.5];
+    gnss.outages = vec![[100.0, 130.0]];
+    gnss
+}
+
+/// With scale-factor errors in the IMU, the 21-state filter's NEES stays inside the χ² band (its
+/// covariance is honest) and the 15-state filter's leaves it (the check has power: 1000 ppm of the z
+/// gyro is 5′ of heading after a 90° turn, several times the filter's heading σ).
+#[test]
+fn scale_factor_states_keep_the_nees_inside_the_band() {
+    let fusion = |states| FusionSettings {
+        states,
+        draw_initial_error: true,
+        ..FusionSettings::default()
+    };
+    let runs = 24;
+    let s21 = car_with(tactical_with_scale_errors(), scale_gnss(), fusion(21));
+    let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&s21, 300 + k)).collect();
+    assert_in_band("21 states", &series);
+    let s15 = car_with(tactical_with_scale_errors(), scale_gnss(), fusion(15));
+    let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&s15, 300 + k)).collect();
+    let (_, hi) = Consistency::band(runs, 3, 0.95);
+    let n = series[0].len();
+    let above = (0..n)
+        .filter(|&i| series.iter().map(|r| r[i][2]).sum::<f64>() / runs as f64 > hi)
+        .count();
+    eprintln!("15 states: attitude NEES above the band at {above}/{n} epochs");
+    assert!(
+        above as f64 > 0.5 * n as f64,
+        "15 states: the attitude NEES is above the band at only {above} of {n} epochs"
+    );
+}
+
+/// The scale-factor estimates converge to the realized scale errors within their σ: over the runs, the
+/// squared normalized errors ((ŝ − s)/σ)² of each of the six axes average inside the χ²(N)/N band
+/// (99 %). What the motion excites is learnt, and only that: the z gyro (360° of turns) and the z
+/// accelerometer (the banked turns lift f_z above g, which separates its scale from its bias) end
+/// below 55 % of the initial 1000 ppm; the forward accelerometer, which this constant-speed car never
+/// excites, keeps more than 99 % of it.
+#[test]
+fn scale_factor_estimates_converge_within_their_sigma() {
+    let fusion = FusionSettings {
+        states: 21,
+        ..FusionSettings::default()
+    };
+    let s = car_with(tactical_with_scale_errors(), scale_gnss(), fusion);
+    let runs = 24;
+    let mut sums = [0.0; 6];
+    let mut sigma = [0.0; 6];
+    for k in 0..runs {
+        let mut run = Simulation::new(&s).seed(500 + k).run().unwrap();
+        for step in run.by_ref() {
+            step.unwrap();
+        }
+        let (eg, ea) = run.fusion_estimates().unwrap().scale_factors.unwrap();
+        let (tg, ta) = run.true_scale_factors();
+        let p = run.fusion_covariance().unwrap();
+        assert_eq!(p.nrows(), 21);
+        for i in 0..3 {
+            sigma[i] = p[(15 + i, 15 + i)].sqrt();
+            sigma[3 + i] = p[(18 + i, 18 + i)].sqrt();
+            let g = (eg[i] - tg[i]) / sigma[i];
+            let a = (ea[i] - ta[i]) / sigma[3 + i];
+            sums[i] += g * g;
+            sums[3 + i] += a * a;
+        }
+    }
+    let chi = ChiSquared::new(runs as f64).unwrap();
+    let (lo, hi) = (
+        chi.inverse_cdf(0.005) / runs as f64,
+        chi.inverse_cdf(0.995) / runs as f64,
+    );
+    let names = [
+        "gyro x", "gyro y", "gyro z", "accel x", "accel y", "accel z",
+    ];
+    for (i, s) in sums.iter().enumerate() {
+        let m = s / runs as f64;
+        eprintln!(
+            "{}: σ {:.0} ppm, mean normalized squared error {m:.3} in [{lo:.3}, {hi:.3}]",
+            names[i],
+            sigma[i] * 1e6
+        );
+        assert!((lo..=hi).contains(&m), "{}: {m}", names[i]);
+    }
+    assert!(sigma[2] < 550e-6 && sigma[5] < 550e-6, "{sigma:?}");
+    assert!(sigma[4] > 990e-6, "{sigma:?}");
+}
+
+/// A single-point receiver's error is mostly correlated (1.5 m horizontal, 3 m vertical, τ = 300 s, over
+/// 0.5/1 m white): with the receiver-error states the NEES stays inside the χ² band; treating the fixes
+/// as white (`gnss_markov_states = false`) the filter trusts their average as if the errors averaged out,
+/// and the position NEES leaves the band at most epochs.
+#[test]
+fn correlated_receiver_error_states_keep_the_nees_inside_the_band() {
+    let fusion = |gnss_markov_states| FusionSettings {
+        draw_initial_error: true,
+        gnss_markov_states,
+        ..FusionSettings::default()
+    };
+    let runs = 24;
+    let spp = || GnssSettings::preset(GnssPreset::Spp, 1.0);
+    let with = car(spp(), fusion(true));
+    let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&with, 700 + k)).collect();
+    assert_in_band("SPP, receiver-error states", &series);
+    let without = car(spp(), fusion(false));
+    let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&without, 700 + k)).collect();
+    let (_, hi) = Consistency::band(runs, 3, 0.95);
+    let n = series[0].len();
+    let above = (0..n)
+        .filter(|&i| series.iter().map(|r| r[i][0]).sum::<f64>() / runs as f64 > hi)
+        .count();
+    eprintln!("SPP as white noise: position NEES above the band at {above}/{n} epochs");
+    assert!(
+        above as f64 > 0.8 * n as f64,
+        "white SPP: the position NEES is above the band at only {above} of {n} epochs"
+    );
 }

@@ -8,7 +8,8 @@
 //! them to zero. A fix measured at t arrives `latency` later: it is compared with the navigator's
 //! solution at t (kept in a short history) and related to the current errors by δr(t) = δr − Δ·δv.
 
-use super::model::{self, Mat, StepMeans, Vector, ATT, BA, BG, BIASES, POS, SA, SCALES, SG, VEL};
+use super::api::ReceiverModel;
+use super::model::{self, Layout, Mat, StepMeans, Vector, ATT, BA, BG, POS, SA, SG, VEL};
 use super::settings::{FusionSettings, SensorModel};
 use super::smoother::{self, Epoch, Packed, SmoothedRow};
 use crate::attitude::{rotation_vector_to_quaternion, wrap_pi, Euler};
@@ -18,7 +19,7 @@ use crate::imu::noise::NoiseStream;
 use crate::imu::ImuErrorModel;
 use crate::nav::{NavConfig, Strapdown};
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, TruthState};
-use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::VecDeque;
 
@@ -103,8 +104,8 @@ impl Aids {
 
 /// The filter with `N` error states (15 or 21); [`Fusion`] holds one of the two.
 #[derive(Debug, Clone)]
-struct Filter<const N: usize> {
-    nav: Strapdown,
+pub(super) struct Filter<const N: usize> {
+    pub(super) nav: Strapdown,
     sensors: SensorModel,
     step_s: f64,
     /// The gate's χ² threshold by measurement dimension (index = degrees of freedom, 1…6).
@@ -112,25 +113,28 @@ struct Filter<const N: usize> {
     /// The land-vehicle aids: ZUPT σ, NHC σ, odometer σ [m/s], when on.
     aids: Aids,
     /// The vehicle's true speed at the current sample (simulations only), for ZUPT and the odometer.
-    truth_speed: Option<f64>,
+    pub(super) truth_speed: Option<f64>,
     odometer_noise: NoiseStream,
     lever: Vector3<f64>,
     latency: f64,
-    gyro_bias: Vector3<f64>,
-    accel_bias: Vector3<f64>,
+    pub(super) layout: Layout,
+    /// The receiver's correlated position error as estimated [m, ENU] (zero without its states).
+    pub(super) gnss_error: Vector3<f64>,
+    pub(super) gyro_bias: Vector3<f64>,
+    pub(super) accel_bias: Vector3<f64>,
     /// Scale-factor estimates (zero without scale-factor states).
-    gyro_scale: Vector3<f64>,
-    accel_scale: Vector3<f64>,
+    pub(super) gyro_scale: Vector3<f64>,
+    pub(super) accel_scale: Vector3<f64>,
     p: Mat<N>,
     sums: StepSums,
     buffer: Vec<ImuIncrement>,
     history: VecDeque<NavState>,
-    pending: VecDeque<GnssFix>,
+    pub(super) pending: VecDeque<GnssFix>,
     omega_eb: Vector3<f64>,
     omega_ib: Vector3<f64>,
-    stats: FusionStats,
+    pub(super) stats: FusionStats,
     /// The last fix's (measurement time, NIS, dimension), until taken.
-    last_nis: Option<(f64, f64, usize)>,
+    pub(super) last_nis: Option<(f64, f64, usize)>,
     /// Fixes rejected in a row.
     rejected_in_row: u32,
     /// The smoother's epochs (when it is on) and the transition since the last one.
@@ -142,15 +146,16 @@ struct Filter<const N: usize> {
 }
 
 impl<const N: usize> Filter<N> {
-    fn new(
+    pub(super) fn new(
         initial: NavState,
         config: NavConfig,
         settings: &FusionSettings,
         imu: &ImuErrorModel,
-        lever: [f64; 3],
-        latency: f64,
+        receiver: &ReceiverModel,
+        layout: Layout,
         seed: u64,
     ) -> Self {
+        debug_assert_eq!(layout.states(), N);
         let sensors = settings.sensor_model(imu);
         let mut p0 = [0.0; N];
         for i in 0..3 {
@@ -159,9 +164,13 @@ impl<const N: usize> Filter<N> {
             p0[ATT + i] = settings.initial_sigma_attitude[i];
             p0[BG + i] = sensors.gyro_bias0[i];
             p0[BA + i] = sensors.accel_bias0[i];
-            if N > SG {
+            if layout.scales {
                 p0[SG + i] = sensors.gyro_scale0[i];
                 p0[SA + i] = sensors.accel_scale0[i];
+            }
+            if let (Some(g), Some((sigma, _))) = (layout.gnss_index(), layout.gnss_markov) {
+                // Stationary: the receiver's error has its full σ from the first fix.
+                p0[g + i] = sigma[i];
             }
         }
         let mut start = initial;
@@ -212,8 +221,10 @@ impl<const N: usize> Filter<N> {
             },
             truth_speed: None,
             odometer_noise: NoiseStream::numbered(seed, ODOMETER_STREAM),
-            lever: Vector3::from(lever),
-            latency,
+            lever: Vector3::from(receiver.lever_arm_m),
+            latency: receiver.latency_s,
+            layout,
+            gnss_error: Vector3::zeros(),
             gyro_bias: Vector3::zeros(),
             accel_bias: Vector3::zeros(),
             gyro_scale: Vector3::zeros(),
@@ -235,11 +246,12 @@ impl<const N: usize> Filter<N> {
         }
     }
 
-    fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
+    pub(super) fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
         let mut s = *measured;
+        let scales = self.layout.scales;
         let compensate = |x: &Vector3<f64>, bias: &Vector3<f64>, scale: &Vector3<f64>| {
             let y = x - bias * s.dt;
-            if N > SG {
+            if scales {
                 y.component_div(&scale.add_scalar(1.0))
             } else {
                 y
@@ -283,7 +295,7 @@ impl<const N: usize> Filter<N> {
         self.sums.dt += dt;
         self.sums.cnb_dt += c_mid * dt;
         self.sums.dv_n += c_mid * dv;
-        if N > SG {
+        if self.layout.scales {
             self.sums.c_dtheta += c_mid * Matrix3::from_diagonal(&dth);
             self.sums.c_dvel += c_mid * Matrix3::from_diagonal(&dv);
         }
@@ -379,8 +391,13 @@ impl<const N: usize> Filter<N> {
             c_omega: sums.c_dtheta / sums.dt,
             c_force: sums.c_dvel / sums.dt,
         };
-        let f = model::dynamics::<N>(&means);
-        let q = model::noise_density::<N>(&means, &self.sensors);
+        let f = model::dynamics::<N>(&means, &self.layout);
+        let q = model::noise_density::<N>(&means, &self.sensors, &self.layout);
+        if let Some((_, tau)) = self.layout.gnss_markov {
+            for (e, tau) in self.gnss_error.iter_mut().zip(tau) {
+                *e *= (-sums.dt / tau).exp();
+            }
+        }
         let (phi, qd) = model::discretize(&f, &q, sums.dt);
         self.p = phi * self.p * phi.transpose() + qd;
         if self.epochs.is_some() {
@@ -422,15 +439,25 @@ impl<const N: usize> Filter<N> {
         let cnb = *sol.cnb().matrix();
         let l_n = cnb * self.lever;
         let predicted = sol.position().offset_enu(l_n.into());
-        let y_pos = Vector3::from(fix.position.enu_to(&predicted));
-        let h_pos = model::position_rows::<N>(&l_n, now - fix.t);
-        let r_pos = fix.sigma_position.map(|s| s * s);
+        // Predicted − measured; the receiver's estimated correlated error is part of the prediction,
+        // and only the white rest of the fix's σ is measurement noise (floored at 0.1 mm for a file
+        // whose σ is below the model's correlated σ).
+        let y_pos = Vector3::from(fix.position.enu_to(&predicted)) + self.gnss_error;
+        let h_pos = model::position_rows::<N>(&l_n, now - fix.t, &self.layout);
+        let markov = self.layout.gnss_markov.map_or([0.0; 3], |(s, _)| s);
+        let r_pos: [f64; 3] =
+            std::array::from_fn(|i| (fix.sigma_position[i].powi(2) - markov[i].powi(2)).max(1e-8));
         match (fix.velocity, fix.sigma_velocity) {
             (Some(v), Some(sv)) => {
                 let v_pred = sol.vel.vector() + cnb * self.omega_eb.cross(&self.lever);
                 let y_vel = v_pred - v.vector();
-                let h_vel =
-                    model::velocity_rows::<N>(&cnb, &self.omega_eb, &self.omega_ib, &self.lever);
+                let h_vel = model::velocity_rows::<N>(
+                    &cnb,
+                    &self.omega_eb,
+                    &self.omega_ib,
+                    &self.lever,
+                    &self.layout,
+                );
                 let mut h = SMatrix::<f64, 6, N>::zeros();
                 h.fixed_rows_mut::<3>(0).copy_from(&h_pos);
                 h.fixed_rows_mut::<3>(3).copy_from(&h_vel);
@@ -519,9 +546,12 @@ impl<const N: usize> Filter<N> {
         }
         self.gyro_bias += dx.fixed_rows::<3>(BG);
         self.accel_bias += dx.fixed_rows::<3>(BA);
-        if N > SG {
+        if self.layout.scales {
             self.gyro_scale += dx.fixed_rows::<3>(SG);
             self.accel_scale += dx.fixed_rows::<3>(SA);
+        }
+        if let Some(g) = self.layout.gnss_index() {
+            self.gnss_error += dx.fixed_rows::<3>(g);
         }
         if self.epochs.is_some() {
             self.push_epoch(Some(Packed::pack(&p_minus)), dx, None);
@@ -550,7 +580,7 @@ impl<const N: usize> Filter<N> {
 
     /// Marks the current time as an output row of the smoother (with the truth there, for its errors);
     /// does nothing without a smoother.
-    fn mark_output(&mut self, truth: TruthState) {
+    pub(super) fn mark_output(&mut self, truth: TruthState) {
         if self.epochs.is_none() {
             return;
         }
@@ -564,27 +594,27 @@ impl<const N: usize> Filter<N> {
     }
 
     /// Epochs the smoother holds so far.
-    fn smoother_epochs(&self) -> usize {
+    pub(super) fn smoother_epochs(&self) -> usize {
         self.epochs.as_ref().map_or(0, Vec::len)
     }
 
     /// Runs the smoother's backward pass (consuming its epochs) and returns the smoothed output rows in
     /// time order; empty without a smoother.
-    fn smooth(&mut self) -> Vec<SmoothedRow> {
+    pub(super) fn smooth(&mut self) -> Vec<SmoothedRow> {
         match self.epochs.take() {
-            Some(e) => smoother::backward(e, correct::<N>),
+            Some(e) => smoother::backward(e, self.layout.scales, correct::<N>),
             None => Vec::new(),
         }
     }
 
     /// The covariance brought up to the current time.
-    fn covariance(&mut self) -> &Mat<N> {
+    pub(super) fn covariance(&mut self) -> &Mat<N> {
         self.propagate();
         &self.p
     }
 
     /// The filter's 1σ now (the covariance is brought up to date first).
-    fn sigma(&mut self) -> FusedSigma {
+    pub(super) fn sigma(&mut self) -> FusedSigma {
         self.propagate();
         sigma_of(&self.p, self.nav.state())
     }
@@ -592,173 +622,9 @@ impl<const N: usize> Filter<N> {
     /// The normalized estimation error squared of the position, velocity and misalignment blocks for
     /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
     /// each when the covariance is honest).
-    fn nees(&mut self, error: &NavError) -> [f64; 3] {
+    pub(super) fn nees(&mut self, error: &NavError) -> [f64; 3] {
         self.propagate();
         nees_of(&self.p, error)
-    }
-}
-
-/// A GNSS/INS filter: the 15-state model (position, velocity, attitude, gyro and accelerometer biases)
-/// or the 21-state one (and the scale factors), as `[fusion] states` says; see the module documentation.
-/// The number of states is a type parameter inside, so the 15-state filter pays nothing for the other.
-#[derive(Debug, Clone)]
-pub struct Fusion(Model);
-
-#[derive(Debug, Clone)]
-enum Model {
-    Biases(Box<Filter<BIASES>>),
-    Scales(Box<Filter<SCALES>>),
-}
-
-/// Runs `$e` on the filter inside, whichever its number of states.
-macro_rules! each {
-    ($self:expr, $f:ident => $e:expr) => {
-        match $self {
-            Model::Biases($f) => $e,
-            Model::Scales($f) => $e,
-        }
-    };
-}
-
-impl Fusion {
-    /// A filter whose navigator starts from `initial` with `config`, modelling the sensors as
-    /// `settings` says (from `imu` where not overridden), for an antenna at `lever` [m, body axes] whose
-    /// fixes arrive `latency` seconds late. `seed` keys the drawn initial error, if asked for.
-    /// `settings.states` is 15 or 21 (the scenario checks it); 21 adds the scale factors.
-    pub fn new(
-        initial: NavState,
-        config: NavConfig,
-        settings: &FusionSettings,
-        imu: &ImuErrorModel,
-        lever: [f64; 3],
-        latency: f64,
-        seed: u64,
-    ) -> Self {
-        Self(if settings.states == SCALES {
-            Model::Scales(Box::new(Filter::new(
-                initial, config, settings, imu, lever, latency, seed,
-            )))
-        } else {
-            Model::Biases(Box::new(Filter::new(
-                initial, config, settings, imu, lever, latency, seed,
-            )))
-        })
-    }
-
-    /// The number of error states (15 or 21).
-    pub fn states(&self) -> usize {
-        match self.0 {
-            Model::Biases(_) => BIASES,
-            Model::Scales(_) => SCALES,
-        }
-    }
-
-    /// The current solution.
-    pub fn state(&self) -> &NavState {
-        each!(&self.0, f => f.nav.state())
-    }
-
-    /// The bias estimates: gyro [rad/s], accelerometer [m/s²] (body axes).
-    pub fn biases(&self) -> ([f64; 3], [f64; 3]) {
-        each!(&self.0, f => (f.gyro_bias.into(), f.accel_bias.into()))
-    }
-
-    /// The scale-factor estimates (gyro, accelerometer) [-] of the 21-state filter; `None` with 15.
-    pub fn scale_factors(&self) -> Option<([f64; 3], [f64; 3])> {
-        match &self.0 {
-            Model::Biases(_) => None,
-            Model::Scales(f) => Some((f.gyro_scale.into(), f.accel_scale.into())),
-        }
-    }
-
-    /// All the sensor estimates now.
-    pub fn estimates(&self) -> SensorEstimates {
-        let (gyro_bias, accel_bias) = self.biases();
-        SensorEstimates {
-            gyro_bias,
-            accel_bias,
-            scale_factors: self.scale_factors(),
-        }
-    }
-
-    /// What the filter did with the fixes so far.
-    pub fn stats(&self) -> FusionStats {
-        each!(&self.0, f => f.stats)
-    }
-
-    /// The (measurement time, NIS, measurement dimension) of the last fix the filter tested since the last
-    /// call, gated or not: for NIS statistics over Monte Carlo runs.
-    pub fn take_nis(&mut self) -> Option<(f64, f64, usize)> {
-        each!(&mut self.0, f => f.last_nis.take())
-    }
-
-    /// Queues a fix; it is used at the first navigation update at or after its arrival time.
-    pub fn add_fix(&mut self, fix: GnssFix) {
-        each!(&mut self.0, f => f.pending.push_back(fix))
-    }
-
-    /// Takes one measured IMU sample; returns the solution after a navigation update when this sample
-    /// completes one (and after the fixes that have arrived by then).
-    pub fn push(&mut self, measured: &ImuIncrement) -> Option<NavState> {
-        each!(&mut self.0, f => f.push(measured))
-    }
-
-    /// Tells the filter the vehicle's true speed at the sample about to be pushed (a simulation knows it):
-    /// ZUPT applies while it is zero, and the odometer measures it with its noise.
-    pub fn set_truth_speed(&mut self, speed: f64) {
-        each!(&mut self.0, f => f.truth_speed = Some(speed))
-    }
-
-    /// Marks the current time as an output row of the smoother (with the truth there, for its errors);
-    /// does nothing without a smoother.
-    pub fn mark_output(&mut self, truth: TruthState) {
-        each!(&mut self.0, f => f.mark_output(truth))
-    }
-
-    /// Epochs the smoother holds so far.
-    pub fn smoother_epochs(&self) -> usize {
-        each!(&self.0, f => f.smoother_epochs())
-    }
-
-    /// Memory [bytes] one smoother epoch of this filter takes at most.
-    pub fn epoch_bytes(&self) -> usize {
-        epoch_bytes_for(self.states())
-    }
-
-    /// Runs the smoother's backward pass (consuming its epochs) and returns the smoothed output rows in
-    /// time order; empty without a smoother.
-    pub fn smooth(&mut self) -> Vec<SmoothedRow> {
-        each!(&mut self.0, f => f.smooth())
-    }
-
-    /// The covariance brought up to the current time, states × states in the order of
-    /// [`super::model`]'s blocks.
-    pub fn covariance(&mut self) -> DMatrix<f64> {
-        each!(&mut self.0, f => {
-            let p = f.covariance();
-            DMatrix::from_column_slice(p.nrows(), p.ncols(), p.as_slice())
-        })
-    }
-
-    /// The filter's 1σ now (the covariance is brought up to date first).
-    pub fn sigma(&mut self) -> FusedSigma {
-        each!(&mut self.0, f => f.sigma())
-    }
-
-    /// The normalized estimation error squared of the position, velocity and misalignment blocks for
-    /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
-    /// each when the covariance is honest).
-    pub fn nees(&mut self, error: &NavError) -> [f64; 3] {
-        each!(&mut self.0, f => f.nees(error))
-    }
-}
-
-/// Memory [bytes] one smoother epoch takes at most with `states` error states (15 or 21).
-pub fn epoch_bytes_for(states: usize) -> usize {
-    if states == SCALES {
-        smoother::epoch_bytes::<SCALES>()
-    } else {
-        smoother::epoch_bytes::<BIASES>()
     }
 }
 

@@ -1,5 +1,6 @@
-//! The error-state model of the loosely coupled filter: the 15 or 21 states, their continuous dynamics F
-//! and process noise Q over a covariance step, and the GNSS measurement matrices.
+//! The error-state model of the loosely coupled filter: the 15 or 21 states (and three more for a
+//! receiver with a correlated error), their continuous dynamics F and process noise Q over a covariance
+//! step, and the GNSS measurement matrices.
 //!
 //! States (navigation minus truth, ENU): δr [m], δv [m/s], φ [rad] with C^n_b(nav) = (I − [φ×])·C^n_b(true)
 //! (the misalignment of [`crate::records::NavError`]), and the residual gyro and accelerometer biases δb_g
@@ -15,7 +16,11 @@
 //! - ḃ = w: random walks (see [`super::FusionSettings::sensor_model`]);
 //! - scale factors (21 states): φ̇ ∋ −C^n_b·diag(ω^b_ib)·δs_g, δv̇ ∋ C^n_b·diag(f^b)·δs_a, ṡ = 0 (random
 //!   constants, as the simulated turn-on scale error is; Groves, *Principles of GNSS, Inertial, and
-//!   Multisensor Integrated Navigation Systems*, §14.2.7).
+//!   Multisensor Integrated Navigation Systems*, §14.2.7);
+//! - the receiver's first-order Gauss–Markov position error (when `[gnss]` has one and the filter models
+//!   it, the last three states): δε = ε − ε̂ [m, ENU], δε̇ = −δε/τ + w with density 2σ²/τ, the estimate
+//!   ε̂ decaying as e^(−Δ/τ) between fixes; a position fix then measures δr − δε (Groves §14.3.2 calls
+//!   this modelling the receiver's correlated error as augmented states).
 
 use super::settings::SensorModel;
 use crate::earth::Local;
@@ -25,6 +30,30 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 pub const BIASES: usize = 15;
 /// Error states with the scale factors.
 pub const SCALES: usize = 21;
+
+/// Which optional blocks a filter has, and so where its states sit: the 15 base states, then the
+/// scale factors (SG, SA), then the receiver's correlated position error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    /// The gyro and accelerometer scale-factor blocks.
+    pub scales: bool,
+    /// The receiver's Gauss–Markov position error modelled as states: its σ [m] and correlation time
+    /// [s], E/N/U.
+    pub gnss_markov: Option<([f64; 3], [f64; 3])>,
+}
+
+impl Layout {
+    /// The number of states.
+    pub fn states(&self) -> usize {
+        BIASES + if self.scales { 6 } else { 0 } + if self.gnss_markov.is_some() { 3 } else { 0 }
+    }
+
+    /// The first index of the receiver-error block, if there is one.
+    pub fn gnss_index(&self) -> Option<usize> {
+        self.gnss_markov
+            .map(|_| if self.scales { SCALES } else { BIASES })
+    }
+}
 /// The state covariance and transition matrices of an `N`-state filter.
 pub type Mat<const N: usize> = SMatrix<f64, N, N>;
 /// An error-state vector.
@@ -74,7 +103,7 @@ fn set<const N: usize>(m: &mut Mat<N>, r: usize, c: usize, b: &Matrix3<f64>) {
 }
 
 /// The continuous dynamics matrix F at `s`.
-pub fn dynamics<const N: usize>(s: &StepMeans) -> Mat<N> {
+pub fn dynamics<const N: usize>(s: &StepMeans, layout: &Layout) -> Mat<N> {
     let l = Local::new(s.lat, s.height);
     let (rm, rn) = (l.rm + s.height, l.rn + s.height);
     let tan = l.sin_lat / l.cos_lat;
@@ -109,16 +138,21 @@ pub fn dynamics<const N: usize>(s: &StepMeans) -> Mat<N> {
     set(&mut f, ATT, VEL, &den_dv);
     set(&mut f, ATT, POS, &(die_dr + den_dr));
     set(&mut f, ATT, BG, &(-s.cnb));
-    if N > SG {
+    if layout.scales {
         set(&mut f, ATT, SG, &(-s.c_omega));
         set(&mut f, VEL, SA, &s.c_force);
+    }
+    if let (Some(g), Some((_, tau))) = (layout.gnss_index(), layout.gnss_markov) {
+        for i in 0..3 {
+            f[(g + i, g + i)] = -1.0 / tau[i];
+        }
     }
     f
 }
 
 /// The continuous process noise spectral density at `s`: the white noise of the sensors rotated into n,
 /// and the bias walks (the scale factors are random constants: no noise).
-pub fn noise_density<const N: usize>(s: &StepMeans, m: &SensorModel) -> Mat<N> {
+pub fn noise_density<const N: usize>(s: &StepMeans, m: &SensorModel, layout: &Layout) -> Mat<N> {
     let mut q = Mat::zeros();
     let rot = |w: &[f64; 3]| {
         let d = Matrix3::from_diagonal(&Vector3::from(*w).component_mul(&Vector3::from(*w)));
@@ -129,6 +163,11 @@ pub fn noise_density<const N: usize>(s: &StepMeans, m: &SensorModel) -> Mat<N> {
     for i in 0..3 {
         q[(BG + i, BG + i)] = m.gyro_bias_walk[i];
         q[(BA + i, BA + i)] = m.accel_bias_walk[i];
+    }
+    if let (Some(g), Some((sigma, tau))) = (layout.gnss_index(), layout.gnss_markov) {
+        for i in 0..3 {
+            q[(g + i, g + i)] = 2.0 * sigma[i] * sigma[i] / tau[i];
+        }
     }
     q
 }
@@ -144,14 +183,23 @@ pub fn discretize<const N: usize>(f: &Mat<N>, q: &Mat<N>, dt: f64) -> (Mat<N>, M
 }
 
 /// The rows of H for a GNSS position fix `delay` seconds old, with the lever arm `l_n` = C^n_b·l [m]
-/// resolved in n: δr_a = δr − delay·δv + (C^n_b l) × φ.
-pub fn position_rows<const N: usize>(l_n: &Vector3<f64>, delay: f64) -> SMatrix<f64, 3, N> {
+/// resolved in n: δr_a = δr − delay·δv + (C^n_b l) × φ (− δε with the receiver-error states; its
+/// change over the delay, a fraction Δ/τ ~ 1e-3 of it, is left out).
+pub fn position_rows<const N: usize>(
+    l_n: &Vector3<f64>,
+    delay: f64,
+    layout: &Layout,
+) -> SMatrix<f64, 3, N> {
     let mut h = SMatrix::<f64, 3, N>::zeros();
     h.fixed_view_mut::<3, 3>(0, POS)
         .copy_from(&Matrix3::identity());
     h.fixed_view_mut::<3, 3>(0, VEL)
         .copy_from(&(Matrix3::identity() * -delay));
     h.fixed_view_mut::<3, 3>(0, ATT).copy_from(&skew(l_n));
+    if let Some(g) = layout.gnss_index() {
+        h.fixed_view_mut::<3, 3>(0, g)
+            .copy_from(&(-Matrix3::identity()));
+    }
     h
 }
 
@@ -162,6 +210,7 @@ pub fn velocity_rows<const N: usize>(
     omega_eb: &Vector3<f64>,
     omega_ib: &Vector3<f64>,
     lever: &Vector3<f64>,
+    layout: &Layout,
 ) -> SMatrix<f64, 3, N> {
     let mut h = SMatrix::<f64, 3, N>::zeros();
     h.fixed_view_mut::<3, 3>(0, VEL)
@@ -170,7 +219,7 @@ pub fn velocity_rows<const N: usize>(
         .copy_from(&skew(&(cnb * omega_eb.cross(lever))));
     let rate = -cnb * skew(lever);
     h.fixed_view_mut::<3, 3>(0, BG).copy_from(&rate);
-    if N > SG {
+    if layout.scales {
         h.fixed_view_mut::<3, 3>(0, SG)
             .copy_from(&(rate * Matrix3::from_diagonal(omega_ib)));
     }
@@ -195,7 +244,11 @@ mod tests {
             c_omega: Matrix3::zeros(),
             c_force: Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, g)),
         };
-        let f = dynamics::<BIASES>(&s);
+        let plain = Layout {
+            scales: false,
+            gnss_markov: None,
+        };
+        let f = dynamics::<BIASES>(&s, &plain);
         assert!((f[(VEL, ATT + 1)] + g).abs() < 1e-12);
         assert!((f[(VEL + 1, ATT)] - g).abs() < 1e-12);
         let l = Local::new(0.5, 0.0);
@@ -208,7 +261,13 @@ mod tests {
         assert!((f[(ATT, ATT + 2)] + w * 0.5f64.cos()).abs() < 1e-18);
         // With scale factors: a level accelerometer triad's z scale error is a vertical bias of s·g, and
         // a gyro scale error does nothing without a rate.
-        let f21 = dynamics::<SCALES>(&s);
+        let f21 = dynamics::<SCALES>(
+            &s,
+            &Layout {
+                scales: true,
+                ..plain
+            },
+        );
         assert!((f21[(VEL + 2, SA + 2)] - g).abs() < 1e-12);
         assert_eq!(f21[(VEL, SA)], 0.0);
         assert_eq!(f21.fixed_view::<3, 3>(ATT, SG).norm(), 0.0);
@@ -219,8 +278,21 @@ mod tests {
     fn lever_arm_rows() {
         // An antenna 1 m East of the IMU: a misalignment about Up (φ_U) moves it by (l × φ) = [1,0,0] ×
         // [0,0,φ_U] = [0, −φ_U, 0].
-        let h = position_rows::<BIASES>(&Vector3::new(1.0, 0.0, 0.0), 0.0);
+        let plain = Layout {
+            scales: false,
+            gnss_markov: None,
+        };
+        let h = position_rows::<BIASES>(&Vector3::new(1.0, 0.0, 0.0), 0.0, &plain);
         assert_eq!(h[(1, ATT + 2)], -1.0);
         assert_eq!(h[(0, POS)], 1.0);
+        // The receiver's correlated error, after the scale factors: the fix measures δr − δε.
+        let full = Layout {
+            scales: true,
+            gnss_markov: Some(([1.5; 3], [300.0; 3])),
+        };
+        assert_eq!(full.states(), 24);
+        let h = position_rows::<24>(&Vector3::zeros(), 0.0, &full);
+        assert_eq!(h[(2, 23)], -1.0);
+        assert_eq!(h.fixed_view::<3, 6>(0, SG).norm(), 0.0);
     }
 }

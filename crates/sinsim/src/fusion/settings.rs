@@ -37,6 +37,10 @@ pub struct FusionSettings {
     pub nhc_sigma_mps: f64,
     /// An odometer measuring the forward speed with this white noise σ [m/s], if any.
     pub odometer_sigma_mps: Option<f64>,
+    /// Estimate the receiver's correlated (Gauss–Markov) position error as three more states, when
+    /// `[gnss]` has one; off, the filter treats the fixes' whole σ as white noise (for studying what
+    /// that costs).
+    pub gnss_markov_states: bool,
     /// Process-noise and bias overrides; `None` takes the `[imu]` model's value.
     pub noise: NoiseOverrides,
 }
@@ -160,6 +164,7 @@ impl Default for FusionSettings {
             nhc: false,
             nhc_sigma_mps: 0.1,
             odometer_sigma_mps: None,
+            gnss_markov_states: true,
             noise: NoiseOverrides::default(),
         }
     }

@@ -90,6 +90,7 @@ pub struct SmoothedRow {
 /// output rows in time order.
 pub(super) fn backward<const N: usize>(
     mut epochs: Vec<Epoch<N>>,
+    scales: bool,
     correct: fn(&mut NavState, &Vector<N>),
 ) -> Vec<SmoothedRow> {
     let mut rows = Vec::new();
@@ -108,7 +109,7 @@ pub(super) fn backward<const N: usize>(
                 sensors: SensorEstimates {
                     gyro_bias: (e.gyro_bias + s.fixed_rows::<3>(BG)).into(),
                     accel_bias: (e.accel_bias + s.fixed_rows::<3>(BA)).into(),
-                    scale_factors: (N > SG).then(|| {
+                    scale_factors: scales.then(|| {
                         (
                             (e.gyro_scale + s.fixed_rows::<3>(SG)).into(),
                             (e.accel_scale + s.fixed_rows::<3>(SA)).into(),

@@ -8,7 +8,7 @@ use super::rows::{
     fused_columns, fused_error_row, fused_row, joined, ERROR_COLUMNS, SIGMA_COLUMNS,
 };
 use super::{Context, ReportError, Result};
-use crate::fusion::{sigma_of, FusedSigma, Fusion, FusionStats};
+use crate::fusion::{sigma_of, FusedSigma, Fusion, FusionStats, ReceiverModel};
 use crate::io::ReadError;
 use crate::names::Named;
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, TruthState};
@@ -97,17 +97,17 @@ pub fn write_fuse(
 ) -> Result<FuseReport> {
     let m = &inputs.model;
     let settings = m.fusion.clone().unwrap_or_default();
-    let (lever, latency) = m
+    let receiver = m
         .gnss
         .as_ref()
-        .map_or(([0.0; 3], 0.0), |g| (g.lever_arm_m, g.latency_s));
+        .map_or(ReceiverModel::white([0.0; 3], 0.0), ReceiverModel::from);
+    let (lever, latency) = (receiver.lever_arm_m, receiver.latency_s);
     let mut filter = Fusion::new(
         inputs.start,
         m.nav.config,
         &settings,
         &m.imu.errors,
-        lever,
-        latency,
+        &receiver,
         m.seed,
     );
     let mut truth = inputs.truth.map(|(t, _)| t.peekable());

@@ -333,7 +333,8 @@ fn summary_json(
         Some((run.true_biases(), run.true_scale_factors())),
     );
     json!({
-        "states": f.states,
+        "states": run.fusion_states(),
+        "receiver_error_estimate_m": run.fusion_gnss_error(),
         "smoother": f.smoother,
         "gnss": {
             "preset": g.preset.map(|p| p.name()),

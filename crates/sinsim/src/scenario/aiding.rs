@@ -156,6 +156,7 @@ pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
     }
     s.gate_probability = p;
     s.draw_initial_error = r.draw_initial_error.unwrap_or(false);
+    s.gnss_markov_states = r.gnss_markov_states.unwrap_or(true);
     s.smoother = r.smoother.unwrap_or(false);
     s.zupt = r.zupt.unwrap_or(false);
     s.nhc = r.nhc.unwrap_or(false);
@@ -249,6 +250,7 @@ pub(super) fn raw_fusion(s: &FusionSettings) -> RawFusion {
         nhc: s.nhc.then_some(true),
         nhc_sigma_mps: s.nhc.then_some(s.nhc_sigma_mps),
         odometer_sigma_mps: s.odometer_sigma_mps,
+        gnss_markov_states: (!s.gnss_markov_states).then_some(false),
         noise,
     }
 }

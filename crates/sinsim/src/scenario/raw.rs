@@ -173,6 +173,8 @@ pub(super) struct RawFusion {
     pub(super) nhc_sigma_mps: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) odometer_sigma_mps: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) gnss_markov_states: Option<bool>,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub(super) noise: BTreeMap<String, f64>,
 }

@@ -31,7 +31,7 @@ pub use aiding::FusedUpdate;
 pub use fusion_tally::{FusionTally, OutageDrift, Rms, RmsSums};
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 
-use crate::fusion::{FusedSigma, Fusion, FusionStats, SensorEstimates, SmoothedRow};
+use crate::fusion::{FusedSigma, Fusion, FusionStats, ReceiverModel, SensorEstimates, SmoothedRow};
 use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
 use crate::motion::MotionPlan;
@@ -328,8 +328,7 @@ impl<'a> Simulation<'a> {
                         s.nav.config,
                         f,
                         &errors,
-                        g.lever_arm_m,
-                        g.latency_s,
+                        &ReceiverModel::from(g),
                         self.seed,
                     )
                 }),
@@ -477,6 +476,18 @@ impl Run {
     /// The filter's bias estimates now (gyro rad/s, accelerometer m/s²).
     pub fn fusion_biases(&self) -> Option<([f64; 3], [f64; 3])> {
         self.fusion_ref().map(|f| f.biases())
+    }
+
+    /// The filter's number of error states (15, 18, 21 or 24: with scale factors, with the receiver's
+    /// correlated error), if it has a filter.
+    pub fn fusion_states(&self) -> Option<usize> {
+        self.fusion_ref().map(|f| f.states())
+    }
+
+    /// The receiver's correlated position error as the filter estimates it now [E, N, U] [m], if the
+    /// filter has those states.
+    pub fn fusion_gnss_error(&self) -> Option<[f64; 3]> {
+        self.fusion_ref().and_then(|f| f.gnss_error())
     }
 
     /// The filter's sensor-error estimates now (biases, and scale factors with 21 states).
