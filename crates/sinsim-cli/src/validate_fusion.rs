@@ -280,20 +280,25 @@ fn protocol_car() -> Result<Scenario, Failure> {
         }
     }
     let mut s = Scenario::from_toml_str(&text, "<KF-GINS outage protocol car>")?;
-    s.fusion.as_mut().expect("fusion").smoother = true;
+    let f = s.fusion.as_mut().expect("fusion");
+    f.smoother = true;
+    f.states = 21;
     // The navigation-grade IMU of the KF-GINS paper: ARW 0.003 °/√h, gyro bias 0.027 °/h, VRW 0.03 m/s/√h,
-    // accelerometer bias 15 mGal, Gauss–Markov with τ = 4 h (the bias drawn from its stationary σ).
+    // accelerometer bias 15 mGal, Gauss–Markov with τ = 4 h (the bias drawn from its stationary σ), scale
+    // factors 300 ppm (a turn-on draw per car), estimated by the 21-state filter as KF-GINS does.
     s.imu.errors = ImuErrorModel {
         gyro: TriadErrors {
             gm_sigma: [0.027 * DEG_PER_HOUR; 3],
             gm_tau: [4.0 * 3600.0; 3],
             white: [0.003 * DEG_PER_SQRT_HOUR; 3],
+            turn_on_scale_sigma: [300e-6; 3],
             ..TriadErrors::default()
         },
         accel: TriadErrors {
             gm_sigma: [15e-5; 3],
             gm_tau: [4.0 * 3600.0; 3],
             white: [0.03 * MPS_PER_SQRT_HOUR; 3],
+            turn_on_scale_sigma: [300e-6; 3],
             ..TriadErrors::default()
         },
         ..ImuErrorModel::default()
@@ -463,6 +468,36 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
     rest.imu.errors = modelled_tactical();
     let static_runs = runs.min(32);
     let (static_row, static_inside, _, _) = consistency(&rest, static_runs)?;
+    // The receiver's correlated error: the car with a single-point receiver, its error modelled as
+    // states and (for contrast) as white noise.
+    let spp = |markov_states: bool| -> Result<Scenario, Failure> {
+        let mut c = car.clone();
+        let rate_hz = c.gnss.as_ref().map_or(1.0, |g| g.rate_hz);
+        let mut g = sinsim::gnss::GnssSettings::preset(sinsim::gnss::GnssPreset::Spp, rate_hz);
+        g.lever_arm_m = c.gnss.as_ref().map_or([0.0; 3], |g| g.lever_arm_m);
+        g.outages = c.gnss.as_ref().map_or(Vec::new(), |g| g.outages.clone());
+        c.gnss = Some(g);
+        c.fusion.as_mut().expect("fusion").gnss_markov_states = markov_states;
+        c.name = if markov_states {
+            "consistency-car, SPP, receiver-error states".into()
+        } else {
+            "consistency-car, SPP taken as white".into()
+        };
+        Ok(c)
+    };
+    let (spp_row, _, _, _) = consistency(&spp(true)?, runs)?;
+    let (white_row, white_inside, _, _) = consistency(&spp(false)?, runs)?;
+    // Scale factors: the car with turn-on scale errors of 1000 ppm, with 21 and with 15 states.
+    let scaled = |states: usize| {
+        let mut c = car.clone();
+        c.imu.errors.gyro.turn_on_scale_sigma = [1000e-6; 3];
+        c.imu.errors.accel.turn_on_scale_sigma = [1000e-6; 3];
+        c.fusion.as_mut().expect("fusion").states = states;
+        c.name = format!("consistency-car, 1000 ppm scale errors, {states} states");
+        c
+    };
+    let (scale21_row, _, _, _) = consistency(&scaled(21), runs)?;
+    let (scale15_row, scale15_inside, _, _) = consistency(&scaled(15), runs)?;
     let sm = smoother_nees(&car, runs)?;
     let (lo, hi) = Consistency::band(runs, 3, 0.95);
     let sm_inside = |b: usize| {
@@ -487,7 +522,8 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
          `montecarlo_of_a_fusion_scenario_proves_the_covariance_honest` (through the command).\n\n\
          | scenario | runs | NEES inside the band, position / velocity / attitude | mean NEES (3 = honest) | NIS inside its band | mean NIS per dof (1 = honest) | fixes rejected |\n\
          | --- | --- | --- | --- | --- | --- | --- |\n\
-         {car_row}\n{flight_row}\n{full_row}\n{static_row}\n\n\
+         {car_row}\n{flight_row}\n{full_row}\n{static_row}\n{spp_row}\n{white_row}\n{scale21_row}\n\
+         {scale15_row}\n\n\
          The smoother on the car: its NEES at 1 Hz inside the band at {:.1} / {:.1} / {:.1} % of the \
          times (position / velocity / attitude). Where the IMU has errors the filter does not model, the \
          NEES says so: with the flight's full IMU the velocity and attitude NEES are inside the band at \
@@ -499,6 +535,15 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
          heading error reaches tens of degrees, where the small-angle error model (its products of \
          heading error and bias left out) no longer holds. Runs of hours without manoeuvres (a ship on \
          a straight course) show the same; a large-heading-error model is future work.\n\n\
+         The last four rows test the two model extensions. A single-point receiver's error is mostly \
+         correlated (1.5 m over 300 s); the filter estimates it as three more states, and its NEES and \
+         NIS sit in their bands; told the fixes are white, the same filter trusts their average as if \
+         the errors averaged out (position NEES inside the band at {:.1} % of the times). With \
+         scale-factor errors of 1000 ppm per axis, the 21-state filter stays honest and the 15-state \
+         one does not (attitude inside the band at {:.1} % of the times). Tests: \
+         `correlated_receiver_error_states_keep_the_nees_inside_the_band`, \
+         `scale_factor_states_keep_the_nees_inside_the_band`, \
+         `scale_factor_estimates_converge_within_their_sigma`.\n\n\
          ![NEES on the car](validation/fusion-nees.png)\n",
         sm_inside(0),
         sm_inside(1),
@@ -506,6 +551,8 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
         full_inside[1],
         full_inside[2],
         static_inside[2],
+        white_inside[0],
+        scale15_inside[2],
     );
     let nees_panel = |title: &str, b: usize| Panel {
         title: title.into(),
@@ -600,8 +647,8 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
          horizontal drift of **0.647 m** (height 0.587 m) on real data. The same protocol here: {cars} \
          simulated cars ({:.0} s each of city driving — turns, speed changes, hills — at 200 Hz), RTK \
          at 1 Hz with a lever arm, 60 s outages every 180 s from 300 s ({} per car), that IMU simulated with \
-         Gauss–Markov biases of those σ and τ (no scale-factor errors: our filter has 15 states; \
-         KF-GINS's 21 estimate scale factors too).\n\n\
+         Gauss–Markov biases of those σ and τ and turn-on scale-factor errors of 300 ppm, and our \
+         filter with 21 states as KF-GINS's (biases and scale factors).\n\n\
          | statistic over {} outages | filter | smoother |\n\
          | --- | --- | --- |\n\
          | RMS of the largest horizontal drift | **{} m** (KF-GINS, real data: 0.647 m) | {} m |\n\

@@ -90,6 +90,51 @@ fn run_with_gnss_and_fusion_writes_the_aided_files() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `states = 21` and a single-point receiver: the scale-factor columns in fused.csv and smoothed.csv,
+/// the summary's final scale factors against the realized ones (the fixed part plus the run's turn-on
+/// draw), and the receiver-error estimate.
+#[test]
+fn scale_factor_states_and_receiver_error_reach_the_files() {
+    let dir = tmp("fusion-21");
+    let text = format!(
+        "{}\n[imu.gyro]\nscale_ppm = 200\nturn_on_scale_ppm = 500\n[imu.accel]\nturn_on_scale_ppm = 300\n",
+        aided("preset = \"spp\"\nrate_hz = 5.0", "states = 21\nsmoother = true")
+    );
+    let path = write(&dir, &text);
+    let out = dir.join("out");
+    sinsim_ok(&["run", &path, "--out", out.to_str().unwrap(), "--no-plots"]);
+    let scale_columns = [
+        "sg_x_ppm", "sg_y_ppm", "sg_z_ppm", "sa_x_ppm", "sa_y_ppm", "sa_z_ppm",
+    ];
+    for f in ["fused.csv", "smoothed.csv"] {
+        let (head, rows) = csv(&out.join(f));
+        assert_eq!(head.len(), 22, "{f}");
+        assert_eq!(&head[16..], scale_columns, "{f}");
+        assert!(rows.iter().all(|r| r.iter().all(|x| x.is_finite())), "{f}");
+    }
+    let s = summary_json(&out);
+    let f = &s["fusion"];
+    assert_eq!(
+        f["states"], 24,
+        "21 states and three for the SPP receiver's correlated error"
+    );
+    assert_eq!(f["receiver_error_estimate_m"].as_array().unwrap().len(), 3);
+    let sf = &f["final_scale_factors"];
+    let num = |k: &str, i: usize| sf[k][i].as_f64().unwrap();
+    for i in 0..3 {
+        // The truth is 200 ppm plus a draw of σ 500 ppm: within 5σ of 200.
+        assert!((num("gyro_true_ppm", i) - 200.0).abs() < 2500.0, "{sf}");
+        assert!(
+            num("gyro_true_ppm", i) != 200.0,
+            "the turn-on draw is added"
+        );
+        // The filter's σ starts at √(200² + 500²) = 538.5 ppm and cannot grow (a random constant).
+        assert!(num("gyro_sigma_ppm", i) <= 538.6, "{sf}");
+        assert!(num("accel_sigma_ppm", i) <= 300.01, "{sf}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn gnss_command_writes_sinsim_and_kfgins_files() {
     let dir = tmp("gnss-cmd");
