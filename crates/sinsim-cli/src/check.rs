@@ -106,8 +106,17 @@ pub fn check(path: &Path) -> Result<(), Failure> {
         .filter(|(on, _)| *on)
         .map(|(_, n)| *n)
         .collect();
+        let correlated = scenario
+            .gnss
+            .as_ref()
+            .is_some_and(|g| g.markov_sigma_m.iter().any(|s| *s > 0.0));
+        let receiver_states = if correlated && f.gnss_markov_states {
+            " (+ 3 for the receiver's correlated error)"
+        } else {
+            ""
+        };
         say!(
-            "fusion: {} states, covariance step {} s, gate {}{}{}",
+            "fusion: {} states{receiver_states}, covariance step {} s, gate {}{}{}",
             f.states,
             f.covariance_step_s,
             f.gate_probability,

@@ -1,5 +1,5 @@
 //! The editor's GNSS and fusion fields as typed: a receiver (preset, rate, lever arm, outages) and the
-//! filter (on or off, with or without the smoother). The other `[gnss]` and `[fusion]` keys of a loaded
+//! filter (on or off, with or without scale-factor states and the smoother). The other `[gnss]` and `[fusion]` keys of a loaded
 //! file stay in the draft's untouched rest and are written back unchanged.
 
 use crate::draft::{DraftError, FieldError};
@@ -22,6 +22,8 @@ pub struct AidingDraft {
     pub fusion: bool,
     /// `[fusion] smoother`.
     pub smoother: bool,
+    /// `[fusion] states = 21`: also estimate the scale factors.
+    pub scales: bool,
 }
 
 impl Default for AidingDraft {
@@ -34,6 +36,7 @@ impl Default for AidingDraft {
             outages: String::new(),
             fusion: false,
             smoother: false,
+            scales: false,
         }
     }
 }
@@ -119,6 +122,10 @@ impl AidingDraft {
         if self.fusion {
             let f = table(root, "fusion");
             f.insert("smoother".into(), Value::Boolean(self.smoother));
+            f.insert(
+                "states".into(),
+                Value::Integer(if self.scales { 21 } else { 15 }),
+            );
         } else {
             root.remove("fusion");
         }
@@ -155,6 +162,17 @@ impl AidingDraft {
         if let Some(Value::Table(f)) = root.get_mut("fusion") {
             d.fusion = true;
             d.smoother = matches!(f.remove("smoother"), Some(Value::Boolean(true)));
+            // Any other count stays in the table, for the scenario to refuse with its message.
+            match f.get("states") {
+                Some(Value::Integer(21)) => {
+                    d.scales = true;
+                    f.remove("states");
+                }
+                Some(Value::Integer(15)) => {
+                    f.remove("states");
+                }
+                _ => {}
+            }
         }
         d
     }

@@ -503,7 +503,13 @@ fn gnss_and_fusion_from_the_editor() {
     h.run_steps(1);
     h.get_by_label("GNSS receiver").click();
     h.run_steps(1);
-    h.get_by_label("GNSS/INS filter (15 states)").click();
+    h.get_by_label("GNSS/INS filter").click();
+    h.run_steps(1);
+    assert_eq!(
+        h.state().draft.scenario().unwrap().fusion.unwrap().states,
+        15
+    );
+    h.get_by_label("Estimate scale factors (21 states)").click();
     h.run_steps(1);
     retype(&mut h, "Outages", "10-20");
     settle(&mut h);
@@ -511,7 +517,7 @@ fn gnss_and_fusion_from_the_editor() {
     let g = s.gnss.as_ref().expect("a receiver");
     assert_eq!(g.outages, vec![[10.0, 20.0]]);
     assert_eq!(g.preset, Some(sinsim::gnss::GnssPreset::Rtk));
-    assert!(s.fusion.is_some());
+    assert_eq!(s.fusion.as_ref().expect("a filter").states, 21);
     h.get_by_label("GNSS/INS").click();
     h.run_steps(2);
     let fixes = Simulation::new(&s)

@@ -128,10 +128,15 @@ impl SinsimApp {
                     });
                     changed |= field(ui, "Outages", "s", &mut a.outages);
                     ui.weak("start-end, start-end (e.g. 120-180, 300-360)");
-                    changed |= ui
-                        .checkbox(&mut a.fusion, "GNSS/INS filter (15 states)")
-                        .changed();
+                    changed |= ui.checkbox(&mut a.fusion, "GNSS/INS filter").changed();
                     if a.fusion {
+                        changed |= ui
+                            .checkbox(&mut a.scales, "Estimate scale factors (21 states)")
+                            .on_hover_text(
+                                "15 states: position, velocity, attitude, gyro and accelerometer \
+                                 biases; 21 adds a scale factor per sensor axis",
+                            )
+                            .changed();
                         changed |= ui
                             .checkbox(&mut a.smoother, "RTS smoother (in exported files)")
                             .changed();
