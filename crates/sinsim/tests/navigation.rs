@@ -117,6 +117,30 @@ fn static_solution_stays_at_the_truth() {
     );
 }
 
+/// A swaying base (the first segment, as before an alignment): five minutes of 3°/5°/1.5° sway at
+/// 6–11 s periods with 0.3 m of heave, at 100 Hz. The navigator on the ideal increments closes onto the
+/// truth: the increments are consistent with the closed-form attitude and heave (attitude within
+/// 1e-4″, velocity 1e-7 m/s, position 1 mm).
+#[test]
+fn swaying_base_closes_on_ideal_data() {
+    let text = "[initial]\nlat_deg = 30\nlon_deg = 114\nyaw_deg = 40\n[imu]\nrate_hz = 100\n\
+                [[segment]]\nkind = \"sway\"\nduration_s = 300\namplitude_deg = [3, 5, 1.5]\n\
+                period_s = [8, 11, 6]\nheave_m = 0.3\nheave_period_s = 5\n";
+    let c = closure(text, true, None, None);
+    println!(
+        "sway ideal: horizontal {:e} m, vertical {:e} m, velocity {:e} m/s, attitude {:e} arcsec",
+        c.horizontal, c.vertical, c.velocity, c.attitude_arcsec
+    );
+    assert!(c.attitude_arcsec < 1e-4, "{}", c.attitude_arcsec);
+    assert!(c.velocity < 1e-7, "{}", c.velocity);
+    assert!(
+        c.horizontal < 1e-3 && c.vertical < 1e-3,
+        "{} {}",
+        c.horizontal,
+        c.vertical
+    );
+}
+
 /// The second-order velocity update misses (T³/6)·ω×(ω×f) per update, so its error falls as T²: four
 /// times per halving of T. The exact form removes that term; what remains falls faster than T².
 #[test]

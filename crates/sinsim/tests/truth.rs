@@ -238,6 +238,59 @@ fn smoothed_straddling_interval_matches_fine_integral() {
     straddling(0.1);
 }
 
+/// A swaying base with heave between two static stretches, at 10 Hz with its boundaries (0.37 s and
+/// 0.37 + 3 s) inside sample intervals: every interval's increments against the fine integral, the
+/// attitude at every sample against the closed form e₀ + A·sin(2πt/T) written out here, and the height
+/// against h₀ + H·(1 − cos 2πt/T_h).
+#[test]
+fn sway_matches_its_closed_form_and_the_fine_integral() {
+    let text = r#"
+[initial]
+lat_deg = 34
+lon_deg = 101
+height_m = 100
+pitch_deg = 1
+roll_deg = -2
+yaw_deg = 30
+[imu]
+rate_hz = 10
+[[segment]]
+kind = "static"
+duration_s = 0.37
+[[segment]]
+kind = "sway"
+duration_s = 3.0
+amplitude_deg = [2.0, 5.0, 1.5]
+period_s = [1.3, 2.1, 0.7]
+heave_m = 0.4
+heave_period_s = 1.5
+[[segment]]
+kind = "static"
+duration_s = 0.5
+"#;
+    fine_integral_check(text, 0.0, true);
+    let (_, samples) = run(text);
+    let (a, t) = ([2.0f64, 5.0, 1.5], [1.3, 2.1, 0.7]);
+    for s in &samples {
+        let tau = (s.truth.t - 0.37).clamp(0.0, 3.0);
+        let off = |i: usize| a[i].to_radians() * (std::f64::consts::TAU * tau / t[i]).sin();
+        let e = s.truth.attitude;
+        assert!(
+            (e.pitch - (1f64.to_radians() + off(0))).abs() < 1e-14,
+            "{}",
+            s.truth.t
+        );
+        assert!((e.roll - (-2f64.to_radians() + off(1))).abs() < 1e-14);
+        assert!((e.yaw - (30f64.to_radians() + off(2))).abs() < 1e-14);
+        let h = 100.0 + 0.4 * (1.0 - (std::f64::consts::TAU * tau / 1.5).cos());
+        assert!(
+            (s.truth.height - h).abs() < 1e-9,
+            "height {} vs {h}",
+            s.truth.height
+        );
+    }
+}
+
 fn straddling(smoothing_s: f64) {
     // 10 Hz, boundaries at 0.37 s (accelerate → turn roll-in) and 0.37 + 0.23 = 0.6 s... all inside intervals.
     let text = r#"
@@ -264,6 +317,11 @@ angle_deg = 10
 pitch_s = 0.33
 duration_s = 0.12
 "#;
+    fine_integral_check(text, smoothing_s, false);
+}
+
+/// Every interval of `text` (`all`) or those straddling a boundary against the fine integral.
+fn fine_integral_check(text: &str, smoothing_s: f64, all: bool) {
     let mut sc = sinsim::scenario::Scenario::from_toml_str(text, "straddling").unwrap();
     sc.motion.smoothing_s = smoothing_s;
     let plan = sc.plan().unwrap();
@@ -301,7 +359,7 @@ duration_s = 0.12
     let mut straddling = 0;
     for s in &samples {
         let (a, b) = (s.truth.t - s.imu.dt, s.truth.t);
-        if !boundaries.iter().any(|&t| t > a + 1e-9 && t < b - 1e-9) {
+        if !all && !boundaries.iter().any(|&t| t > a + 1e-9 && t < b - 1e-9) {
             continue;
         }
         straddling += 1;

@@ -507,3 +507,48 @@ fn a_full_disk_names_the_file_and_leaves_nothing() {
     assert!(left.is_empty(), "left on the disk: {left:?}");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A `sway` segment: a moving vehicle, heave not at rest at the end, amplitudes and periods out of
+/// range, and heave without its period are each refused with the segment and the rule.
+#[test]
+fn bad_sway_segments_exit_2() {
+    let at_rest = |seg: &str| {
+        format!(
+            "name = \"t\"\n[initial]\nlat_deg = 34.0\nlon_deg = 101.0\n[imu]\nrate_hz = 100.0\n\
+             [[segment]]\nkind = \"sway\"\n{seg}\n"
+        )
+    };
+    bad(
+        "sway-moving",
+        &BASE.replace(
+            "kind = \"uniform\"\nduration_s = 2.0",
+            "kind = \"sway\"\nduration_s = 2.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 5, 5]",
+        ),
+        &["segment 1", "needs the vehicle at rest", "100 m/s"],
+    );
+    bad(
+        "sway-heave",
+        &at_rest("duration_s = 10.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 5, 5]\nheave_m = 0.5\nheave_period_s = 3.0"),
+        &["whole number of heave periods", "e.g. duration_s = 9"],
+    );
+    bad(
+        "sway-amplitude",
+        &at_rest("duration_s = 10.0\namplitude_deg = [1, 45, 1]\nperiod_s = [5, 5, 5]"),
+        &["`amplitude_deg` roll = 45 is out of range", "0 <= amplitude <= 30 deg"],
+    );
+    bad(
+        "sway-period",
+        &at_rest("duration_s = 10.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 0, 5]"),
+        &["`period_s` roll = 0 is out of range"],
+    );
+    bad(
+        "sway-heave-period",
+        &at_rest("duration_s = 10.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 5, 5]\nheave_m = 0.5"),
+        &["`heave_m` needs `heave_period_s`"],
+    );
+    bad(
+        "sway-missing",
+        &at_rest("duration_s = 10.0\namplitude_deg = [1, 1, 1]"),
+        &["needs `period_s`"],
+    );
+}

@@ -28,6 +28,7 @@ fn kind_colour(kind: SegmentKind) -> Color32 {
         SegmentKind::Climb => Color32::from_rgb(150, 70, 200),
         SegmentKind::Dive => Color32::from_rgb(90, 40, 140),
         SegmentKind::Custom => Color32::from_rgb(20, 160, 170),
+        SegmentKind::Sway => Color32::from_rgb(120, 120, 60),
     }
 }
 

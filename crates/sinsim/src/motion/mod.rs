@@ -11,7 +11,7 @@ mod phase;
 mod plan;
 mod segment;
 
-pub use phase::{Blend, MotionState, Phase, PhasePart};
+pub use phase::{Blend, MotionState, Phase, PhasePart, Sway};
 pub use plan::{
     MotionError, MotionPlan, SegmentSummary, MAX_ACCEL, MAX_BANK_DEG, MAX_EULER_RATE, MAX_HEIGHT,
     MAX_SPEED, MIN_HEIGHT,

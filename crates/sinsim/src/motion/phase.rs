@@ -8,6 +8,10 @@
 //! the windows, and every segment keeps its heading change, bank, climb angle and speed change exactly.
 //! Inside, the angle is the unsmoothed one plus Δr·w·D(x), x = y − ½, D(x) = P(y) − max(0, x) with
 //! P(y) = ∫₀ʸ S = y⁴(5/2 − 3y + y²): still a closed form. The speed is smoothed the same way.
+//!
+//! A sway phase (a moored ship, a vehicle with its engine running) is the other closed form: each Euler
+//! angle oscillates about its start, e_i(τ) = e_i0 + A_i·sin(ω_i τ), at a fixed position but for the
+//! heave h(τ) = H·(1 − cos ω_h τ) (at rest at both ends of a whole number of heave periods).
 
 use crate::attitude::{Euler, EulerRates, EulerTrig};
 use crate::frames::{BodyVec, Cnb, NavVec};
@@ -23,6 +27,8 @@ pub enum PhasePart {
     SteadyTurn,
     /// Roll-out of a turn.
     RollOut,
+    /// A swaying base.
+    Sway,
     /// Pull-up (climb) or push-over (dive).
     PitchIn,
     /// Straight climb or dive at constant flight-path angle.
@@ -39,6 +45,7 @@ impl PhasePart {
             PhasePart::RollIn => "roll-in",
             PhasePart::SteadyTurn => "steady turn",
             PhasePart::RollOut => "roll-out",
+            PhasePart::Sway => "sway",
             PhasePart::PitchIn => "pull-up (push-over)",
             PhasePart::SteadyPitch => "straight climb (dive)",
             PhasePart::PitchOut => "level-off (pull-out)",
@@ -73,6 +80,49 @@ pub struct Phase {
     blend_out: Option<Blend>,
     /// Non-zero for each angle that moves somewhere in the phase (its rate, or a blend, is non-zero).
     moving: EulerRates,
+    /// The oscillation of a sway phase.
+    sway: Option<Sway>,
+}
+
+/// The oscillation of a sway phase: Euler angles e_i0 + A_i·sin(ω_i τ), height h0 + H·(1 − cos ω_h τ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sway {
+    /// Amplitudes [pitch, roll, yaw] [rad].
+    pub amplitude: [f64; 3],
+    /// Angular frequencies 2π/period [pitch, roll, yaw] [rad/s].
+    pub omega: [f64; 3],
+    /// Heave amplitude H [m] (the height swings between h0 and h0 + 2H).
+    pub heave: f64,
+    /// Heave angular frequency [rad/s].
+    pub heave_omega: f64,
+}
+
+impl Sway {
+    /// The angle offsets and their rates at `tau`.
+    #[inline]
+    fn at(&self, tau: f64) -> ([f64; 3], [f64; 3]) {
+        let mut e = [0.0; 3];
+        let mut r = [0.0; 3];
+        for i in 0..3 {
+            if self.amplitude[i] != 0.0 {
+                let (s, c) = (self.omega[i] * tau).sin_cos();
+                e[i] = self.amplitude[i] * s;
+                r[i] = self.amplitude[i] * self.omega[i] * c;
+            }
+        }
+        (e, r)
+    }
+
+    /// The heave's vertical velocity and acceleration at `tau`.
+    #[inline]
+    fn heave_at(&self, tau: f64) -> (f64, f64) {
+        if self.heave == 0.0 {
+            return (0.0, 0.0);
+        }
+        let w = self.heave_omega;
+        let (s, c) = (w * tau).sin_cos();
+        (self.heave * w * s, self.heave * w * w * c)
+    }
 }
 
 /// A jump of the Euler-angle rates and of the along-track acceleration between two phases, spread over a
@@ -165,7 +215,35 @@ impl Phase {
             blend_in: None,
             blend_out: None,
             moving: rates,
+            sway: None,
         }
+    }
+
+    /// A sway phase at rest from `t0` for `duration`, oscillating about `euler0` as `sway` says.
+    pub fn sway(segment: usize, t0: f64, duration: f64, euler0: Euler, sway: Sway) -> Self {
+        let mut p = Self::new(
+            segment,
+            PhasePart::Sway,
+            t0,
+            duration,
+            0.0,
+            0.0,
+            euler0,
+            EulerRates::default(),
+        );
+        let rate = |i: usize| sway.amplitude[i] * sway.omega[i];
+        p.moving = EulerRates {
+            pitch: rate(0),
+            roll: rate(1),
+            yaw: rate(2),
+        };
+        p.sway = Some(sway);
+        p
+    }
+
+    /// The phase's oscillation, if it is a sway phase.
+    pub fn sway_motion(&self) -> Option<&Sway> {
+        self.sway.as_ref()
     }
 
     /// Spreads the jumps at the phase's start (`blend_in`, from the previous phase) and end (`blend_out`,
@@ -206,6 +284,20 @@ impl Phase {
     /// n ≈ 76 for a 0.5 s window around a 0.3 rad/s roll-in at 200 m/s (no extra step at 200 Hz), n ≈ 90
     /// for a 0.1 s window around a 12 rad/s jump at 80 m/s.
     pub fn max_step(&self) -> f64 {
+        if let Some(s) = &self.sway {
+            // 3-point Gauss–Legendre on a sinusoid: error ~ (ωh)⁷/2e6 of the swing; 200 steps per
+            // period (ωh = 0.031) leave it below 1e-16.
+            let fastest = s
+                .omega
+                .iter()
+                .chain([&s.heave_omega])
+                .fold(0.0f64, |m, w| m.max(*w));
+            return if fastest > 0.0 {
+                std::f64::consts::TAU / fastest / 200.0
+            } else {
+                f64::INFINITY
+            };
+        }
         let v = (self.speed0.abs() + self.accel.abs() * self.duration).max(1.0);
         [self.blend_in, self.blend_out]
             .into_iter()
@@ -247,6 +339,14 @@ impl Phase {
     /// Euler-angle rates at `tau` seconds into the phase [rad/s].
     #[inline]
     pub fn rates_at(&self, tau: f64) -> EulerRates {
+        if let Some(s) = &self.sway {
+            let (_, r) = s.at(tau);
+            return EulerRates {
+                pitch: r[0],
+                roll: r[1],
+                yaw: r[2],
+            };
+        }
         if !self.is_blended() {
             return self.rates;
         }
@@ -280,6 +380,11 @@ impl Phase {
     /// Euler angles at `tau` seconds into the phase.
     #[inline]
     pub fn euler_at(&self, tau: f64) -> Euler {
+        if let Some(s) = &self.sway {
+            let (d, _) = s.at(tau);
+            let e0 = self.euler0;
+            return Euler::new(e0.pitch + d[0], e0.roll + d[1], e0.yaw + d[2]);
+        }
         let e = Euler::new(
             self.euler0.pitch + self.rates.pitch * tau,
             self.euler0.roll + self.rates.roll * tau,
@@ -310,6 +415,9 @@ impl Phase {
     /// Velocity vⁿ at `tau` seconds into the phase (needs only pitch and yaw).
     #[inline]
     pub fn velocity_at(&self, tau: f64) -> NavVec {
+        if let Some(s) = &self.sway {
+            return NavVec::new(0.0, 0.0, s.heave_at(tau).0);
+        }
         let e = Euler {
             roll: self.euler0.roll,
             ..self.euler_at(tau)
@@ -333,6 +441,17 @@ impl Phase {
         let (du_dp, du_dy) = trig.forward_n_partials();
         let rates = self.rates_at(tau);
         let (rp, ry) = (rates.pitch, rates.yaw);
+        if let Some(s) = &self.sway {
+            let (vu, au) = s.heave_at(tau);
+            return MotionState {
+                speed: 0.0,
+                euler,
+                cnb: trig.cnb(),
+                vel: NavVec::new(0.0, 0.0, vu),
+                acc: NavVec::new(0.0, 0.0, au),
+                omega_nb: trig.body_rate(&rates),
+            };
+        }
         let a = self.accel_at(tau);
         let acc = |i: usize| a * u[i] + speed * (rp * du_dp[i] + ry * du_dy[i]);
         MotionState {
@@ -345,8 +464,11 @@ impl Phase {
         }
     }
 
-    /// Height gained over the phase, ∫ v(τ) sin θ(τ) dτ [m].
+    /// Height gained over the phase, ∫ v(τ) sin θ(τ) dτ [m] (a sway's heave, H·(1 − cos ω_h d)).
     pub fn height_gain(&self) -> f64 {
+        if let Some(s) = &self.sway {
+            return s.heave * (1.0 - (s.heave_omega * self.duration).cos());
+        }
         self.integrate(|tau| self.speed_at(tau) * self.euler_at(tau).pitch.sin())
     }
 

@@ -1,6 +1,6 @@
 //! Planning: segments → phases, checking what needs the vehicle's state (speed, bank, pitch, height).
 
-use super::phase::{Blend, Phase, PhasePart};
+use super::phase::{Blend, Phase, PhasePart, Sway};
 use super::segment::{
     InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection,
 };
@@ -181,6 +181,11 @@ impl MotionPlan {
                     yaw: b.rates.yaw - a.rates.yaw,
                 };
                 let accel = b.accel - a.accel;
+                // A sway's rates are not constant: its boundaries are not smoothed (its start jumps by
+                // A·ω), and `jumps_inside_updates` counts them.
+                if a.sway_motion().is_some() || b.sway_motion().is_some() {
+                    return None;
+                }
                 (rates != EulerRates::default() || accel != 0.0).then_some(Blend {
                     rates,
                     accel,
@@ -248,10 +253,11 @@ impl MotionPlan {
         }
         self.jumps(1.0)
             .iter()
-            .zip(&self.phases[1..])
-            .filter(|(j, p)| {
-                let k = p.t0 / update_s;
-                j.is_some() && (k - k.round()).abs() > 1e-6
+            .zip(self.phases.windows(2))
+            .filter(|(j, w)| {
+                let k = w[1].t0 / update_s;
+                let sway = w[0].sway_motion().is_some() || w[1].sway_motion().is_some();
+                (j.is_some() || sway) && (k - k.round()).abs() > 1e-6
             })
             .count()
     }
@@ -300,6 +306,68 @@ impl MotionPlan {
                 cur.speed = 0.0;
                 self.push(idx, PhasePart::Whole, duration_s, 0.0, zero, cur)
                     .map_err(fail)?;
+            }
+            SegmentMotion::Sway {
+                duration_s,
+                amplitude_deg,
+                period_s,
+                heave_m,
+                heave_period_s,
+            } => {
+                if cur.speed > SPEED_EPS {
+                    return Err(fail(format!(
+                        "needs the vehicle at rest (a swaying base stays in place), but its speed is {} m/s; \
+                         add a `decelerate` segment before it",
+                        cur.speed
+                    )));
+                }
+                if heave_m > 0.0 {
+                    let periods = duration_s / heave_period_s;
+                    if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) || periods < 0.5
+                    {
+                        return Err(fail(format!(
+                            "lasts {duration_s} s, {periods:.4} heave periods of {heave_period_s} s; allowed: a \
+                             whole number of heave periods (the base must be at rest in height at both ends), \
+                             e.g. duration_s = {}",
+                            (periods.round().max(1.0)) * heave_period_s
+                        )));
+                    }
+                }
+                let sway = Sway {
+                    amplitude: amplitude_deg.map(f64::to_radians),
+                    omega: period_s.map(|t| std::f64::consts::TAU / t),
+                    heave: heave_m,
+                    heave_omega: std::f64::consts::TAU / heave_period_s,
+                };
+                for (i, name) in ["pitch", "roll", "yaw"].iter().enumerate() {
+                    let r = sway.amplitude[i] * sway.omega[i];
+                    if r > MAX_EULER_RATE {
+                        return Err(fail(format!(
+                            "needs a {name} rate of up to {:.1} °/s; allowed: at most {:.0} °/s — lengthen \
+                             its period or lower its amplitude",
+                            r.to_degrees(),
+                            MAX_EULER_RATE.to_degrees()
+                        )));
+                    }
+                }
+                if (cur.euler.pitch.abs() + sway.amplitude[0]) >= 0.5 * std::f64::consts::PI - 1e-6
+                {
+                    return Err(fail(format!(
+                        "would pitch to {:.1}°; allowed: |pitch| < 90°",
+                        (cur.euler.pitch.abs() + sway.amplitude[0]).to_degrees()
+                    )));
+                }
+                cur.speed = 0.0;
+                if duration_s > MAX_PHASE_S {
+                    return Err(fail(format!(
+                        "would last {duration_s} s; allowed: at most {MAX_PHASE_S:e} s per phase"
+                    )));
+                }
+                let phase = Phase::sway(idx, cur.t, duration_s, cur.euler, sway);
+                cur.t = phase.end();
+                cur.height += phase.height_gain();
+                cur.euler = phase.euler_at(duration_s);
+                self.phases.push(phase);
             }
             SegmentMotion::Uniform { duration_s } => {
                 self.push(idx, PhasePart::Whole, duration_s, 0.0, zero, cur)

@@ -155,6 +155,20 @@ pub enum SegmentMotion {
         /// Time at the constant angle [s] ≥ 0.
         duration_s: f64,
     },
+    /// A swaying base at rest: each Euler angle oscillates about its value at the start,
+    /// e(t) = e₀ + A·sin(2πt/T), with an optional heave h(t) = H·(1 − cos 2πt/T_h).
+    Sway {
+        /// Duration [s] > 0 (a whole number of heave periods with heave).
+        duration_s: f64,
+        /// Amplitudes [pitch, roll, yaw] [deg] ≥ 0.
+        amplitude_deg: [f64; 3],
+        /// Periods [pitch, roll, yaw] [s] > 0.
+        period_s: [f64; 3],
+        /// Heave amplitude H [m] ≥ 0 (the height swings between its start and 2H above).
+        heave_m: f64,
+        /// Heave period [s] > 0.
+        heave_period_s: f64,
+    },
     /// Constant Euler-angle rates and along-track acceleration.
     Custom {
         /// Duration [s] > 0.
@@ -178,6 +192,7 @@ impl SegmentMotion {
             Self::Climb { .. } => SegmentKind::Climb,
             Self::Dive { .. } => SegmentKind::Dive,
             Self::Custom { .. } => SegmentKind::Custom,
+            Self::Sway { .. } => SegmentKind::Sway,
         }
     }
 }
@@ -201,6 +216,8 @@ pub enum SegmentKind {
     Dive,
     /// See [`SegmentMotion::Custom`].
     Custom,
+    /// See [`SegmentMotion::Sway`].
+    Sway,
 }
 
 impl Named for SegmentKind {
@@ -213,6 +230,7 @@ impl Named for SegmentKind {
         ("climb", SegmentKind::Climb),
         ("dive", SegmentKind::Dive),
         ("custom", SegmentKind::Custom),
+        ("sway", SegmentKind::Sway),
     ];
 }
 
@@ -300,6 +318,28 @@ const CUSTOM: [ParamSpec; 3] = [
     num("accel_mps2", "Acceleration", "m/s²", "0", false),
 ];
 
+const SWAY: [ParamSpec; 5] = [
+    num("duration_s", "Duration", "s", "300", true),
+    ParamSpec {
+        key: "amplitude_deg",
+        label: "Amplitude pitch, roll, yaw",
+        unit: "°",
+        default: "2, 3, 1",
+        required: true,
+        value: ParamValue::Triple,
+    },
+    ParamSpec {
+        key: "period_s",
+        label: "Period pitch, roll, yaw",
+        unit: "s",
+        default: "8, 10, 15",
+        required: true,
+        value: ParamValue::Triple,
+    },
+    num("heave_m", "Heave", "m", "", false),
+    num("heave_period_s", "Heave period", "s", "", false),
+];
+
 impl SegmentKind {
     /// The label of the kind in menus.
     pub fn label(self) -> &'static str {
@@ -312,6 +352,7 @@ impl SegmentKind {
             SegmentKind::Climb => "Climb",
             SegmentKind::Dive => "Dive",
             SegmentKind::Custom => "Custom",
+            SegmentKind::Sway => "Sway",
         }
     }
 
@@ -323,6 +364,7 @@ impl SegmentKind {
             SegmentKind::Turn => &TURN,
             SegmentKind::Climb | SegmentKind::Dive => &CLIMB,
             SegmentKind::Custom => &CUSTOM,
+            SegmentKind::Sway => &SWAY,
         }
     }
 

@@ -520,6 +520,10 @@ fn parse_segment(
         ("roll_s", r.roll_s.is_some()),
         ("pitch_s", r.pitch_s.is_some()),
         ("euler_rate_dps", r.euler_rate_dps.is_some()),
+        ("amplitude_deg", r.amplitude_deg.is_some()),
+        ("period_s", r.period_s.is_some()),
+        ("heave_m", r.heave_m.is_some()),
+        ("heave_period_s", r.heave_period_s.is_some()),
     ];
     let keys_list = || {
         COMMON_KEYS
@@ -693,6 +697,61 @@ fn parse_segment(
                     |_| true,
                     "any finite along-track acceleration in m/s²",
                 )?,
+            }
+        }
+        "sway" => {
+            let amplitude = r.amplitude_deg.expect("required");
+            let period = r.period_s.expect("required");
+            for (i, name) in ["pitch", "roll", "yaw"].iter().enumerate() {
+                let a = amplitude[i];
+                if !(a.is_finite() && (0.0..=30.0).contains(&a)) {
+                    return Err(ctx.err(
+                        line,
+                        seg,
+                        format!(
+                            "`amplitude_deg` {name} = {} is out of range; allowed: 0 <= amplitude <= 30 deg",
+                            crate::names::shown_number(a)
+                        ),
+                    ));
+                }
+                let t = period[i];
+                if !(t.is_finite() && (0.01..=1e6).contains(&t)) {
+                    return Err(ctx.err(
+                        line,
+                        seg,
+                        format!(
+                            "`period_s` {name} = {} is out of range; allowed: 0.01 <= period <= 1e6 s",
+                            crate::names::shown_number(t)
+                        ),
+                    ));
+                }
+            }
+            let heave_m = ck(
+                "heave_m",
+                r.heave_m.unwrap_or(0.0),
+                |v| (0.0..=100.0).contains(&v),
+                "0 <= heave_m <= 100 m",
+            )?;
+            let heave_period_s = match (r.heave_m, r.heave_period_s) {
+                (Some(_), None) => {
+                    return Err(ctx.err(line, seg, "`heave_m` needs `heave_period_s`".into()))
+                }
+                (None, Some(_)) => {
+                    return Err(ctx.err(line, seg, "`heave_period_s` needs `heave_m`".into()))
+                }
+                (_, p) => ck(
+                    "heave_period_s",
+                    p.unwrap_or(10.0),
+                    |v| (0.01..=1e6).contains(&v),
+                    "0.01 <= heave_period_s <= 1e6 s",
+                )?,
+            };
+            SegmentMotion::Sway {
+                duration_s: duration(r.duration_s)?,
+                amplitude_deg: amplitude,
+                period_s: period,
+                heave_m,
+                heave_period_s,
             }
         }
         _ => unreachable!("kind checked above"),

@@ -109,6 +109,14 @@ pub(super) struct RawSegment {
     pub(super) pitch_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) euler_rate_dps: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) amplitude_deg: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) period_s: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) heave_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) heave_period_s: Option<f64>,
 }
 
 /// `[motion]` as written.
@@ -357,6 +365,21 @@ fn raw_segment(s: &Segment) -> RawSegment {
             r.duration_s = Some(duration_s);
             r.euler_rate_dps = Some(euler_rate_dps);
             r.accel_mps2 = Some(accel_mps2);
+        }
+        SegmentMotion::Sway {
+            duration_s,
+            amplitude_deg,
+            period_s,
+            heave_m,
+            heave_period_s,
+        } => {
+            r.duration_s = Some(duration_s);
+            r.amplitude_deg = Some(amplitude_deg);
+            r.period_s = Some(period_s);
+            if heave_m > 0.0 {
+                r.heave_m = Some(heave_m);
+                r.heave_period_s = Some(heave_period_s);
+            }
         }
     }
     r
