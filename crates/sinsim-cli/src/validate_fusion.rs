@@ -485,7 +485,11 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
         };
         Ok(c)
     };
-    let (spp_row, _, _, _) = consistency(&spp(true)?, runs)?;
+    let (spp_row, spp_inside, _, _) = consistency(&spp(true)?, runs)?;
+    // The same with other seeds: an error correlated over 300 s makes the run average wander slowly.
+    let mut spp_other = spp(true)?;
+    spp_other.seed += 1000;
+    let (_, spp_other_inside, _, _) = consistency(&spp_other, runs)?;
     let (white_row, white_inside, _, _) = consistency(&spp(false)?, runs)?;
     // Scale factors: the car with turn-on scale errors of 1000 ppm, with 21 and with 15 states.
     let scaled = |states: usize| {
@@ -536,8 +540,11 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
          heading error and bias left out) no longer holds. Runs of hours without manoeuvres (a ship on \
          a straight course) show the same; a large-heading-error model is future work.\n\n\
          The last four rows test the two model extensions. A single-point receiver's error is mostly \
-         correlated (1.5 m over 300 s); the filter estimates it as three more states, and its NEES and \
-         NIS sit in their bands; told the fixes are white, the same filter trusts their average as if \
+         correlated (1.5 m over 300 s); the filter estimates it as three more states, and its NIS sits \
+         in its band and its mean NEES is that of an honest filter. Its position NEES wanders slowly: \
+         the error it measures is correlated over 300 s, so the average of the runs stays on one side \
+         for stretches of that length — inside the band at {:.1} % of the times with these seeds and \
+         at {:.1} % with the next {runs} (scenario seed + 1000). Told the fixes are white, the same filter trusts their average as if \
          the errors averaged out (position NEES inside the band at {:.1} % of the times). With \
          scale-factor errors of 1000 ppm per axis, the 21-state filter stays honest and the 15-state \
          one does not (attitude inside the band at {:.1} % of the times). Tests: \
@@ -551,6 +558,8 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
         full_inside[1],
         full_inside[2],
         static_inside[2],
+        spp_inside[0],
+        spp_other_inside[0],
         white_inside[0],
         scale15_inside[2],
     );
