@@ -367,9 +367,15 @@ impl Draft {
                 if text.is_empty() {
                     continue;
                 }
+                // The kind's own description of the key says whether it holds three numbers.
+                let triple = sinsim::SegmentKind::from_name(&s.kind).is_some_and(|kind| {
+                    kind.params().iter().any(|p| {
+                        p.key == k.as_str() && p.value == sinsim::motion::ParamValue::Triple
+                    })
+                });
                 let v = match k.as_str() {
                     "direction" => Value::String(text.to_string()),
-                    "euler_rate_dps" => {
+                    _ if triple => {
                         let mut arr = Vec::new();
                         for part in text.split(',') {
                             arr.push(number(part, k, n)?.ok_or_else(|| {

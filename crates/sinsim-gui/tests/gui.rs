@@ -39,7 +39,8 @@ fn retype(h: &mut Harness<'static, SinsimApp>, label: &str, text: &str) {
 }
 
 /// Every kind from the "Add segment" menu, in a flyable order: decelerate to rest (its end changed from
-/// a duration to a final speed in the editor), static, accelerate, then the others.
+/// a duration to a final speed in the editor), static, sway (at rest too, with its default amplitudes
+/// and periods), accelerate, then the others.
 #[test]
 fn adding_one_segment_of_each_kind_through_the_menu() {
     let mut h = harness(SinsimApp::default());
@@ -48,6 +49,7 @@ fn adding_one_segment_of_each_kind_through_the_menu() {
     let order = [
         "Decelerate",
         "Static",
+        "Sway",
         "Accelerate",
         "Uniform",
         "Turn",

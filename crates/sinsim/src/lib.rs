@@ -45,6 +45,7 @@
 //! Frames are in the types ([`frames`]): a vector in the navigation frame (ENU) and one in the body frame
 //! (right-forward-up) cannot be mixed by accident.
 
+pub mod align;
 pub mod analysis;
 pub mod attitude;
 pub mod earth;

@@ -534,7 +534,10 @@ fn bad_sway_segments_exit_2() {
     bad(
         "sway-amplitude",
         &at_rest("duration_s = 10.0\namplitude_deg = [1, 45, 1]\nperiod_s = [5, 5, 5]"),
-        &["`amplitude_deg` roll = 45 is out of range", "0 <= amplitude <= 30 deg"],
+        &[
+            "`amplitude_deg` roll = 45 is out of range",
+            "0 <= amplitude <= 30 deg",
+        ],
     );
     bad(
         "sway-period",
@@ -543,7 +546,9 @@ fn bad_sway_segments_exit_2() {
     );
     bad(
         "sway-heave-period",
-        &at_rest("duration_s = 10.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 5, 5]\nheave_m = 0.5"),
+        &at_rest(
+            "duration_s = 10.0\namplitude_deg = [1, 1, 1]\nperiod_s = [5, 5, 5]\nheave_m = 0.5",
+        ),
         &["`heave_m` needs `heave_period_s`"],
     );
     bad(

@@ -1,0 +1,291 @@
+//! Initial alignment: the attitude of an IMU at a known position from its own data, before navigation.
+//!
+//! Three methods (see [`coarse`] and [`fine`]): the analytic double-vector alignment (a base at rest),
+//! the inertial-frame alignment (robust to a swaying base: the gyros track the sway), and the Kalman
+//! fine alignment (the GNSS/INS filter told the base does not move) started from the inertial-frame
+//! result. [`AlignMethod::Auto`] takes the Kalman alignment when the data are long enough for it (a
+//! minute) and the gyros can sense the Earth's rotation, the inertial-frame one otherwise.
+//!
+//! At rest the attitude can only be as good as the sensors allow (Britting; Titterton & Weston §10.2):
+//! with accelerometer biases ∇ and gyro biases ε in navigation axes, the levelling settles at
+//! φ_E = −∇_N/g, φ_N = ∇_E/g and gyrocompassing at φ_U = −ε_E/(ω_ie·cos L); white gyro noise adds a
+//! heading σ of ARW/(ω_ie·cos L·√T) after T seconds. [`StaticLimits`] gives these for a sensor model.
+
+pub mod coarse;
+mod fine;
+
+use crate::attitude::Euler;
+use crate::earth::{Local, OMEGA_IE};
+use crate::frames::Cnb;
+use crate::imu::ImuErrorModel;
+use crate::names::Named;
+use crate::records::{Geodetic, ImuIncrement};
+use std::fmt;
+
+/// How to align.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AlignMethod {
+    /// Kalman fine alignment when the data allow it, else the inertial-frame coarse alignment.
+    Auto,
+    /// Analytic (double-vector) coarse alignment: a base at rest only.
+    Analytic,
+    /// Inertial-frame coarse alignment: robust to sway.
+    Inertial,
+    /// Kalman fine alignment from the inertial-frame result.
+    Kalman,
+}
+
+impl Named for AlignMethod {
+    const ALL: &'static [(&'static str, Self)] = &[
+        ("auto", AlignMethod::Auto),
+        ("analytic", AlignMethod::Analytic),
+        ("inertial", AlignMethod::Inertial),
+        ("kalman", AlignMethod::Kalman),
+    ];
+}
+
+/// What the alignment is asked to do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlignSettings {
+    /// The method.
+    pub method: AlignMethod,
+    /// Use only the first `duration_s` seconds of the data (all of it when `None`).
+    pub duration_s: Option<f64>,
+    /// How far the IMU may move about its place (sway, heave, people getting in) [m]: the σ of the
+    /// fine alignment's position and zero-velocity measurements (as m/s).
+    pub base_motion_m: f64,
+}
+
+impl Default for AlignSettings {
+    fn default() -> Self {
+        Self {
+            method: AlignMethod::Auto,
+            duration_s: None,
+            base_motion_m: 0.05,
+        }
+    }
+}
+
+/// Shortest data a static alignment accepts [s].
+pub const MIN_DURATION_S: f64 = 10.0;
+/// Shortest data the Kalman fine alignment is chosen for by `auto` [s].
+pub const MIN_KALMAN_S: f64 = 60.0;
+/// Largest |latitude| [deg] at which the heading is sought.
+pub const MAX_LAT_DEG: f64 = 89.0;
+
+/// Why an alignment could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AlignError {
+    /// Too little data.
+    TooShort {
+        /// Seconds of data.
+        seconds: f64,
+        /// Seconds needed.
+        needed: f64,
+    },
+    /// Too close to a pole for the heading.
+    NearPole {
+        /// The latitude [deg].
+        lat_deg: f64,
+    },
+    /// The IMU moved during the data (a static method cannot use them).
+    Moving {
+        /// The velocity change the fit could not explain [m/s].
+        velocity_mps: f64,
+    },
+    /// The data span no attitude (e.g. no specific force).
+    Degenerate(String),
+}
+
+impl fmt::Display for AlignError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AlignError::TooShort { seconds, needed } => write!(
+                f,
+                "the data last {seconds:.3} s; allowed: at least {needed} s (the Earth rate and gravity \
+                 are averaged over the data)"
+            ),
+            AlignError::NearPole { lat_deg } => write!(
+                f,
+                "latitude {lat_deg:.4}° is beyond ±{MAX_LAT_DEG}°: near the pole the Earth rate is \
+                 nearly vertical, its horizontal part ω_ie·cos L (which points north) vanishes, and the \
+                 heading cannot be found from it"
+            ),
+            AlignError::Moving { velocity_mps } => write!(
+                f,
+                "the IMU moved: its velocity changed by {velocity_mps:.2} m/s over the data, more than \
+                 the {} m/s a base at rest or swaying shows; a static alignment needs data at rest (use \
+                 the part before the vehicle moved, `--duration-s`)",
+                coarse::MAX_BASE_VELOCITY
+            ),
+            AlignError::Degenerate(m) => write!(f, "no attitude fits the data: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for AlignError {}
+
+/// The attitude estimate at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Time [s] (the end of the data used so far).
+    pub t: f64,
+    /// The attitude.
+    pub attitude: Euler,
+    /// Its 1σ [pitch, roll, yaw] [rad].
+    pub sigma: [f64; 3],
+    /// Gyro bias estimate [rad/s] (body axes; the Kalman alignment only).
+    pub gyro_bias: Option<[f64; 3]>,
+    /// Accelerometer bias estimate [m/s²] (the Kalman alignment only).
+    pub accel_bias: Option<[f64; 3]>,
+}
+
+/// The theoretical limits of a static alignment with a sensor model, at a latitude, after T seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticLimits {
+    /// Levelling limit from the accelerometer bias, σ_∇/g [rad].
+    pub level_bias: f64,
+    /// Gyrocompassing limit from the gyro bias, σ_ε/(ω_ie cos L) [rad].
+    pub heading_bias: f64,
+    /// Levelling noise after T, VRW/(g·√T) [rad].
+    pub level_noise: f64,
+    /// Heading noise after T, ARW/(ω_ie·cos L·√T) [rad].
+    pub heading_noise: f64,
+}
+
+impl StaticLimits {
+    /// The limits for `imu` at latitude `lat`, height `height`, after `t` seconds (horizontal axes:
+    /// the root mean square of the x and y sensors, as the heading is not known beforehand).
+    pub fn new(imu: &ImuErrorModel, lat: f64, height: f64, t: f64) -> Self {
+        let g = Local::new(lat, height).gravity();
+        let w_h = OMEGA_IE * lat.cos();
+        let bias = |tr: &crate::imu::TriadErrors| {
+            let a = |i: usize| {
+                tr.bias[i].powi(2) + tr.turn_on_sigma[i].powi(2) + tr.gm_sigma[i].powi(2)
+            };
+            (0.5 * (a(0) + a(1))).sqrt()
+        };
+        let white = |tr: &crate::imu::TriadErrors| {
+            (0.5 * (tr.white[0].powi(2) + tr.white[1].powi(2))).sqrt()
+        };
+        Self {
+            level_bias: bias(&imu.accel) / g,
+            heading_bias: bias(&imu.gyro) / w_h,
+            level_noise: white(&imu.accel) / (g * t.sqrt()),
+            heading_noise: white(&imu.gyro) / (w_h * t.sqrt()),
+        }
+    }
+
+    /// The combined 1σ [pitch, roll, yaw] [rad].
+    pub fn sigma(&self) -> [f64; 3] {
+        let level = self.level_bias.hypot(self.level_noise);
+        [level, level, self.heading_bias.hypot(self.heading_noise)]
+    }
+}
+
+/// An alignment's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Alignment {
+    /// The method that made it (`auto` resolved).
+    pub method: AlignMethod,
+    /// The estimate at the end of the data used.
+    pub result: Estimate,
+    /// The estimate over time (once per second for the Kalman alignment; the coarse methods at the end).
+    pub history: Vec<Estimate>,
+    /// The coarse attitude at the end of the data (the inertial-frame one, or the analytic one).
+    pub coarse: Euler,
+    /// The theoretical limits for the data.
+    pub limits: StaticLimits,
+    /// Seconds of data used.
+    pub duration_s: f64,
+    /// Whether the gyros can sense the Earth's rotation well enough for a heading (their bias below a
+    /// third of its horizontal part); when not, the yaw is only as good as its σ.
+    pub heading_observable: bool,
+}
+
+/// Aligns at `site` on `samples` (an IMU at rest or swaying there), the sensors modelled by `imu` (for
+/// the σ and the fine filter), as `settings` say.
+pub fn align(
+    samples: &[ImuIncrement],
+    site: Geodetic,
+    imu: &ImuErrorModel,
+    settings: &AlignSettings,
+) -> Result<Alignment, AlignError> {
+    if site.lat.to_degrees().abs() > MAX_LAT_DEG {
+        return Err(AlignError::NearPole {
+            lat_deg: site.lat.to_degrees(),
+        });
+    }
+    let t0 = samples.first().map_or(0.0, |s| s.t - s.dt);
+    let used = match settings.duration_s {
+        Some(d) => &samples[..samples.partition_point(|s| s.t - t0 <= d + 1e-9)],
+        None => samples,
+    };
+    let duration_s = used.last().map_or(0.0, |s| s.t - t0);
+    if duration_s < MIN_DURATION_S {
+        return Err(AlignError::TooShort {
+            seconds: duration_s,
+            needed: MIN_DURATION_S,
+        });
+    }
+    let limits = StaticLimits::new(imu, site.lat, site.height, duration_s);
+    let sigma = limits.sigma();
+    let heading_observable = limits.heading_bias < 1.0 / 3.0;
+    let t_end = t0 + duration_s;
+    let at_end = |c: &Cnb, method| {
+        let e = Estimate {
+            t: t_end,
+            attitude: Euler::from_dcm(c),
+            sigma,
+            gyro_bias: None,
+            accel_bias: None,
+        };
+        (e, method)
+    };
+    let fit = coarse::inertial(used, site.lat, site.height)?;
+    if fit.residual_mps > coarse::MAX_BASE_VELOCITY {
+        return Err(AlignError::Moving {
+            velocity_mps: fit.residual_mps,
+        });
+    }
+    let method = match settings.method {
+        AlignMethod::Auto if duration_s >= MIN_KALMAN_S && heading_observable => {
+            AlignMethod::Kalman
+        }
+        AlignMethod::Auto => AlignMethod::Inertial,
+        m => m,
+    };
+    let (result, history, coarse_attitude) = match method {
+        AlignMethod::Analytic => {
+            let c = coarse::analytic(used, site.lat, site.height)?;
+            let (e, _) = at_end(&c, method);
+            (e, vec![e], e.attitude)
+        }
+        AlignMethod::Inertial => {
+            let (e, _) = at_end(&fit.end, method);
+            (e, vec![e], e.attitude)
+        }
+        AlignMethod::Kalman | AlignMethod::Auto => {
+            // The filter starts from the coarse attitude at the start with three times its σ (its
+            // small-angle model wants the start within a few degrees: a heading the gyros cannot sense
+            // is left to the coarse result).
+            let sigma0 = [
+                (3.0 * sigma[0]).clamp(1e-5, 0.05),
+                (3.0 * sigma[1]).clamp(1e-5, 0.05),
+                (3.0 * sigma[2]).clamp(1e-4, 0.2),
+            ];
+            let history = fine::kalman(used, site, fit.start, sigma0, imu, settings)?;
+            let last = *history.last().expect("at least one estimate");
+            (last, history, Euler::from_dcm(&fit.end))
+        }
+    };
+    Ok(Alignment {
+        method,
+        result,
+        history,
+        coarse: coarse_attitude,
+        limits,
+        duration_s,
+        heading_observable,
+    })
+}

@@ -1,0 +1,199 @@
+//! Initial alignment against theory: at rest the Kalman fine alignment settles at the classic limit
+//! φ_E = −∇_N/g, φ_N = ∇_E/g, φ_U = −ε_E/(ω_ie cos L) set by the biases; on a swaying base the analytic
+//! method fails and the inertial-frame + Kalman alignment still reaches that limit; bad data are refused.
+
+use nalgebra::Vector3;
+use sinsim::align::{align, AlignError, AlignMethod, AlignSettings, StaticLimits};
+use sinsim::earth::{Local, OMEGA_IE};
+use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
+use sinsim::imu::{ImuErrorModel, TriadErrors};
+use sinsim::records::{Geodetic, ImuIncrement, NavError, NavState, TruthState};
+use sinsim::{InitialState, Scenario, SegmentMotion, Simulation};
+
+/// A navigation-grade IMU with constant biases (the limit's premise) and white noise low enough
+/// (ARW 0.0005 °/√h: 1e-4 rad of heading noise after 10 minutes at 34°) that the bias limit dominates.
+fn nav_grade(gyro_bias_dph: [f64; 3], accel_bias_ug: [f64; 3]) -> ImuErrorModel {
+    ImuErrorModel {
+        gyro: TriadErrors {
+            bias: gyro_bias_dph.map(|b| b * DEG_PER_HOUR),
+            white: [0.0005 * DEG_PER_SQRT_HOUR; 3],
+            ..TriadErrors::default()
+        },
+        accel: TriadErrors {
+            bias: accel_bias_ug.map(|b| b * MICRO_G),
+            white: [0.003 * MPS_PER_SQRT_HOUR; 3],
+            ..TriadErrors::default()
+        },
+        ..ImuErrorModel::default()
+    }
+}
+
+/// The measured increments of `segments` from `start` with `imu`, and the truth at the end.
+fn data(
+    start: InitialState,
+    segments: Vec<sinsim::Segment>,
+    imu: &ImuErrorModel,
+) -> (Vec<ImuIncrement>, TruthState) {
+    let s = Scenario::build("align", start, segments)
+        .rate_hz(100.0)
+        .errors(imu.clone())
+        .finish()
+        .unwrap();
+    let mut out = Vec::new();
+    let mut last = None;
+    for step in Simulation::new(&s).seed(3).run().unwrap() {
+        let step = step.unwrap();
+        out.push(step.measured);
+        last = Some(step.sample.truth);
+    }
+    (out, last.unwrap())
+}
+
+/// The misalignment φ (ENU) of an estimated attitude against the truth.
+fn misalignment(e: &sinsim::attitude::Euler, truth: &TruthState) -> [f64; 3] {
+    let nav = NavState {
+        q: e.to_quaternion(),
+        ..NavState::from_truth(truth)
+    };
+    NavError::new(&nav, truth).misalignment
+}
+
+/// The classic static limit for constant body biases at attitude `truth`.
+fn limit(imu: &ImuErrorModel, truth: &TruthState) -> [f64; 3] {
+    let c = *truth.attitude.to_dcm().matrix();
+    let acc = c * Vector3::from(imu.accel.bias);
+    let gyro = c * Vector3::from(imu.gyro.bias);
+    let g = Local::new(truth.lat, truth.height).gravity();
+    [
+        -acc.y / g,
+        acc.x / g,
+        -gyro.x / (OMEGA_IE * truth.lat.cos()),
+    ]
+}
+
+/// At rest at three latitudes, headings and grades, ten minutes each: the Kalman alignment's
+/// misalignment matches the limit within twice the filter's own σ (the filter splits the tilt it sees between
+/// misalignment and accelerometer bias by their priors, so it lands near the limit, not on it), and
+/// that σ is what the unobservable biases allow: between 0.5 and 1.5 times the limit σ of
+/// [`StaticLimits`] (σ_∇/g level, σ_ε/(ω_ie cos L) heading).
+#[test]
+fn static_kalman_alignment_settles_at_the_bias_limit() {
+    let imu = nav_grade([0.01, -0.008, 0.006], [40.0, -30.0, 25.0]);
+    for (lat, yaw, pitch, roll) in [
+        (34.0, -90.6, 0.0, 0.0),
+        (-52.0, 30.0, 3.0, -2.0),
+        (70.0, 160.0, -1.5, 4.0),
+    ] {
+        let start = InitialState::at(lat, 100.0, 50.0).with_attitude(pitch, roll, yaw);
+        let (samples, truth) = data(
+            start,
+            vec![SegmentMotion::Static { duration_s: 600.0 }.into()],
+            &imu,
+        );
+        let site = Geodetic::new(truth.lat, truth.lon, truth.height);
+        let a = align(&samples, site, &imu, &AlignSettings::default()).unwrap();
+        assert_eq!(a.method, AlignMethod::Kalman);
+        let phi = misalignment(&a.result.attitude, &truth);
+        let want = limit(&imu, &truth);
+        let theory = StaticLimits::new(&imu, truth.lat, truth.height, 600.0).sigma();
+        // The filter's σ is of the Euler angles [pitch, roll, yaw]; at these small tilts pitch and roll
+        // are the level misalignments and yaw the heading one.
+        for i in 0..3 {
+            let sigma = a.result.sigma[i];
+            eprintln!(
+                "lat {lat}: φ[{i}] = {:.3e} rad, limit {:.3e}, filter σ {sigma:.2e}, theory σ {:.2e}",
+                phi[i], want[i], theory[i]
+            );
+            assert!(
+                (phi[i] - want[i]).abs() < 2.0 * sigma,
+                "lat {lat}, axis {i}: φ {:.3e} vs limit {:.3e} (σ {sigma:.2e})",
+                phi[i],
+                want[i]
+            );
+            assert!(
+                (0.5..1.5).contains(&(sigma / theory[i])),
+                "lat {lat}, axis {i}: filter σ {sigma:.2e} vs theory {:.2e}",
+                theory[i]
+            );
+        }
+    }
+}
+
+/// A swaying base (3°/5°/1.5° at 8/11/6 s, 0.3 m heave): the analytic method is off by far more than its
+/// σ, the inertial-frame + Kalman alignment reaches the same bias limit as at rest, within 2σ.
+#[test]
+fn swaying_base_defeats_the_analytic_method_not_the_inertial_frame_one() {
+    let imu = nav_grade([0.01, -0.008, 0.006], [40.0, -30.0, 25.0]);
+    let start = InitialState::at(30.0, 114.0, 10.0).with_attitude(0.0, 0.0, 40.0);
+    let sway = SegmentMotion::Sway {
+        duration_s: 600.0,
+        amplitude_deg: [3.0, 5.0, 1.5],
+        period_s: [8.0, 11.0, 6.0],
+        heave_m: 0.3,
+        heave_period_s: 5.0,
+    };
+    let (samples, truth) = data(start, vec![sway.into()], &imu);
+    let site = Geodetic::new(truth.lat, truth.lon, 10.0);
+    let settings = |method| AlignSettings {
+        method,
+        base_motion_m: 0.5,
+        ..AlignSettings::default()
+    };
+    let analytic = align(&samples, site, &imu, &settings(AlignMethod::Analytic)).unwrap();
+    let e = misalignment(&analytic.result.attitude, &truth);
+    let worst = e.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    eprintln!("analytic on sway: |φ| up to {:.2}°", worst.to_degrees());
+    assert!(worst > 0.5f64.to_radians(), "{e:?}");
+    let kalman = align(&samples, site, &imu, &settings(AlignMethod::Auto)).unwrap();
+    assert_eq!(kalman.method, AlignMethod::Kalman);
+    let phi = misalignment(&kalman.result.attitude, &truth);
+    let want = limit(&imu, &truth);
+    for i in 0..3 {
+        let sigma = kalman.result.sigma[i];
+        eprintln!(
+            "sway kalman φ[{i}] = {:.3e}, limit {:.3e}, σ {sigma:.2e}",
+            phi[i], want[i]
+        );
+        assert!((phi[i] - want[i]).abs() < 2.0 * sigma, "axis {i}");
+    }
+    // The analytic error is many of its σ.
+    assert!(worst > 10.0 * analytic.result.sigma[0]);
+}
+
+/// Bad data: a vehicle that drives off, too short a window, a latitude beyond ±89°.
+#[test]
+fn bad_alignment_data_are_refused_with_the_reason() {
+    let imu = nav_grade([0.01; 3], [30.0; 3]);
+    let start = InitialState::at(34.0, 108.0, 400.0);
+    let (moving, truth) = data(
+        start,
+        vec![
+            SegmentMotion::Static { duration_s: 20.0 }.into(),
+            SegmentMotion::Accelerate {
+                accel_mps2: 1.0,
+                end: sinsim::motion::SpeedChangeEnd::Duration(10.0),
+            }
+            .into(),
+        ],
+        &imu,
+    );
+    let site = Geodetic::new(truth.lat, 108f64.to_radians(), 400.0);
+    let e = align(&moving, site, &imu, &AlignSettings::default()).unwrap_err();
+    assert!(matches!(e, AlignError::Moving { .. }), "{e}");
+    assert!(e.to_string().contains("the IMU moved"), "{e}");
+    // The first 20 s alone are at rest.
+    let ok = AlignSettings {
+        duration_s: Some(20.0),
+        ..AlignSettings::default()
+    };
+    assert!(align(&moving, site, &imu, &ok).is_ok());
+    let short = AlignSettings {
+        duration_s: Some(5.0),
+        ..AlignSettings::default()
+    };
+    let e = align(&moving, site, &imu, &short).unwrap_err();
+    assert!(e.to_string().contains("at least 10 s"), "{e}");
+    let pole = Geodetic::new(89.5f64.to_radians(), 0.0, 0.0);
+    let e = align(&moving, pole, &imu, &ok).unwrap_err();
+    assert!(e.to_string().contains("near the pole"), "{e}");
+}
