@@ -10,6 +10,7 @@ macro_rules! say {
     }};
 }
 
+mod align;
 mod allan;
 mod bench;
 mod check;
@@ -98,6 +99,8 @@ enum Command {
     },
     /// The GNSS/INS filter and smoother on files: an IMU file, a GNSS fix file, optionally a reference.
     Fuse(fuse::FuseArgs),
+    /// Initial alignment of an IMU file at rest or on a swaying base: attitude, σ, biases, limits.
+    Align(align::AlignArgs),
     /// Navigate an external increment file (sinsim CSV, PSINS, KF-GINS), optionally against a reference.
     Nav(nav::NavArgs),
     /// The attitude algorithm under classical coning motion: measured drift against theory.
@@ -261,6 +264,7 @@ fn main() -> ExitCode {
         Command::Allan { input, out, format } => allan::allan(&input, &out, format.as_deref()),
         Command::Nav(args) => nav::nav(args),
         Command::Fuse(args) => fuse::fuse(&args),
+        Command::Align(args) => align::run(&args),
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),
         Command::Covariance(args) => covariance::run(&args),

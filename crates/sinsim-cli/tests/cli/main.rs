@@ -1,5 +1,6 @@
 //! The `sinsim` command as a user runs it: outputs, and bad input giving exit code 2 with one clear message.
 
+mod align;
 mod analysis;
 mod fusion;
 mod imu;

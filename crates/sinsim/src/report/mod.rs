@@ -3,6 +3,7 @@
 //! The command line and the GUI both call [`write_run`], so an export from the window is the same files
 //! as `sinsim run`.
 
+mod align;
 mod export;
 pub mod figures;
 pub mod files;
@@ -14,6 +15,7 @@ pub mod rows;
 mod run;
 pub mod summary;
 
+pub use align::{align_json, write_align, AlignInputs};
 pub use export::{write_gnss, GnssExport, GnssReport};
 pub use fuse::{write_fuse, FuseInputs, FuseReport, Stream};
 pub use fusion::FusionResult;

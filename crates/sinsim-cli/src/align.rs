@@ -1,0 +1,170 @@
+//! `sinsim align`: initial alignment of an IMU file at a known site (`align.json`, `align.png`).
+
+use crate::nav::numbers;
+use crate::Failure;
+use sinsim::align::{align, AlignMethod, AlignSettings};
+use sinsim::io::imu_file::{self, ImuFileFormat};
+use sinsim::io::ReadError;
+use sinsim::names::Named;
+use sinsim::records::Geodetic;
+use sinsim::report::{write_align, AlignInputs};
+use sinsim::scenario::Scenario;
+use std::path::PathBuf;
+
+/// The options of `sinsim align`.
+#[derive(clap::Args)]
+pub struct AlignArgs {
+    /// The IMU file (at rest or swaying: a parked vehicle, a moored ship).
+    #[arg(long)]
+    pub imu: PathBuf,
+    /// Its format: csv, psins, psins-log, kfgins (detected when absent).
+    #[arg(long)]
+    pub format: Option<String>,
+    /// The site lat,lon,h (deg, deg, m); a PSINS log gives it in its header, other files need it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// auto (Kalman when the data allow it, else inertial-frame), analytic, inertial or kalman.
+    #[arg(long, default_value = "auto")]
+    pub method: String,
+    /// Use only the first T seconds of the data.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// How far the IMU moves about its place (sway, heave) [m]: the σ of the fine alignment's
+    /// zero-velocity and position measurements.
+    #[arg(long, default_value_t = 0.05)]
+    pub base_motion_m: f64,
+    /// A TOML file whose [imu] is the sensor model (preset and keys) for the σ and the filter. Default:
+    /// the navigation preset (a gyro that can sense the Earth's rotation).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, short, default_value = "align")]
+    pub out: PathBuf,
+    /// Do not draw align.png/.svg.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// `sinsim align`.
+pub fn run(a: &AlignArgs) -> Result<(), Failure> {
+    let input = |e: ReadError| Failure::Input(e.to_string());
+    let method = AlignMethod::from_name(&a.method).ok_or_else(|| {
+        Failure::Input(format!(
+            "--method {}: not a method; allowed: {}",
+            a.method,
+            AlignMethod::choices()
+        ))
+    })?;
+    if let Some(d) = a.duration_s {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Failure::Input(format!(
+                "--duration-s {d}: allowed: a number of seconds > 0"
+            )));
+        }
+    }
+    if !(a.base_motion_m.is_finite() && a.base_motion_m > 0.0 && a.base_motion_m <= 100.0) {
+        return Err(Failure::Input(format!(
+            "--base-motion-m {}: allowed: 0 < m <= 100",
+            a.base_motion_m
+        )));
+    }
+    let (model, model_name) = match &a.model {
+        None => (
+            Scenario::settings_from_toml_str(
+                "[imu]\npreset = \"navigation\"\n",
+                "<navigation preset>",
+            )?,
+            "navigation preset".to_string(),
+        ),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?;
+            (
+                Scenario::settings_from_toml_str(&text, &p.display().to_string())?,
+                p.display().to_string(),
+            )
+        }
+    };
+    let format = a
+        .format
+        .as_deref()
+        .map(|f| {
+            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
+        })
+        .transpose()?;
+    let reader = imu_file::open(&a.imu, format).map_err(input)?;
+    let format_name = reader.format().name().to_string();
+    let header_site = reader.psins_header().map(|h| h.position);
+    let (site, site_from) = match (&a.at, header_site) {
+        (Some(at), _) => {
+            let v = numbers("--at", at, &["lat", "lon", "h"])?;
+            if !(v[0].abs() <= 90.0 && v[1].is_finite() && v[2].abs() <= 1e5) {
+                return Err(Failure::Input(format!(
+                    "--at {at}: allowed: |lat| <= 90 deg, a finite longitude, |h| <= 100000 m"
+                )));
+            }
+            (
+                Geodetic::new(v[0].to_radians(), v[1].to_radians(), v[2]),
+                "--at".to_string(),
+            )
+        }
+        (None, Some(p)) => (
+            Geodetic::new(p[0].to_radians(), p[1].to_radians(), p[2]),
+            "the PSINS header".to_string(),
+        ),
+        (None, None) => return Err(Failure::Input(format!(
+            "{}: a {format_name} file does not say where it was recorded; give the site with --at \
+                 lat,lon,h",
+            a.imu.display()
+        ))),
+    };
+    // The window only: memory is what the alignment uses.
+    let mut samples = Vec::new();
+    let mut t0 = None;
+    for s in reader {
+        let s = s.map_err(input)?;
+        let start = *t0.get_or_insert(s.t - s.dt);
+        if a.duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
+            break;
+        }
+        samples.push(s);
+    }
+    let settings = AlignSettings {
+        method,
+        duration_s: a.duration_s,
+        base_motion_m: a.base_motion_m,
+    };
+    let alignment = align(&samples, site, &model.imu.errors, &settings)
+        .map_err(|e| Failure::Input(format!("{}: {e}", a.imu.display())))?;
+    let inputs = AlignInputs {
+        imu_file: (a.imu.display().to_string(), format_name),
+        site,
+        site_from,
+        model: (model.imu.errors.clone(), model_name),
+        figures: !a.no_plots,
+    };
+    let files = write_align(&alignment, &inputs, &a.out)?;
+    let r = &alignment.result;
+    let [p, ro, y] = r.attitude.to_degrees_wrapped();
+    say!(
+        "{}: {} alignment on {:.1} s at {:.6}°, {:.6}°: pitch {p:.4}° ± {:.4}°, roll {ro:.4}° ± {:.4}°, \
+         yaw {y:.4}° ± {:.4}° at t = {:.2} s",
+        a.imu.display(),
+        alignment.method.name(),
+        alignment.duration_s,
+        site.lat.to_degrees(),
+        site.lon.to_degrees(),
+        r.sigma[0].to_degrees(),
+        r.sigma[1].to_degrees(),
+        r.sigma[2].to_degrees(),
+        r.t
+    );
+    if !alignment.heading_observable {
+        say!(
+            "  the gyros' bias is not small beside the Earth rate's horizontal part here: the heading is \
+             only as good as its σ"
+        );
+    }
+    say!("  wrote {} in {}", files.join(", "), a.out.display());
+    Ok(())
+}

@@ -1,0 +1,194 @@
+//! `sinsim align`: the real laser-gyro log (when the shared data are here), a simulated swaying base
+//! written by `sinsim imu`, and bad input (exit 2, the reason, nothing written).
+
+use super::*;
+
+const LASERGYRO: &str = "../../../shared/data/psins-lasergyro/lasergyro.imu";
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// PSINS's parked laser-gyro log (1847 s, 100 Hz, site in its header, yaw −90.6° "maybe inaccurate"):
+/// the sway-robust methods agree with the header's yaw to 0.05°, the analytic one, fooled by the
+/// disturbances, is off by about 2°.
+#[test]
+fn the_laser_gyro_log_aligns_to_its_header_yaw() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(LASERGYRO);
+    if !path.exists() {
+        eprintln!("skipped: {} is not here", path.display());
+        return;
+    }
+    let dir = tmp("align-laser");
+    let mut yaw = std::collections::BTreeMap::new();
+    for m in ["analytic", "inertial", "kalman"] {
+        let out = dir.join(m);
+        sinsim_ok(&[
+            "align",
+            "--imu",
+            path.to_str().unwrap(),
+            "--method",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let j = json(&out.join("align.json"));
+        assert_eq!(j["method"], m);
+        assert_eq!(j["site_from"], "the PSINS header");
+        assert!((j["lat_deg"].as_f64().unwrap() - 34.246048).abs() < 1e-9);
+        assert!(
+            (j["t_s"].as_f64().unwrap() - 1847.18).abs() < 0.02,
+            "{}",
+            j["t_s"]
+        );
+        yaw.insert(m, j["yaw_deg"].as_f64().unwrap());
+        if m == "kalman" {
+            assert!(out.join("align.png").exists());
+            assert_eq!(j["gyro_bias_dph"].as_array().unwrap().len(), 3);
+            let s = j["sigma_yaw_deg"].as_f64().unwrap();
+            assert!(s > 0.0 && s < 0.2, "{s}");
+        }
+    }
+    eprintln!("yaw by method: {yaw:?}");
+    assert!((yaw["inertial"] + 90.6).abs() < 0.05, "{yaw:?}");
+    assert!((yaw["kalman"] + 90.6).abs() < 0.05, "{yaw:?}");
+    assert!((yaw["analytic"] + 90.6).abs() > 1.0, "{yaw:?}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A simulated swaying base through the files a user has: `sinsim imu` writes the erroneous increments
+/// of a sway scenario, `sinsim align --at` aligns on them, and the attitude at the end matches the
+/// truth's last row within 3σ.
+#[test]
+fn a_simulated_swaying_base_aligns_within_its_sigma() {
+    let dir = tmp("align-sway");
+    let scenario =
+        "name = \"moored\"\n[initial]\nlat_deg = 30.0\nlon_deg = 114.0\nheight_m = 5.0\n\
+                    yaw_deg = 120.0\n[imu]\nrate_hz = 100.0\npreset = \"navigation\"\n[[segment]]\n\
+                    kind = \"sway\"\nduration_s = 300.0\namplitude_deg = [2.0, 4.0, 1.0]\n\
+                    period_s = [7.0, 9.0, 12.0]\nheave_m = 0.2\nheave_period_s = 6.0\n";
+    let path = write(&dir, scenario);
+    let run = dir.join("run");
+    sinsim_ok(&["run", &path, "--out", run.to_str().unwrap(), "--no-plots"]);
+    let out = dir.join("al");
+    sinsim_ok(&[
+        "align",
+        "--imu",
+        run.join("imu.csv").to_str().unwrap(),
+        "--at",
+        "30,114,5",
+        "--base-motion-m",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let j = json(&out.join("align.json"));
+    assert_eq!(j["method"], "kalman");
+    let truth = fs::read_to_string(run.join("truth.csv")).unwrap();
+    let last: Vec<f64> = truth
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // truth.csv: t, lat, lon, h, vE, vN, vU, pitch, roll, yaw (deg).
+    for (k, name) in [(7, "pitch"), (8, "roll"), (9, "yaw")] {
+        let est = j[format!("{name}_deg")].as_f64().unwrap();
+        let s = j[format!("sigma_{name}_deg")].as_f64().unwrap();
+        assert!(
+            (est - last[k]).abs() < 3.0 * s,
+            "{name}: {est} vs truth {} (σ {s})",
+            last[k]
+        );
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Bad input: a CSV without a site, a vehicle that drives off, too little data, a site beyond 89°,
+/// an unknown method — each exit 2 with the reason, and no output directory.
+#[test]
+fn bad_alignment_input_exits_2() {
+    let dir = tmp("align-bad");
+    let path = write(&dir, BASE);
+    let run = dir.join("run");
+    sinsim_ok(&["run", &path, "--out", run.to_str().unwrap(), "--no-plots"]);
+    let imu = run.join("imu.csv");
+    let imu = imu.to_str().unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    for (args, expect) in [
+        (
+            vec!["align", "--imu", imu, "--out", o],
+            "give the site with --at",
+        ),
+        (
+            vec!["align", "--imu", imu, "--at", "34,101,100", "--out", o],
+            "at least 10 s",
+        ),
+        (
+            vec!["align", "--imu", imu, "--at", "89.5,0,0", "--out", o],
+            "near the pole",
+        ),
+        (
+            vec![
+                "align",
+                "--imu",
+                imu,
+                "--at",
+                "34,101,100",
+                "--method",
+                "best",
+                "--out",
+                o,
+            ],
+            "allowed: \"auto\", \"analytic\", \"inertial\" or \"kalman\"",
+        ),
+    ] {
+        let r = sinsim(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: `{expect}` not in {err}");
+        assert!(!out.exists(), "{args:?}: output left behind");
+    }
+    // Driving for 60 s after 15 s at rest: the whole file is refused as moving, its first 15 s align.
+    let moving = "name = \"drive\"\n[initial]\nlat_deg = 34.0\nlon_deg = 101.0\n[imu]\nrate_hz = 50.0\n\
+                  [[segment]]\nkind = \"static\"\nduration_s = 15.0\n[[segment]]\nkind = \"accelerate\"\n\
+                  accel_mps2 = 1.0\nto_speed_mps = 20.0\n[[segment]]\nkind = \"uniform\"\nduration_s = 40.0\n";
+    let p2 = dir.join("m.toml");
+    fs::write(&p2, moving).unwrap();
+    let run2 = dir.join("run2");
+    sinsim_ok(&[
+        "run",
+        p2.to_str().unwrap(),
+        "--out",
+        run2.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let imu2 = run2.join("imu.csv");
+    let r = sinsim(&[
+        "align",
+        "--imu",
+        imu2.to_str().unwrap(),
+        "--at",
+        "34,101,0",
+        "--out",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("the IMU moved"), "{err}");
+    assert!(!out.exists());
+    sinsim_ok(&[
+        "align",
+        "--imu",
+        imu2.to_str().unwrap(),
+        "--at",
+        "34,101,0",
+        "--duration-s",
+        "15",
+        "--out",
+        o,
+    ]);
+    fs::remove_dir_all(&dir).unwrap();
+}
