@@ -112,11 +112,13 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
             Geodetic::new(p[0].to_radians(), p[1].to_radians(), p[2]),
             "the PSINS header".to_string(),
         ),
-        (None, None) => return Err(Failure::Input(format!(
+        (None, None) => {
+            return Err(Failure::Input(format!(
             "{}: a {format_name} file does not say where it was recorded; give the site with --at \
                  lat,lon,h",
             a.imu.display()
-        ))),
+        )))
+        }
     };
     // The window only: memory is what the alignment uses.
     let mut samples = Vec::new();

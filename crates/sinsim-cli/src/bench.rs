@@ -292,7 +292,48 @@ pub fn bench(path: Option<&Path>, repeat: usize) -> Result<(), Failure> {
             per_epoch * 3600.0 * (gnss_rate + 1.0) / 1e6
         );
     }
+    checksum += bench_align(repeat)?;
     // Printed so the optimizer cannot drop the work.
     say!("  (checksum {checksum:.6e})");
     Ok(())
+}
+
+/// Initial alignment of 30 minutes at 100 Hz at rest (the navigation preset's errors): each method on
+/// data already in memory, the median of `repeat` runs; returns a checksum.
+fn bench_align(repeat: usize) -> Result<f64, Failure> {
+    use sinsim::align::{align, AlignMethod, AlignSettings};
+    let s = sinsim::Scenario::build(
+        "align-bench",
+        sinsim::InitialState::at(34.0, 108.0, 400.0),
+        [sinsim::SegmentMotion::Static { duration_s: 1800.0 }.into()],
+    )
+    .rate_hz(100.0)
+    .preset(sinsim::imu::Preset::Navigation)
+    .finish()?;
+    let samples: Vec<_> = Simulation::new(&s)
+        .run()?
+        .map(|st| st.map(|st| st.measured))
+        .collect::<Result<_, _>>()?;
+    let site = sinsim::Geodetic::new(34f64.to_radians(), 108f64.to_radians(), 400.0);
+    let mut checksum = 0.0;
+    for method in [AlignMethod::Analytic, AlignMethod::Inertial, AlignMethod::Kalman] {
+        let settings = AlignSettings {
+            method,
+            ..AlignSettings::default()
+        };
+        let mut times = Vec::new();
+        for _ in 0..repeat {
+            let t = Instant::now();
+            let a = align(&samples, site, &s.imu.errors, &settings)
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            times.push(t.elapsed().as_secs_f64());
+            checksum += a.result.attitude.yaw;
+        }
+        say!(
+            "  {:44} {:>8.3} s",
+            format!("alignment, {}, 30 min at 100 Hz", sinsim::Named::name(method)),
+            median(times)
+        );
+    }
+    Ok(checksum)
 }

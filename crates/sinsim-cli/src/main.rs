@@ -24,6 +24,7 @@ mod nav;
 mod run;
 mod table;
 mod validate;
+mod validate_align;
 mod validate_fusion;
 
 use clap::{Parser, Subcommand};

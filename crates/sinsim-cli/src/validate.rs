@@ -616,9 +616,10 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         (1600, 1100),
     ));
     crate::validate_fusion::section(a.runs, &mut md, &mut figs)?;
+    crate::validate_align::section(&mut md, &mut figs)?;
     let _ = writeln!(
         md,
-        "## 7. Monte Carlo bookkeeping\n\n\
+        "## 8. Monte Carlo bookkeeping\n\n\
          Run i uses the seed SplitMix64(seed ⊕ 0x9E3779B97F4A7C15·(i + 1)), so any run can be repeated \
          alone with `sinsim run --seed`. Runs are reduced in fixed blocks of 8 consecutive indices, merged \
          in index order: the statistics are byte-identical on 1 and 2 threads (tests \

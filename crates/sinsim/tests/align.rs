@@ -2,9 +2,7 @@
 //! φ_E = −∇_N/g, φ_N = ∇_E/g, φ_U = −ε_E/(ω_ie cos L) set by the biases; on a swaying base the analytic
 //! method fails and the inertial-frame + Kalman alignment still reaches that limit; bad data are refused.
 
-use nalgebra::Vector3;
-use sinsim::align::{align, AlignError, AlignMethod, AlignSettings, StaticLimits};
-use sinsim::earth::{Local, OMEGA_IE};
+use sinsim::align::{align, bias_limit, AlignError, AlignMethod, AlignSettings, StaticLimits};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
 use sinsim::imu::{ImuErrorModel, TriadErrors};
 use sinsim::records::{Geodetic, ImuIncrement, NavError, NavState, TruthState};
@@ -58,19 +56,6 @@ fn misalignment(e: &sinsim::attitude::Euler, truth: &TruthState) -> [f64; 3] {
     NavError::new(&nav, truth).misalignment
 }
 
-/// The classic static limit for constant body biases at attitude `truth`.
-fn limit(imu: &ImuErrorModel, truth: &TruthState) -> [f64; 3] {
-    let c = *truth.attitude.to_dcm().matrix();
-    let acc = c * Vector3::from(imu.accel.bias);
-    let gyro = c * Vector3::from(imu.gyro.bias);
-    let g = Local::new(truth.lat, truth.height).gravity();
-    [
-        -acc.y / g,
-        acc.x / g,
-        -gyro.x / (OMEGA_IE * truth.lat.cos()),
-    ]
-}
-
 /// At rest at three latitudes, headings and grades, ten minutes each: the Kalman alignment's
 /// misalignment matches the limit within twice the filter's own σ (the filter splits the tilt it sees between
 /// misalignment and accelerometer bias by their priors, so it lands near the limit, not on it), and
@@ -94,7 +79,7 @@ fn static_kalman_alignment_settles_at_the_bias_limit() {
         let a = align(&samples, site, &imu, &AlignSettings::default()).unwrap();
         assert_eq!(a.method, AlignMethod::Kalman);
         let phi = misalignment(&a.result.attitude, &truth);
-        let want = limit(&imu, &truth);
+        let want = bias_limit(&imu, &truth.attitude, truth.lat, truth.height);
         let theory = StaticLimits::new(&imu, truth.lat, truth.height, 600.0).sigma();
         // The filter's σ is of the Euler angles [pitch, roll, yaw]; at these small tilts pitch and roll
         // are the level misalignments and yaw the heading one.
@@ -147,7 +132,7 @@ fn swaying_base_defeats_the_analytic_method_not_the_inertial_frame_one() {
     let kalman = align(&samples, site, &imu, &settings(AlignMethod::Auto)).unwrap();
     assert_eq!(kalman.method, AlignMethod::Kalman);
     let phi = misalignment(&kalman.result.attitude, &truth);
-    let want = limit(&imu, &truth);
+    let want = bias_limit(&imu, &truth.attitude, truth.lat, truth.height);
     for i in 0..3 {
         let sigma = kalman.result.sigma[i];
         eprintln!(

@@ -183,6 +183,17 @@ impl StaticLimits {
     }
 }
 
+/// The misalignment φ [E, N, U] [rad] a static alignment at attitude `attitude`, latitude `lat` and
+/// height `height` settles at for the constant biases (`bias`) of `imu`: φ_E = −∇_N/g, φ_N = ∇_E/g,
+/// φ_U = −ε_E/(ω_ie cos L), the biases resolved in navigation axes.
+pub fn bias_limit(imu: &ImuErrorModel, attitude: &Euler, lat: f64, height: f64) -> [f64; 3] {
+    let c = *attitude.to_dcm().matrix();
+    let acc = c * nalgebra::Vector3::from(imu.accel.bias);
+    let gyro = c * nalgebra::Vector3::from(imu.gyro.bias);
+    let g = Local::new(lat, height).gravity();
+    [-acc.y / g, acc.x / g, -gyro.x / (OMEGA_IE * lat.cos())]
+}
+
 /// An alignment's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Alignment {

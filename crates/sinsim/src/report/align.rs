@@ -87,6 +87,28 @@ pub fn write_align(a: &Alignment, inputs: &AlignInputs, out: &Path) -> Result<Ve
 }
 
 fn draw(dir: &mut StagedDir, a: &Alignment, inputs: &AlignInputs) -> Result<Vec<String>> {
+    let panels = align_panels(a, inputs);
+    let png = dir.staged_path("align.png");
+    let svg = dir.staged_path("align.svg");
+    let name = Path::new(&inputs.imu_file.0)
+        .file_name()
+        .map_or(inputs.imu_file.0.clone(), |n| {
+            n.to_string_lossy().into_owned()
+        });
+    figure(
+        &png,
+        &svg,
+        &format!("{name}: {} alignment", a.method.name()),
+        &panels,
+        2,
+        (1400, 1000),
+    )?;
+    Ok(vec!["align.png".into(), "align.svg".into()])
+}
+
+/// The panels of `align.png`: pitch, roll and yaw minus their final values with ±1σ, and the heading σ
+/// beside the white-noise limit.
+pub fn align_panels(a: &Alignment, inputs: &AlignInputs) -> Vec<Panel> {
     let t0 = a.history[0].t - 1.0;
     let end = a.result.attitude.to_degrees_wrapped();
     // Each angle relative to its final value, in arc-minutes, with ±σ: the convergence is then visible
@@ -153,26 +175,10 @@ fn draw(dir: &mut StagedDir, a: &Alignment, inputs: &AlignInputs) -> Result<Vec<
         equal_axes: false,
         shaded: Vec::new(),
     };
-    let panels = vec![
+    vec![
         panel(0, "Pitch"),
         panel(1, "Roll"),
         panel(2, "Yaw"),
         sigma_panel,
-    ];
-    let png = dir.staged_path("align.png");
-    let svg = dir.staged_path("align.svg");
-    let name = Path::new(&inputs.imu_file.0)
-        .file_name()
-        .map_or(inputs.imu_file.0.clone(), |n| {
-            n.to_string_lossy().into_owned()
-        });
-    figure(
-        &png,
-        &svg,
-        &format!("{name}: {} alignment", a.method.name()),
-        &panels,
-        2,
-        (1400, 1000),
-    )?;
-    Ok(vec!["align.png".into(), "align.svg".into()])
+    ]
 }

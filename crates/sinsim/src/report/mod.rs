@@ -15,7 +15,7 @@ pub mod rows;
 mod run;
 pub mod summary;
 
-pub use align::{align_json, write_align, AlignInputs};
+pub use align::{align_json, align_panels, write_align, AlignInputs};
 pub use export::{write_gnss, GnssExport, GnssReport};
 pub use fuse::{write_fuse, FuseInputs, FuseReport, Stream};
 pub use fusion::FusionResult;
