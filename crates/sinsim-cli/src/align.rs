@@ -23,7 +23,12 @@ pub struct AlignArgs {
     /// The site lat,lon,h (deg, deg, m); a PSINS log gives it in its header, other files need it.
     #[arg(long, allow_hyphen_values = true)]
     pub at: Option<String>,
-    /// auto (Kalman when the data allow it, else inertial-frame), analytic, inertial or kalman.
+    /// GNSS fixes (sinsim's gnss.csv, KF-GINS positions, NaveGo's gnss.csv) of a vehicle that drives
+    /// off: in-motion alignment (method gnss), the heading from the track, then the filter.
+    #[arg(long)]
+    pub gnss: Option<PathBuf>,
+    /// auto (Kalman when the data allow it, else inertial-frame; gnss with --gnss), analytic, inertial,
+    /// kalman or gnss.
     #[arg(long, default_value = "auto")]
     pub method: String,
     /// Use only the first T seconds of the data.
@@ -85,6 +90,15 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
             )
         }
     };
+    if let Some(g) = &a.gnss {
+        return in_motion(a, g, method, &model, &model_name);
+    }
+    if method == AlignMethod::Gnss {
+        return Err(Failure::Input(
+            "--method gnss aligns a moving vehicle on GNSS fixes: give them with --gnss FILE"
+                .into(),
+        ));
+    }
     let format = a
         .format
         .as_deref()
@@ -167,6 +181,82 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
              only as good as its σ"
         );
     }
+    say!("  wrote {} in {}", files.join(", "), a.out.display());
+    Ok(())
+}
+
+/// `sinsim align --gnss`: in-motion alignment on an IMU file and its GNSS fixes.
+fn in_motion(
+    a: &AlignArgs,
+    gnss: &std::path::Path,
+    method: AlignMethod,
+    model: &Scenario,
+    model_name: &str,
+) -> Result<(), Failure> {
+    use sinsim::align::InMotionSettings;
+    use sinsim::fusion::ReceiverModel;
+    use sinsim::io::gnss_file::{self, SigmaOverride};
+    let input = |e: ReadError| Failure::Input(e.to_string());
+    if !matches!(method, AlignMethod::Auto | AlignMethod::Gnss) {
+        return Err(Failure::Input(format!(
+            "--gnss aligns in motion (method gnss); --method {} is a static method",
+            method.name()
+        )));
+    }
+    let fixes = gnss_file::read(gnss, SigmaOverride::default()).map_err(input)?;
+    let format = a
+        .format
+        .as_deref()
+        .map(|f| {
+            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
+        })
+        .transpose()?;
+    let reader = imu_file::open(&a.imu, format).map_err(input)?;
+    let format_name = reader.format().name().to_string();
+    let mut samples = Vec::new();
+    let mut t0 = None;
+    for s in reader {
+        let s = s.map_err(input)?;
+        let start = *t0.get_or_insert(s.t - s.dt);
+        if a.duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
+            break;
+        }
+        samples.push(s);
+    }
+    let settings = InMotionSettings {
+        receiver: model
+            .gnss
+            .as_ref()
+            .map_or(ReceiverModel::white([0.0; 3], 0.0), ReceiverModel::from),
+        ..InMotionSettings::default()
+    };
+    let alignment = sinsim::align::in_motion(&samples, &fixes, &model.imu.errors, &settings)
+        .map_err(|e| Failure::Input(format!("{}: {e}", gnss.display())))?;
+    let site = fixes
+        .iter()
+        .find(|f| f.t >= alignment.history[0].t - 1.0)
+        .map_or(fixes[0].position, |f| f.position);
+    let inputs = AlignInputs {
+        imu_file: (a.imu.display().to_string(), format_name),
+        site,
+        site_from: format!("{} (the fix where the filter started)", gnss.display()),
+        model: (model.imu.errors.clone(), model_name.to_string()),
+        figures: !a.no_plots,
+    };
+    let files = write_align(&alignment, &inputs, &a.out)?;
+    let r = &alignment.result;
+    let [p, ro, y] = r.attitude.to_degrees_wrapped();
+    say!(
+        "{}: in-motion alignment from t = {:.2} s (the track at {} m/s) to {:.2} s: pitch {p:.4}° ± {:.4}°, \
+         roll {ro:.4}° ± {:.4}°, yaw {y:.4}° ± {:.4}°",
+        a.imu.display(),
+        alignment.history[0].t,
+        settings.min_speed_mps,
+        r.t,
+        r.sigma[0].to_degrees(),
+        r.sigma[1].to_degrees(),
+        r.sigma[2].to_degrees(),
+    );
     say!("  wrote {} in {}", files.join(", "), a.out.display());
     Ok(())
 }

@@ -316,7 +316,11 @@ fn bench_align(repeat: usize) -> Result<f64, Failure> {
         .collect::<Result<_, _>>()?;
     let site = sinsim::Geodetic::new(34f64.to_radians(), 108f64.to_radians(), 400.0);
     let mut checksum = 0.0;
-    for method in [AlignMethod::Analytic, AlignMethod::Inertial, AlignMethod::Kalman] {
+    for method in [
+        AlignMethod::Analytic,
+        AlignMethod::Inertial,
+        AlignMethod::Kalman,
+    ] {
         let settings = AlignSettings {
             method,
             ..AlignSettings::default()
@@ -331,7 +335,10 @@ fn bench_align(repeat: usize) -> Result<f64, Failure> {
         }
         say!(
             "  {:44} {:>8.3} s",
-            format!("alignment, {}, 30 min at 100 Hz", sinsim::Named::name(method)),
+            format!(
+                "alignment, {}, 30 min at 100 Hz",
+                sinsim::Named::name(method)
+            ),
             median(times)
         );
     }

@@ -182,3 +182,91 @@ fn bad_alignment_data_are_refused_with_the_reason() {
     let e = align(&moving, pole, &imu, &ok).unwrap_err();
     assert!(e.to_string().contains("near the pole"), "{e}");
 }
+
+/// In motion with GNSS: a car at rest for 10 s drives off (1.5 m/s² to 15 m/s), turns left and right
+/// and changes speed; a tactical IMU, RTK fixes with velocity at 5 Hz. The heading from the track starts
+/// the filter as soon as the car moves; after the manoeuvres the heading error is within 3σ and below
+/// 0.5°, and the σ has fallen from the initial 5°.
+#[test]
+fn in_motion_alignment_with_gnss_converges_on_a_car() {
+    use sinsim::align::{in_motion, InMotionSettings};
+    use sinsim::gnss::{GnssPreset, GnssSettings};
+    use sinsim::motion::SpeedChangeEnd;
+    let start = InitialState::at(34.0, 108.0, 400.0).with_attitude(0.0, 0.0, 137.0);
+    let turn = |direction, angle_deg| SegmentMotion::Turn {
+        direction,
+        angle_deg,
+        duration_s: 10.0,
+        roll_s: 1.0,
+    };
+    let segments: Vec<sinsim::Segment> = vec![
+        SegmentMotion::Static { duration_s: 10.0 }.into(),
+        SegmentMotion::Accelerate {
+            accel_mps2: 1.5,
+            end: SpeedChangeEnd::ToSpeed(15.0),
+        }
+        .into(),
+        SegmentMotion::Uniform { duration_s: 20.0 }.into(),
+        turn(sinsim::TurnDirection::Left, 90.0).into(),
+        SegmentMotion::Uniform { duration_s: 20.0 }.into(),
+        turn(sinsim::TurnDirection::Right, 90.0).into(),
+        SegmentMotion::Decelerate {
+            accel_mps2: 1.0,
+            end: SpeedChangeEnd::ToSpeed(8.0),
+        }
+        .into(),
+        SegmentMotion::Uniform { duration_s: 30.0 }.into(),
+    ];
+    let mut gnss = GnssSettings::preset(GnssPreset::Rtk, 5.0);
+    gnss.velocity_sigma_mps = Some([0.03, 0.03, 0.05]);
+    let s = Scenario::build("drive-off", start, segments)
+        .rate_hz(100.0)
+        .preset(sinsim::imu::Preset::Tactical)
+        .gnss(gnss)
+        .finish()
+        .unwrap();
+    let (mut samples, mut fixes, mut truths) = (Vec::new(), Vec::new(), Vec::new());
+    for step in Simulation::new(&s).seed(9).run().unwrap() {
+        let step = step.unwrap();
+        samples.push(step.measured);
+        truths.push(step.sample.truth);
+        if let Some(f) = step.fix() {
+            fixes.push(*f);
+        }
+    }
+    let a = in_motion(
+        &samples,
+        &fixes,
+        &s.imu.errors,
+        &InMotionSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(a.method, AlignMethod::Gnss);
+    let first = a.history[0];
+    assert!(
+        first.t > 10.0 && first.t < 13.0,
+        "starts once moving: {}",
+        first.t
+    );
+    let truth_at = |t: f64| truths[(t * 100.0).round() as usize - 1];
+    let yaw_err = |e: &sinsim::align::Estimate| {
+        sinsim::attitude::wrap_pi(e.attitude.yaw - truth_at(e.t).attitude.yaw)
+    };
+    for e in a.history.iter().step_by(10) {
+        eprintln!(
+            "t {:6.1} s: yaw error {:8.4}°, σ {:.4}°",
+            e.t,
+            yaw_err(e).to_degrees(),
+            e.sigma[2].to_degrees()
+        );
+    }
+    let r = a.result;
+    let err = yaw_err(&r);
+    assert!(err.abs() < 3.0 * r.sigma[2], "{err} vs σ {}", r.sigma[2]);
+    assert!(err.abs() < 0.5f64.to_radians(), "{}", err.to_degrees());
+    assert!(
+        r.sigma[2] < 0.2 * 5f64.to_radians(),
+        "{}",
+        r.sigma[2].to_degrees()
+    );
+}

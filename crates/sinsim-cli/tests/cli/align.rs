@@ -192,3 +192,74 @@ fn bad_alignment_input_exits_2() {
     ]);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// In motion: a car that drives off, through the files `sinsim run` writes (imu.csv, gnss.csv with
+/// velocity): `sinsim align --gnss` starts from the track once the car moves and ends with a yaw within
+/// 3σ of truth.csv's last row.
+#[test]
+fn in_motion_alignment_from_the_files_of_a_run() {
+    let dir = tmp("align-gnss");
+    let scenario = "name = \"drive-off\"\nseed = 4\n[initial]\nlat_deg = 34.0\nlon_deg = 108.0\n\
+                    height_m = 400.0\nyaw_deg = -60.0\n[imu]\nrate_hz = 100.0\npreset = \"tactical\"\n\
+                    [gnss]\npreset = \"rtk\"\nrate_hz = 5.0\nvelocity_sigma_mps = 0.03\n\
+                    [[segment]]\nkind = \"static\"\nduration_s = 5.0\n[[segment]]\nkind = \"accelerate\"\n\
+                    accel_mps2 = 1.5\nto_speed_mps = 15.0\n[[segment]]\nkind = \"turn\"\n\
+                    direction = \"left\"\nangle_deg = 90.0\nduration_s = 10.0\nroll_s = 1.0\n\
+                    [[segment]]\nkind = \"uniform\"\nduration_s = 30.0\n[[segment]]\nkind = \"turn\"\n\
+                    direction = \"right\"\nangle_deg = 90.0\nduration_s = 10.0\nroll_s = 1.0\n\
+                    [[segment]]\nkind = \"uniform\"\nduration_s = 30.0\n";
+    let path = write(&dir, scenario);
+    let run = dir.join("run");
+    sinsim_ok(&["run", &path, "--out", run.to_str().unwrap(), "--no-plots"]);
+    let out = dir.join("al");
+    let o = sinsim_ok(&[
+        "align",
+        "--imu",
+        run.join("imu.csv").to_str().unwrap(),
+        "--gnss",
+        run.join("gnss.csv").to_str().unwrap(),
+        "--model",
+        &path,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("in-motion alignment from t = "));
+    let j = json(&out.join("align.json"));
+    assert_eq!(j["method"], "gnss");
+    assert!(j["limits"].is_null());
+    assert!(out.join("align.png").exists());
+    let truth = fs::read_to_string(run.join("truth.csv")).unwrap();
+    let last: Vec<f64> = truth
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((j["t_s"].as_f64().unwrap() - last[0]).abs() < 1e-6);
+    let (yaw, s) = (
+        j["yaw_deg"].as_f64().unwrap(),
+        j["sigma_yaw_deg"].as_f64().unwrap(),
+    );
+    let d = (yaw - last[9] + 540.0).rem_euclid(360.0) - 180.0;
+    assert!(
+        d.abs() < 3.0 * s && s < 0.5,
+        "yaw {yaw} vs truth {} (σ {s})",
+        last[9]
+    );
+    // A static method with fixes, and gnss without them, are refused.
+    let r = sinsim(&[
+        "align",
+        "--imu",
+        run.join("imu.csv").to_str().unwrap(),
+        "--method",
+        "gnss",
+        "--at",
+        "34,108,400",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("give them with --gnss FILE"));
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -200,7 +200,9 @@ fn validate_writes_the_report() {
         "Earth-rate coupling, Up gyro bias",
         "## 6. GNSS/INS: an honest covariance",
         "### The outage protocol of KF-GINS",
-        "## 7. Monte Carlo bookkeeping",
+        "## 7. Initial alignment",
+        "**A swaying base**",
+        "## 8. Monte Carlo bookkeeping",
     ] {
         assert!(md.contains(section), "missing {section}");
     }

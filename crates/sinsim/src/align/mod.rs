@@ -13,6 +13,9 @@
 
 pub mod coarse;
 mod fine;
+mod motion;
+
+pub use motion::{in_motion, InMotionSettings};
 
 use crate::attitude::Euler;
 use crate::earth::{Local, OMEGA_IE};
@@ -33,6 +36,8 @@ pub enum AlignMethod {
     Inertial,
     /// Kalman fine alignment from the inertial-frame result.
     Kalman,
+    /// In motion with GNSS: the heading from the track, then the filter ([`in_motion`]).
+    Gnss,
 }
 
 impl Named for AlignMethod {
@@ -41,6 +46,7 @@ impl Named for AlignMethod {
         ("analytic", AlignMethod::Analytic),
         ("inertial", AlignMethod::Inertial),
         ("kalman", AlignMethod::Kalman),
+        ("gnss", AlignMethod::Gnss),
     ];
 }
 
@@ -205,8 +211,8 @@ pub struct Alignment {
     pub history: Vec<Estimate>,
     /// The coarse attitude at the end of the data (the inertial-frame one, or the analytic one).
     pub coarse: Euler,
-    /// The theoretical limits for the data.
-    pub limits: StaticLimits,
+    /// The theoretical limits of a static alignment on the data (none in motion).
+    pub limits: Option<StaticLimits>,
     /// Seconds of data used.
     pub duration_s: f64,
     /// Whether the gyros can sense the Earth's rotation well enough for a heading (their bias below a
@@ -222,6 +228,12 @@ pub fn align(
     imu: &ImuErrorModel,
     settings: &AlignSettings,
 ) -> Result<Alignment, AlignError> {
+    if settings.method == AlignMethod::Gnss {
+        return Err(AlignError::Degenerate(
+            "the gnss method aligns a moving vehicle on GNSS fixes (in_motion; `sinsim align --gnss`)"
+                .into(),
+        ));
+    }
     if site.lat.to_degrees().abs() > MAX_LAT_DEG {
         return Err(AlignError::NearPole {
             lat_deg: site.lat.to_degrees(),
@@ -276,7 +288,7 @@ pub fn align(
             let (e, _) = at_end(&fit.end, method);
             (e, vec![e], e.attitude)
         }
-        AlignMethod::Kalman | AlignMethod::Auto => {
+        AlignMethod::Kalman | AlignMethod::Auto | AlignMethod::Gnss => {
             // The filter starts from the coarse attitude at the start with three times its σ (its
             // small-angle model wants the start within a few degrees: a heading the gyros cannot sense
             // is left to the coarse result).
@@ -295,7 +307,7 @@ pub fn align(
         result,
         history,
         coarse: coarse_attitude,
-        limits,
+        limits: Some(limits),
         duration_s,
         heading_observable,
     })

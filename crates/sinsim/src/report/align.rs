@@ -35,7 +35,15 @@ pub fn align_json(a: &Alignment, inputs: &AlignInputs) -> Value {
     let r = &a.result;
     let [pitch, roll, yaw] = r.attitude.to_degrees_wrapped();
     let deg = |x: f64| x.to_degrees();
-    let lim = &a.limits;
+    let limits = a.limits.map(|lim| {
+        json!({
+            "level_bias_deg": deg(lim.level_bias),
+            "heading_bias_deg": deg(lim.heading_bias),
+            "level_noise_deg": deg(lim.level_noise),
+            "heading_noise_deg": deg(lim.heading_noise),
+            "earth_rate_horizontal_dph": OMEGA_IE * inputs.site.lat.cos() / DEG_PER_HOUR,
+        })
+    });
     let c = a.coarse.to_degrees_wrapped();
     json!({
         "imu": inputs.imu_file.0,
@@ -58,13 +66,7 @@ pub fn align_json(a: &Alignment, inputs: &AlignInputs) -> Value {
         "coarse_deg": { "pitch": c[0], "roll": c[1], "yaw": c[2] },
         "gyro_bias_dph": r.gyro_bias.map(|b| b.map(|x| x / DEG_PER_HOUR)),
         "accel_bias_ug": r.accel_bias.map(|b| b.map(|x| x / MICRO_G)),
-        "limits": {
-            "level_bias_deg": deg(lim.level_bias),
-            "heading_bias_deg": deg(lim.heading_bias),
-            "level_noise_deg": deg(lim.level_noise),
-            "heading_noise_deg": deg(lim.heading_noise),
-            "earth_rate_horizontal_dph": OMEGA_IE * inputs.site.lat.cos() / DEG_PER_HOUR,
-        },
+        "limits": limits,
     })
 }
 
@@ -147,7 +149,8 @@ pub fn align_panels(a: &Alignment, inputs: &AlignInputs) -> Vec<Panel> {
     let w = &inputs.model.0.gyro.white;
     let arw = (0.5 * (w[0] * w[0] + w[1] * w[1])).sqrt();
     let wh = OMEGA_IE * inputs.site.lat.cos();
-    let sigma_panel = Panel {
+    let static_limit = a.method != crate::align::AlignMethod::Gnss;
+    let mut sigma_panel = Panel {
         title: "Heading σ: the filter's and the white-noise limit ARW/(ω_ie cos L √T)".into(),
         x_label: "time [s]".into(),
         y_label: "σ yaw [deg]".into(),
@@ -175,6 +178,11 @@ pub fn align_panels(a: &Alignment, inputs: &AlignInputs) -> Vec<Panel> {
         equal_axes: false,
         shaded: Vec::new(),
     };
+    if !static_limit {
+        // In motion the heading comes from the velocity fixes, not from the Earth rate.
+        sigma_panel.series.truncate(1);
+        sigma_panel.title = "Heading σ of the filter".into();
+    }
     vec![
         panel(0, "Pitch"),
         panel(1, "Roll"),
