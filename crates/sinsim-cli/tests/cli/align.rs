@@ -142,7 +142,7 @@ fn bad_alignment_input_exits_2() {
                 "--out",
                 o,
             ],
-            "allowed: \"auto\", \"analytic\", \"inertial\" or \"kalman\"",
+            "allowed: \"auto\", \"analytic\", \"inertial\", \"kalman\" or \"gnss\"",
         ),
     ] {
         let r = sinsim(&args);
