@@ -270,3 +270,36 @@ fn in_motion_alignment_with_gnss_converges_on_a_car() {
         r.sigma[2].to_degrees()
     );
 }
+
+/// MEMS gyros (the industrial preset, an ADIS16488: a turn-on bias of 0.2 °/s, far above the Earth
+/// rate's 12 °/h horizontal part at 34°) cannot find the heading, nor track a base well enough for the
+/// inertial-frame method: `auto` takes the analytic levelling and says the heading is not observable,
+/// with a yaw σ of tens of degrees; the level is still found within its σ.
+#[test]
+fn mems_gyros_cannot_find_the_heading_and_say_so() {
+    let imu = sinsim::imu::Preset::Industrial.model();
+    let start = InitialState::at(34.0, 108.0, 400.0).with_attitude(1.0, -2.0, 50.0);
+    let (samples, truth) = data(
+        start,
+        vec![SegmentMotion::Static { duration_s: 120.0 }.into()],
+        &imu,
+    );
+    let site = Geodetic::new(truth.lat, truth.lon, truth.height);
+    let a = align(&samples, site, &imu, &AlignSettings::default()).unwrap();
+    assert_eq!(a.method, AlignMethod::Analytic);
+    assert!(!a.heading_observable);
+    assert!(
+        a.result.sigma[2] > 0.5,
+        "yaw σ {}°",
+        a.result.sigma[2].to_degrees()
+    );
+    let phi = misalignment(&a.result.attitude, &truth);
+    for i in 0..2 {
+        assert!(
+            phi[i].abs() < 3.0 * a.result.sigma[i],
+            "level {i}: {} vs σ {}",
+            phi[i],
+            a.result.sigma[i]
+        );
+    }
+}

@@ -4,7 +4,8 @@
 //! the inertial-frame alignment (robust to a swaying base: the gyros track the sway), and the Kalman
 //! fine alignment (the GNSS/INS filter told the base does not move) started from the inertial-frame
 //! result. [`AlignMethod::Auto`] takes the Kalman alignment when the data are long enough for it (a
-//! minute) and the gyros can sense the Earth's rotation, the inertial-frame one otherwise.
+//! minute) and the gyros can sense the Earth's rotation, the inertial-frame one for shorter data, and
+//! the analytic one (the level from gravity; no heading) when the gyros cannot sense it.
 //!
 //! At rest the attitude can only be as good as the sensors allow (Britting; Titterton & Weston §10.2):
 //! with accelerometer biases ∇ and gyro biases ε in navigation axes, the levelling settles at
@@ -266,16 +267,35 @@ pub fn align(
         (e, method)
     };
     let fit = coarse::inertial(used, site.lat, site.height)?;
-    if fit.residual_mps > coarse::MAX_BASE_VELOCITY {
+    // Gyros that track the base well enough to gyrocompass also tell a moving base from a swaying one
+    // (the fit's residual velocity). Gyros that cannot (MEMS: their bias turns the tracked frame by
+    // degrees a minute) leave only the accelerometers: a mean specific force that is not gravity.
+    if heading_observable && fit.residual_mps > coarse::MAX_BASE_VELOCITY {
         return Err(AlignError::Moving {
             velocity_mps: fit.residual_mps,
         });
+    }
+    if !heading_observable {
+        let (mut dv, mut t) = (nalgebra::Vector3::zeros(), 0.0);
+        for s in used {
+            dv += s.dvel.vector();
+            t += s.dt;
+        }
+        let excess = (dv.norm() / t - Local::new(site.lat, site.height).gravity()).abs();
+        if excess > 0.2 {
+            return Err(AlignError::Moving {
+                velocity_mps: excess * t,
+            });
+        }
     }
     let method = match settings.method {
         AlignMethod::Auto if duration_s >= MIN_KALMAN_S && heading_observable => {
             AlignMethod::Kalman
         }
-        AlignMethod::Auto => AlignMethod::Inertial,
+        AlignMethod::Auto if heading_observable => AlignMethod::Inertial,
+        // The inertial-frame method needs gyros that track the base: without them, the level from
+        // gravity alone (the heading is then only as good as its σ).
+        AlignMethod::Auto => AlignMethod::Analytic,
         m => m,
     };
     let (result, history, coarse_attitude) = match method {
