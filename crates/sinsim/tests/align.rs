@@ -294,12 +294,7 @@ fn mems_gyros_cannot_find_the_heading_and_say_so() {
         a.result.sigma[2].to_degrees()
     );
     let phi = misalignment(&a.result.attitude, &truth);
-    for i in 0..2 {
-        assert!(
-            phi[i].abs() < 3.0 * a.result.sigma[i],
-            "level {i}: {} vs σ {}",
-            phi[i],
-            a.result.sigma[i]
-        );
+    for (i, (p, sigma)) in phi.iter().zip(a.result.sigma).take(2).enumerate() {
+        assert!(p.abs() < 3.0 * sigma, "level {i}: {p} vs σ {sigma}");
     }
 }
