@@ -52,7 +52,6 @@ pub struct AlignArgs {
 
 /// `sinsim align`.
 pub fn run(a: &AlignArgs) -> Result<(), Failure> {
-    let input = |e: ReadError| Failure::Input(e.to_string());
     let method = AlignMethod::from_name(&a.method).ok_or_else(|| {
         Failure::Input(format!(
             "--method {}: not a method; allowed: {}",
@@ -99,15 +98,7 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
                 .into(),
         ));
     }
-    let format = a
-        .format
-        .as_deref()
-        .map(|f| {
-            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
-        })
-        .transpose()?;
-    let reader = imu_file::open(&a.imu, format).map_err(input)?;
-    let format_name = reader.format().name().to_string();
+    let (reader, format_name) = open_imu(a)?;
     let header_site = reader.psins_header().map(|h| h.position);
     let (site, site_from) = match (&a.at, header_site) {
         (Some(at), _) => {
@@ -134,17 +125,7 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
         )))
         }
     };
-    // The window only: memory is what the alignment uses.
-    let mut samples = Vec::new();
-    let mut t0 = None;
-    for s in reader {
-        let s = s.map_err(input)?;
-        let start = *t0.get_or_insert(s.t - s.dt);
-        if a.duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
-            break;
-        }
-        samples.push(s);
-    }
+    let samples = read_window(reader, a.duration_s)?;
     let settings = AlignSettings {
         method,
         duration_s: a.duration_s,
@@ -204,25 +185,8 @@ fn in_motion(
         )));
     }
     let fixes = gnss_file::read(gnss, SigmaOverride::default()).map_err(input)?;
-    let format = a
-        .format
-        .as_deref()
-        .map(|f| {
-            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
-        })
-        .transpose()?;
-    let reader = imu_file::open(&a.imu, format).map_err(input)?;
-    let format_name = reader.format().name().to_string();
-    let mut samples = Vec::new();
-    let mut t0 = None;
-    for s in reader {
-        let s = s.map_err(input)?;
-        let start = *t0.get_or_insert(s.t - s.dt);
-        if a.duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
-            break;
-        }
-        samples.push(s);
-    }
+    let (reader, format_name) = open_imu(a)?;
+    let samples = read_window(reader, a.duration_s)?;
     let settings = InMotionSettings {
         receiver: model
             .gnss
@@ -259,4 +223,45 @@ fn in_motion(
     );
     say!("  wrote {} in {}", files.join(", "), a.out.display());
     Ok(())
+}
+
+/// Opens `--imu` in `--format` (or the detected one); also names the format.
+fn open_imu(
+    a: &AlignArgs,
+) -> Result<
+    (
+        imu_file::ImuReader<std::io::BufReader<std::fs::File>>,
+        String,
+    ),
+    Failure,
+> {
+    let format = a
+        .format
+        .as_deref()
+        .map(|f| {
+            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
+        })
+        .transpose()?;
+    let reader = imu_file::open(&a.imu, format).map_err(|e| Failure::Input(e.to_string()))?;
+    let name = reader.format().name().to_string();
+    Ok((reader, name))
+}
+
+/// The samples of the first `duration_s` of `reader` (all of them without a duration): memory is what
+/// the alignment uses.
+fn read_window(
+    reader: imu_file::ImuReader<std::io::BufReader<std::fs::File>>,
+    duration_s: Option<f64>,
+) -> Result<Vec<sinsim::records::ImuIncrement>, Failure> {
+    let mut samples = Vec::new();
+    let mut t0 = None;
+    for s in reader {
+        let s = s.map_err(|e| Failure::Input(e.to_string()))?;
+        let start = *t0.get_or_insert(s.t - s.dt);
+        if duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
+            break;
+        }
+        samples.push(s);
+    }
+    Ok(samples)
 }

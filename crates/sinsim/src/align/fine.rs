@@ -70,25 +70,10 @@ pub(super) fn kalman(
         if let Some(nav) = filter.push(s) {
             if nav.t >= next_out - 1e-9 {
                 next_out += 1.0;
-                out.push(estimate(&mut filter, &nav));
+                out.push(Estimate::of_filter(&mut filter, &nav));
             }
         }
     }
-    let last = *filter.state();
-    if out.last().is_none_or(|e| e.t < last.t) {
-        out.push(estimate(&mut filter, &last));
-    }
+    Estimate::close_history(&mut out, &mut filter);
     Ok(out)
-}
-
-fn estimate(filter: &mut Fusion, nav: &NavState) -> Estimate {
-    let sigma = filter.sigma();
-    let (gyro_bias, accel_bias) = filter.biases();
-    Estimate {
-        t: nav.t,
-        attitude: nav.euler(),
-        sigma: sigma.attitude,
-        gyro_bias: Some(gyro_bias),
-        accel_bias: Some(accel_bias),
-    }
 }

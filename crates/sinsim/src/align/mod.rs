@@ -147,6 +147,30 @@ pub struct Estimate {
     pub accel_bias: Option<[f64; 3]>,
 }
 
+impl Estimate {
+    /// The estimate of the filter `f` whose navigator is at `nav` (its covariance brought up to date).
+    fn of_filter(f: &mut crate::fusion::Fusion, nav: &crate::records::NavState) -> Self {
+        let sigma = f.sigma();
+        let (gyro_bias, accel_bias) = f.biases();
+        Self {
+            t: nav.t,
+            attitude: nav.euler(),
+            sigma: sigma.attitude,
+            gyro_bias: Some(gyro_bias),
+            accel_bias: Some(accel_bias),
+        }
+    }
+
+    /// Appends the filter's estimate at its last state to `history`, unless the history already ends
+    /// there.
+    fn close_history(history: &mut Vec<Self>, f: &mut crate::fusion::Fusion) {
+        let last = *f.state();
+        if history.last().is_none_or(|e| e.t < last.t) {
+            history.push(Self::of_filter(f, &last));
+        }
+    }
+}
+
 /// The theoretical limits of a static alignment with a sensor model, at a latitude, after T seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticLimits {

@@ -122,18 +122,7 @@ pub fn in_motion(
     let mut next_fix = k0 + 1;
     let mut history = Vec::new();
     let mut next_out = t_start;
-    let estimate = |f: &mut Fusion, nav: &NavState| {
-        let sigma = f.sigma();
-        let (g, a) = f.biases();
-        Estimate {
-            t: nav.t,
-            attitude: nav.euler(),
-            sigma: sigma.attitude,
-            gyro_bias: Some(g),
-            accel_bias: Some(a),
-        }
-    };
-    history.push(estimate(&mut filter, &initial));
+    history.push(Estimate::of_filter(&mut filter, &initial));
     next_out += 1.0;
     for s in &samples[i0 + 1..] {
         while next_fix < fixes.len() && fixes[next_fix].t <= s.t + 1e-9 {
@@ -143,14 +132,12 @@ pub fn in_motion(
         if let Some(nav) = filter.push(s) {
             if nav.t >= next_out - 1e-9 {
                 next_out += 1.0;
-                history.push(estimate(&mut filter, &nav));
+                history.push(Estimate::of_filter(&mut filter, &nav));
             }
         }
     }
+    Estimate::close_history(&mut history, &mut filter);
     let last = *filter.state();
-    if history.last().is_none_or(|e| e.t < last.t) {
-        history.push(estimate(&mut filter, &last));
-    }
     let result = *history.last().expect("at least the start");
     Ok(Alignment {
         method: AlignMethod::Gnss,
