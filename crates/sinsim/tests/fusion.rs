@@ -120,6 +120,18 @@ fn assert_in_band(label: &str, series: &[Vec<[f64; 3]>]) {
     }
 }
 
+/// The epochs at which block `b`'s NEES averaged over the runs of `series` is above the two-sided 95 %
+/// χ²(3N)/N band, and the number of epochs: how far a filter that leaves out an error is optimistic.
+fn epochs_above_band(series: &[Vec<[f64; 3]>], b: usize) -> (usize, usize) {
+    let runs = series.len() as u64;
+    let (_, hi) = Consistency::band(runs, 3, 0.95);
+    let n = series[0].len();
+    let above = (0..n)
+        .filter(|&i| series.iter().map(|r| r[i][b]).sum::<f64>() / runs as f64 > hi)
+        .count();
+    (above, n)
+}
+
 /// The NEES averaged over N runs is χ²(3N)/N distributed when the covariance is honest: at least 90 % of
 /// the epochs must fall inside its two-sided 95 % band (Bar-Shalom, Li, Kirubarajan, *Estimation with
 /// Applications to Tracking and Navigation*, §5.4.2).
@@ -485,11 +497,7 @@ fn scale_factor_states_keep_the_nees_inside_the_band() {
     assert_in_band("21 states", &series);
     let s15 = car_with(tactical_with_scale_errors(), scale_gnss(), fusion(15));
     let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&s15, 300 + k)).collect();
-    let (_, hi) = Consistency::band(runs, 3, 0.95);
-    let n = series[0].len();
-    let above = (0..n)
-        .filter(|&i| series.iter().map(|r| r[i][2]).sum::<f64>() / runs as f64 > hi)
-        .count();
+    let (above, n) = epochs_above_band(&series, 2);
     eprintln!("15 states: attitude NEES above the band at {above}/{n} epochs");
     assert!(
         above as f64 > 0.5 * n as f64,
@@ -570,11 +578,7 @@ fn correlated_receiver_error_states_keep_the_nees_inside_the_band() {
     assert_in_band("SPP, receiver-error states", &series);
     let without = car(spp(), fusion(false));
     let series: Vec<Vec<[f64; 3]>> = (0..runs).map(|k| nees_series(&without, 700 + k)).collect();
-    let (_, hi) = Consistency::band(runs, 3, 0.95);
-    let n = series[0].len();
-    let above = (0..n)
-        .filter(|&i| series.iter().map(|r| r[i][0]).sum::<f64>() / runs as f64 > hi)
-        .count();
+    let (above, n) = epochs_above_band(&series, 0);
     eprintln!("SPP as white noise: position NEES above the band at {above}/{n} epochs");
     assert!(
         above as f64 > 0.8 * n as f64,
