@@ -128,6 +128,19 @@ pub fn check(path: &Path) -> Result<(), Failure> {
             }
         );
     }
+    if let Some(a) = &scenario.alignment {
+        say!(
+            "alignment: {} on the first {} s of the measured data; navigation starts at {} s{}",
+            a.method.name(),
+            a.duration_s,
+            scenario.nav_start_s(scenario.imu.rate_hz),
+            if a.method == sinsim::align::AlignMethod::Gnss {
+                " (in motion, from the GNSS track)".to_string()
+            } else {
+                format!(" (at rest; base motion σ {} m)", a.base_motion_m)
+            }
+        );
+    }
     say!("ok");
     Ok(())
 }

@@ -64,6 +64,23 @@ pub fn run(
         last.vel.norm(),
         fin[9]
     );
+    if let Some(a) = &r.alignment {
+        let deg = |x: f64| x.to_degrees();
+        let (e, s) = (a.error.attitude, a.alignment.result.sigma);
+        say!(
+            "  alignment: {} on the first {} s; navigation from {} s with attitude error pitch {:+.4}°, \
+             roll {:+.4}°, yaw {:+.4}° (1σ {:.4}°, {:.4}°, {:.4}°)",
+            a.alignment.method.name(),
+            a.alignment.duration_s,
+            a.truth.t,
+            deg(e[0]),
+            deg(e[1]),
+            deg(e[2]),
+            deg(s[0]),
+            deg(s[1]),
+            deg(s[2])
+        );
+    }
     crate::table::print_errors(
         &crate::table::algorithm(&scenario.nav.config),
         &r.summary.table.at,

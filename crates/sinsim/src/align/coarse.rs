@@ -108,25 +108,40 @@ pub fn inertial(
         }
     }
     // Wahba's problem over the pairs from a tenth of the window on (the early integrals are short and
-    // nearly parallel): B = Σ a·bᵀ, C = U·diag(1, 1, det U·det V)·Vᵀ.
+    // nearly parallel): the rotation C minimizing Σ|a − C·b|². All the integrals point nearly along
+    // gravity·t, and the heading rests on their small part across it (of relative size ω_ie·t/2): an
+    // SVD of Σ a·bᵀ, whose second singular value is then 1e-7 of the first, loses that part (nalgebra's
+    // SVD gave 12° of heading error on exact data over 20 s). So: the double-vector (TRIAD) solution
+    // of the last pair and the middle one, then Gauss–Newton steps on a small rotation δ, C ← exp([δ×])·C,
+    // whose normal equations (Σ |c|²I − c·cᵀ) δ = Σ c × (a − c), c = C·b, a 3×3 solve, keep it.
     let t_end = t;
     let used: Vec<(Vector3<f64>, Vector3<f64>)> = pairs
         .iter()
         .filter(|(tk, _)| *tk >= 0.1 * t_end)
         .map(|(tk, vb)| (gravity_integral(&u, &f_n, *tk), *vb))
         .collect();
-    let mut b = Matrix3::zeros();
-    for (a, vb) in &used {
-        b += a * vb.transpose();
-    }
-    let svd = b.svd(true, true);
-    let (Some(uu), Some(vt)) = (svd.u, svd.v_t) else {
-        return Err(AlignError::Degenerate(
-            "the velocity integrals span no rotation".into(),
-        ));
+    let degenerate = || AlignError::Degenerate("the velocity integrals span no rotation".into());
+    let (last, mid) = (used.last().ok_or_else(degenerate)?, used[used.len() / 2]);
+    let (Some(ti), Some(tb)) = (triad(&last.0, &mid.0), triad(&last.1, &mid.1)) else {
+        return Err(degenerate());
     };
-    let d = (uu.determinant() * vt.determinant()).signum();
-    let c_i0_b0 = uu * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * vt;
+    let mut c_i0_b0 = ti * tb.transpose();
+    for _ in 0..3 {
+        let (mut n, mut g) = (Matrix3::zeros(), Vector3::zeros());
+        for (a, vb) in &used {
+            let c = c_i0_b0 * vb;
+            n += Matrix3::identity() * c.norm_squared() - c * c.transpose();
+            g += c.cross(&(a - c));
+        }
+        let delta = n.lu().solve(&g).ok_or_else(degenerate)?;
+        c_i0_b0 = *rotation_vector_to_quaternion(&delta)
+            .to_rotation_matrix()
+            .matrix()
+            * c_i0_b0;
+        if delta.norm() < 1e-15 {
+            break;
+        }
+    }
     let residual_mps = used
         .iter()
         .map(|(a, vb)| (a - c_i0_b0 * vb).norm())

@@ -252,7 +252,7 @@ impl Consistency {
     }
 }
 
-/// One run's error series at every `every`-th update (and t = 0).
+/// One run's error series at every `every`-th update (and where navigation starts).
 fn one_run(
     scenario: &Scenario,
     rate_hz: f64,
@@ -265,7 +265,7 @@ fn one_run(
         .run()?;
     let fusion = run.has_fusion();
     let mut out = RunSeries {
-        times: vec![0.0],
+        times: vec![run.initial_error().t],
         errors: vec![run.initial_error().components()],
         fused: Vec::new(),
         nees: Vec::new(),
@@ -275,7 +275,7 @@ fn one_run(
     };
     if fusion {
         let start = run.fusion_state().expect("has fusion");
-        let e = NavError::new(&start, &run.initial_truth());
+        let e = NavError::new(&start, &run.nav_start_truth());
         out.fused.push(e.components());
         out.nees.push(run.fusion_nees(&e).expect("has fusion"));
     }

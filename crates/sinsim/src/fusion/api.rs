@@ -91,6 +91,37 @@ impl Fusion {
         receiver: &ReceiverModel,
         seed: u64,
     ) -> Self {
+        Self::build(initial, config, settings, imu, receiver, seed, true)
+    }
+
+    /// A filter that starts from an alignment's attitude: its attitude σ is the alignment's
+    /// `attitude_sigma` [E, N, U] [rad] and its attitude error is the alignment's own (with
+    /// `draw_initial_error`, only the position and velocity errors are drawn).
+    pub fn aligned(
+        initial: NavState,
+        attitude_sigma: [f64; 3],
+        config: NavConfig,
+        settings: &FusionSettings,
+        imu: &ImuErrorModel,
+        receiver: &ReceiverModel,
+        seed: u64,
+    ) -> Self {
+        let settings = FusionSettings {
+            initial_sigma_attitude: attitude_sigma,
+            ..settings.clone()
+        };
+        Self::build(initial, config, &settings, imu, receiver, seed, false)
+    }
+
+    fn build(
+        initial: NavState,
+        config: NavConfig,
+        settings: &FusionSettings,
+        imu: &ImuErrorModel,
+        receiver: &ReceiverModel,
+        seed: u64,
+        draw_attitude: bool,
+    ) -> Self {
         let correlated = receiver.markov_sigma_m.iter().any(|s| *s > 0.0);
         let layout = Layout {
             scales: settings.states == SCALES,
@@ -100,7 +131,14 @@ impl Fusion {
         macro_rules! build {
             ($variant:ident) => {
                 Model::$variant(Box::new(Filter::new(
-                    initial, config, settings, imu, receiver, layout, seed,
+                    initial,
+                    config,
+                    settings,
+                    imu,
+                    receiver,
+                    layout,
+                    seed,
+                    draw_attitude,
                 )))
             };
         }

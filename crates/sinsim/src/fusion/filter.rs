@@ -146,6 +146,7 @@ pub(super) struct Filter<const N: usize> {
 }
 
 impl<const N: usize> Filter<N> {
+    #[allow(clippy::too_many_arguments)] // the filter's inputs, each needed once
     pub(super) fn new(
         initial: NavState,
         config: NavConfig,
@@ -154,6 +155,7 @@ impl<const N: usize> Filter<N> {
         receiver: &ReceiverModel,
         layout: Layout,
         seed: u64,
+        draw_attitude: bool,
     ) -> Self {
         debug_assert_eq!(layout.states(), N);
         let sensors = settings.sensor_model(imu);
@@ -178,7 +180,7 @@ impl<const N: usize> Filter<N> {
             // Navigation = truth + δx: the navigator starts off by a draw from N(0, P0) (position,
             // velocity, attitude; the biases are drawn by the sensor model itself).
             let mut dx = Vector::<N>::zeros();
-            for i in 0..9 {
+            for i in 0..if draw_attitude { 9 } else { ATT } {
                 dx[i] =
                     p0[i] * NoiseStream::numbered(seed, INITIAL_ERROR_STREAM + i as u64).normal();
             }

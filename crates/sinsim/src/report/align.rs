@@ -7,10 +7,11 @@ use super::plot::{figure, Panel};
 use super::{Context, Result};
 use crate::align::Alignment;
 use crate::earth::OMEGA_IE;
-use crate::imu::units::{DEG_PER_HOUR, MICRO_G};
+use crate::imu::units::{ARCSEC, DEG_PER_HOUR, MICRO_G};
 use crate::imu::ImuErrorModel;
 use crate::names::Named;
 use crate::records::Geodetic;
+use crate::sim::AlignedStart;
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::Path;
@@ -32,6 +33,29 @@ pub struct AlignInputs {
 
 /// The `align.json` object.
 pub fn align_json(a: &Alignment, inputs: &AlignInputs) -> Value {
+    let mut v = json!({
+        "imu": inputs.imu_file.0,
+        "format": inputs.imu_file.1,
+        "lat_deg": inputs.site.lat.to_degrees(),
+        "lon_deg": inputs.site.lon.to_degrees(),
+        "h_m": inputs.site.height,
+        "site_from": inputs.site_from,
+        "model": inputs.model.1,
+    });
+    merge(&mut v, alignment_json(a, inputs.site.lat));
+    v
+}
+
+/// Adds the keys of object `extra` to object `v`.
+fn merge(v: &mut Value, extra: Value) {
+    if let (Some(o), Value::Object(e)) = (v.as_object_mut(), extra) {
+        o.extend(e);
+    }
+}
+
+/// What an alignment found, in `align.json`'s keys (without the inputs): method, window, attitude and
+/// its σ, the coarse attitude, the biases, the limits at latitude `lat` [rad].
+fn alignment_json(a: &Alignment, lat: f64) -> Value {
     let r = &a.result;
     let [pitch, roll, yaw] = r.attitude.to_degrees_wrapped();
     let deg = |x: f64| x.to_degrees();
@@ -41,18 +65,11 @@ pub fn align_json(a: &Alignment, inputs: &AlignInputs) -> Value {
             "heading_bias_deg": deg(lim.heading_bias),
             "level_noise_deg": deg(lim.level_noise),
             "heading_noise_deg": deg(lim.heading_noise),
-            "earth_rate_horizontal_dph": OMEGA_IE * inputs.site.lat.cos() / DEG_PER_HOUR,
+            "earth_rate_horizontal_dph": OMEGA_IE * lat.cos() / DEG_PER_HOUR,
         })
     });
     let c = a.coarse.to_degrees_wrapped();
     json!({
-        "imu": inputs.imu_file.0,
-        "format": inputs.imu_file.1,
-        "lat_deg": inputs.site.lat.to_degrees(),
-        "lon_deg": inputs.site.lon.to_degrees(),
-        "h_m": inputs.site.height,
-        "site_from": inputs.site_from,
-        "model": inputs.model.1,
         "method": a.method.name(),
         "duration_s": a.duration_s,
         "t_s": r.t,
@@ -68,6 +85,31 @@ pub fn align_json(a: &Alignment, inputs: &AlignInputs) -> Value {
         "accel_bias_ug": r.accel_bias.map(|b| b.map(|x| x / MICRO_G)),
         "limits": limits,
     })
+}
+
+/// `summary.json`'s `alignment` object of a run that aligned: what [`align_json`] says of the
+/// alignment, the attitude navigation started from (at `t_s`), and its error against the truth there.
+pub fn run_alignment_json(start: &AlignedStart) -> Value {
+    let mut v = alignment_json(&start.alignment, start.truth.lat);
+    let [pitch, roll, yaw] = start.nav.euler().to_degrees_wrapped();
+    let e = &start.error;
+    let deg = |x: f64| x.to_degrees();
+    merge(
+        &mut v,
+        json!({
+            "t_s": start.truth.t,
+            "pitch_deg": pitch,
+            "roll_deg": roll,
+            "yaw_deg": yaw,
+            "error": {
+                "pitch_deg": deg(e.attitude[0]),
+                "roll_deg": deg(e.attitude[1]),
+                "yaw_deg": deg(e.attitude[2]),
+                "misalignment_arcsec": e.misalignment.map(|x| x / ARCSEC),
+            },
+        }),
+    );
+    v
 }
 
 /// Writes `align.json` (and the figure) into `out`, all or nothing; returns the files written.

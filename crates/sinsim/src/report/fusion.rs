@@ -135,7 +135,7 @@ impl FusionOutput {
             rows: 0,
         };
         if has_fusion {
-            let truth = run.initial_truth();
+            let truth = run.nav_start_truth();
             let nav = run.fusion_state().expect("has fusion");
             let start = SensorEstimates {
                 scale_factors: scales.then_some(([0.0; 3], [0.0; 3])),

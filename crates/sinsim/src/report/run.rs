@@ -10,7 +10,7 @@ use super::{Context, ReportError, Result};
 use crate::motion::MotionPlan;
 use crate::names::Named;
 use crate::scenario::{Needs, OutputFile, Scenario};
-use crate::sim::{Recorder, RunSummary, Simulation};
+use crate::sim::{AlignedStart, Recorder, RunSummary, Simulation};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -45,6 +45,8 @@ pub struct RunReport {
     pub wall_s: f64,
     /// The filter's and the smoother's results, with `[fusion]`.
     pub fusion: Option<FusionResult>,
+    /// The alignment navigation started from, with `[alignment]`.
+    pub alignment: Option<AlignedStart>,
 }
 
 /// How often [`write_run`] reports progress, in samples.
@@ -189,6 +191,7 @@ pub fn write_run(
         files: files.clone(),
         wall_s: started.elapsed().as_secs_f64(),
         fusion: fusion_json,
+        alignment: run.alignment(),
     });
     let mut f = dir.file("summary.json")?;
     serde_json::to_writer_pretty(&mut f, &json).context("writing summary.json")?;
@@ -207,5 +210,6 @@ pub fn write_run(
         dir: shown,
         wall_s: started.elapsed().as_secs_f64(),
         fusion,
+        alignment: run.alignment().cloned(),
     })
 }

@@ -140,6 +140,9 @@ pub struct Summary {
     /// The GNSS/INS filter and smoother (with `[fusion]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     fusion: Option<serde_json::Value>,
+    /// The initial alignment (with `[alignment]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    alignment: Option<serde_json::Value>,
     /// Wall time of the run [s] and the process's peak resident memory [bytes] (null where unknown).
     wall_s: f64,
     peak_rss_bytes: Option<u64>,
@@ -167,6 +170,8 @@ pub struct SummaryInputs<'a> {
     pub wall_s: f64,
     /// The `fusion` object, when the run had a filter.
     pub fusion: Option<serde_json::Value>,
+    /// The run's alignment, with `[alignment]`.
+    pub alignment: Option<&'a crate::sim::AlignedStart>,
 }
 
 impl Summary {
@@ -222,6 +227,7 @@ impl Summary {
                 })
                 .collect(),
             fusion: i.fusion,
+            alignment: i.alignment.map(super::align::run_alignment_json),
             wall_s: i.wall_s,
             peak_rss_bytes: super::resources::peak_rss_bytes(),
         }

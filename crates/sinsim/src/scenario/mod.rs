@@ -8,6 +8,7 @@
 //! and what is allowed. The keys are documented in `docs/scenario.md`.
 
 mod aiding;
+mod alignment;
 mod explain;
 mod nav_keys;
 mod output;
@@ -16,6 +17,7 @@ mod raw;
 #[cfg(test)]
 mod tests;
 
+pub use alignment::AlignmentSettings;
 pub use output::{Needs, OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
 pub use parse::{too_large, MAX_RATE_HZ, MAX_SCENARIO_BYTES};
 
@@ -97,6 +99,9 @@ pub struct Scenario {
     pub gnss: Option<GnssSettings>,
     /// The GNSS/INS filter (`[fusion]`), if any (needs `[gnss]`).
     pub fusion: Option<FusionSettings>,
+    /// The initial alignment (`[alignment]`), if any: navigation starts from its attitude at the end of
+    /// its window instead of from the truth at t = 0.
+    pub alignment: Option<AlignmentSettings>,
     /// Output settings (`[output]`).
     pub output: OutputSettings,
     /// The motion segments in order (`[[segment]]`).
@@ -125,6 +130,7 @@ impl Scenario {
                 motion: MotionSettings::default(),
                 gnss: None,
                 fusion: None,
+                alignment: None,
                 output: OutputSettings::default(),
                 segments: segments.into_iter().collect(),
                 origin: format!("<scenario {name}>"),
@@ -145,6 +151,25 @@ impl Scenario {
     /// Whether a run writes `file`: `[output] files` lists it and the scenario can write it.
     pub fn writes(&self, file: OutputFile) -> bool {
         self.output.writes(file) && self.can_write(file)
+    }
+
+    /// The `[output]` settings a file without an `[output]` table gets: with an alignment, the error
+    /// table's times are the paper's counted from the start of navigation.
+    pub fn default_output(&self) -> OutputSettings {
+        let mut o = OutputSettings::default();
+        if let Some(a) = &self.alignment {
+            o.times_s = a.default_times();
+        }
+        o
+    }
+
+    /// The time navigation starts [s]: 0, or the end of the alignment window (the last navigation
+    /// update at or before `[alignment] duration_s`, at the IMU rate `rate_hz`).
+    pub fn nav_start_s(&self, rate_hz: f64) -> f64 {
+        self.alignment.map_or(0.0, |a| {
+            let m = self.nav.config.subsamples as f64;
+            ((a.duration_s * rate_hz / m + 1e-9).floor() * m) / rate_hz
+        })
     }
 
     /// The motion plan of the scenario (the phases the segments make). Fails, naming the segment and its
@@ -210,6 +235,17 @@ impl ScenarioBuilder {
     /// A GNSS/INS filter (needs a receiver).
     pub fn fusion(mut self, fusion: FusionSettings) -> Self {
         self.scenario.fusion = Some(fusion);
+        self
+    }
+
+    /// An initial alignment on the first `duration_s` of the data. Without explicit output settings,
+    /// the error table's times count from the start of navigation.
+    pub fn alignment(mut self, alignment: AlignmentSettings) -> Self {
+        let default = self.scenario.output == self.scenario.default_output();
+        self.scenario.alignment = Some(alignment);
+        if default {
+            self.scenario.output = self.scenario.default_output();
+        }
         self
     }
 

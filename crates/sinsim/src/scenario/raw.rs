@@ -1,7 +1,7 @@
 //! The scenario file as written: serde mirror types of the TOML tables, every key optional so that a
 //! missing key gets our own message, and the conversion of a [`Scenario`] back into them.
 
-use super::{MotionSettings, OutputFormat, OutputSettings, Scenario, Thinning};
+use super::{MotionSettings, OutputFormat, Scenario, Thinning};
 use crate::imu::presets::Preset;
 use crate::imu::spec::KeyTable;
 use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
@@ -33,6 +33,8 @@ pub(super) struct RawScenario {
     pub(super) gnss: Option<RawGnss>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) fusion: Option<RawFusion>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) alignment: Option<RawAlignment>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) output: Option<RawOutput>,
     #[serde(default, rename = "segment", skip_serializing_if = "Vec::is_empty")]
@@ -187,6 +189,18 @@ pub(super) struct RawFusion {
     pub(super) noise: BTreeMap<String, f64>,
 }
 
+/// `[alignment]` as written.
+#[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawAlignment {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) method: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) duration_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) base_motion_m: Option<f64>,
+}
+
 /// `[nav]` as written.
 #[derive(Debug, Default, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -279,7 +293,8 @@ impl Scenario {
             }),
             gnss: self.gnss.as_ref().map(super::aiding::raw_gnss),
             fusion: self.fusion.as_ref().map(super::aiding::raw_fusion),
-            output: (self.output != OutputSettings::default()).then(|| RawOutput {
+            alignment: self.alignment.as_ref().map(super::alignment::raw_alignment),
+            output: (self.output != self.default_output()).then(|| RawOutput {
                 times_s: Some(self.output.times_s.clone()),
                 decimate: match self.output.thinning {
                     Thinning::Every(n) => Some(n as i64),

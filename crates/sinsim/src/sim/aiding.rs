@@ -62,6 +62,8 @@ pub(crate) fn truth_at(plan: &MotionPlan, end: &TruthState, t: f64) -> (TruthSta
 pub(crate) struct Aiding {
     pub(crate) receiver: Receiver,
     pub(crate) fusion: Option<Fusion>,
+    /// The filter starts here [s] (after an alignment): it takes the samples and fixes after it.
+    pub(crate) fusion_from_s: f64,
 }
 
 impl Aiding {
@@ -75,7 +77,8 @@ impl Aiding {
         measured: &ImuIncrement,
     ) -> Option<Box<Aided>> {
         let fix = self.fix(plan, &sample.truth);
-        let fused = self.fusion.as_mut().and_then(|f| {
+        let started = sample.truth.t > self.fusion_from_s + 1e-9;
+        let fused = self.fusion.as_mut().filter(|_| started).and_then(|f| {
             f.set_truth_speed(sample.truth.vel.norm());
             f.push(measured).map(|nav| FusedUpdate {
                 nav,
@@ -97,7 +100,9 @@ impl Aiding {
         let (pos, vel) = antenna(&truth, omega_eb, self.receiver.settings().lever_arm_m);
         let fix = self.receiver.measure(pos, vel);
         if let (Some(f), Some(fusion)) = (fix, self.fusion.as_mut()) {
-            fusion.add_fix(f);
+            if f.t > self.fusion_from_s + 1e-9 {
+                fusion.add_fix(f);
+            }
         }
         fix
     }

@@ -26,11 +26,14 @@
 mod aiding;
 mod fusion_tally;
 mod recorder;
+mod start;
 
 pub use aiding::FusedUpdate;
 pub use fusion_tally::{FusionTally, OutageDrift, Rms, RmsSums};
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
+pub use start::AlignedStart;
 
+use crate::align::AlignError;
 use crate::fusion::{FusedSigma, Fusion, FusionStats, ReceiverModel, SensorEstimates, SmoothedRow};
 use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
@@ -144,6 +147,22 @@ pub enum SimError {
         /// The most it may take [bytes].
         allowed: f64,
     },
+    /// `[alignment] duration_s` leaves no time to navigate.
+    AlignmentTooLong {
+        /// Where the scenario came from.
+        origin: String,
+        /// The alignment's window [s].
+        duration_s: f64,
+        /// The run's duration [s].
+        run_s: f64,
+    },
+    /// The alignment could not be made on the run's data.
+    Alignment {
+        /// Where the scenario came from.
+        origin: String,
+        /// Why.
+        error: AlignError,
+    },
     /// The trajectory left the region the generator can handle (near a pole).
     Trajectory {
         /// Where the scenario came from.
@@ -198,6 +217,19 @@ impl fmt::Display for SimError {
                 bytes / 1e9,
                 allowed / 1e9
             ),
+            SimError::AlignmentTooLong {
+                origin,
+                duration_s,
+                run_s,
+            } => write!(
+                f,
+                "{origin}: [alignment] `duration_s` = {duration_s} s leaves no time to navigate: the \
+                 scenario lasts {run_s} s; allowed: duration_s shorter than the scenario by at least \
+                 one navigation update"
+            ),
+            SimError::Alignment { origin, error } => {
+                write!(f, "{origin}: [alignment] the alignment failed: {error}")
+            }
             SimError::Trajectory {
                 origin,
                 segment,
@@ -318,29 +350,56 @@ impl<'a> Simulation<'a> {
             s.imu.errors.clone()
         };
         let initial_truth = generator.initial();
-        let nav0 = s.nav.initial_error.apply(&initial_truth);
-        let aiding = s.gnss.as_ref().map(|g| {
-            Box::new(Aiding {
-                receiver: Receiver::new(g, self.seed),
-                fusion: s.fusion.as_ref().map(|f| {
-                    Fusion::new(
-                        nav0,
-                        s.nav.config,
-                        f,
-                        &errors,
-                        &ReceiverModel::from(g),
-                        self.seed,
-                    )
-                }),
-            })
+        let injector = ErrorInjector::new(&errors, self.seed);
+        let receiver = s.gnss.as_ref().map(|g| Aiding {
+            receiver: Receiver::new(g, self.seed),
+            fusion: None,
+            fusion_from_s: f64::NEG_INFINITY,
+        });
+        let start = start::align_start(
+            s,
+            &plan,
+            &generator,
+            &injector,
+            receiver.as_ref(),
+            &errors,
+            r,
+        )?;
+        let (nav0, start_truth) = match &start {
+            Some(a) => (a.nav, a.truth),
+            None => (s.nav.initial_error.apply(&initial_truth), initial_truth),
+        };
+        let aiding = receiver.map(|mut a| {
+            let g = s.gnss.as_ref().expect("a receiver has its settings");
+            let model = ReceiverModel::from(g);
+            a.fusion = s.fusion.as_ref().map(|f| match &start {
+                Some(st) => Fusion::aligned(
+                    nav0,
+                    st.misalignment_sigma(),
+                    s.nav.config,
+                    f,
+                    &errors,
+                    &model,
+                    self.seed,
+                ),
+                None => Fusion::new(nav0, s.nav.config, f, &errors, &model, self.seed),
+            });
+            if start.is_some() {
+                a.fusion_from_s = start_truth.t;
+            }
+            Box::new(a)
         });
         Ok(Run {
+            nav_from: start.as_ref().map_or(0, |a| a.samples),
+            taken: 0,
+            start: start.map(Box::new),
+            start_truth,
             scenario_smoother: s.fusion.as_ref().is_some_and(|f| f.smoother),
             aiding,
             origin: s.origin.clone(),
             plan,
             generator,
-            injector: ErrorInjector::new(&errors, self.seed),
+            injector,
             navigator: Strapdown::new(nav0, s.nav.config),
             vertical: s.nav.vertical,
             buffer: Vec::with_capacity(s.nav.config.subsamples),
@@ -365,6 +424,10 @@ pub struct Run {
     buffer: Vec<ImuIncrement>,
     initial_truth: TruthState,
     initial_nav: NavState,
+    start_truth: TruthState,
+    start: Option<Box<AlignedStart>>,
+    nav_from: u64,
+    taken: u64,
     seed: u64,
 }
 
@@ -379,14 +442,25 @@ impl Run {
         self.initial_truth
     }
 
-    /// The navigation solution at t = 0 (the truth plus the initial errors).
+    /// The navigation solution where navigation starts: at t = 0 the truth plus the initial errors,
+    /// or with `[alignment]` the aligned attitude at the end of the alignment.
     pub fn initial_nav(&self) -> NavState {
         self.initial_nav
     }
 
-    /// The navigation error at t = 0.
+    /// The truth where navigation starts (at t = 0 without an alignment).
+    pub fn nav_start_truth(&self) -> TruthState {
+        self.start_truth
+    }
+
+    /// The navigation error where navigation starts.
     pub fn initial_error(&self) -> NavError {
-        NavError::new(&self.initial_nav, &self.initial_truth)
+        NavError::new(&self.initial_nav, &self.start_truth)
+    }
+
+    /// The alignment the run started from, with `[alignment]`.
+    pub fn alignment(&self) -> Option<&AlignedStart> {
+        self.start.as_deref()
     }
 
     /// Number of IMU samples the run produces.
@@ -394,9 +468,9 @@ impl Run {
         self.generator.sample_count()
     }
 
-    /// Number of navigation updates the run produces.
+    /// Number of navigation updates the run produces (after the alignment, if any).
     pub fn update_count(&self) -> u64 {
-        self.sample_count() / self.navigator.config().subsamples as u64
+        (self.sample_count() - self.nav_from) / self.navigator.config().subsamples as u64
     }
 
     /// The IMU rate [Hz].
@@ -554,9 +628,13 @@ impl Iterator for Run {
             Err(error) => return Some(Err(trajectory_error(&self.origin, &self.plan, error))),
         };
         let measured = self.injector.apply(&sample.imu);
-        self.buffer.push(measured);
+        self.taken += 1;
+        let navigating = self.taken > self.nav_from;
+        if navigating {
+            self.buffer.push(measured);
+        }
         let mut update = None;
-        if self.buffer.len() == self.navigator.config().subsamples {
+        if navigating && self.buffer.len() == self.navigator.config().subsamples {
             let dt: f64 = self.buffer.iter().map(|s| s.dt).sum();
             self.navigator.update(&self.buffer);
             self.buffer.clear();

@@ -32,11 +32,11 @@ pub struct ErrorTable {
 }
 
 impl ErrorTable {
-    /// A table for `times` (ascending, seconds), starting from the error at t = 0, which fills any
-    /// requested time at zero.
+    /// A table for `times` (ascending, seconds), starting from the error where navigation starts
+    /// (`initial.t`), which fills a requested time there.
     pub fn new(times: &[f64], initial: NavError) -> Self {
         let mut at = Vec::with_capacity(times.len());
-        if times.first().is_some_and(|t| *t <= 1e-9) {
+        if times.first().is_some_and(|t| *t <= initial.t + 1e-9) {
             at.push(initial);
         }
         Self {
