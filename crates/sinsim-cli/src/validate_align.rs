@@ -4,12 +4,12 @@
 
 use crate::validate_fusion::Figure;
 use crate::Failure;
-use sinsim::align::{align, bias_limit, AlignMethod, AlignSettings, StaticLimits};
+use sinsim::align::{align, bias_limit, misalignment, AlignMethod, AlignSettings, StaticLimits};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
 use sinsim::imu::{ImuErrorModel, TriadErrors};
 use sinsim::io::imu_file;
 use sinsim::names::Named;
-use sinsim::records::{Geodetic, ImuIncrement, NavError, NavState, TruthState};
+use sinsim::records::{Geodetic, ImuIncrement, TruthState};
 use sinsim::report::{align_panels, AlignInputs};
 use sinsim::{InitialState, Scenario, SegmentMotion, Simulation};
 use std::fmt::Write as _;
@@ -53,14 +53,6 @@ fn data(
         last = Some(step.sample.truth);
     }
     Ok((out, last.expect("samples")))
-}
-
-fn misalignment(e: &sinsim::Euler, truth: &TruthState) -> [f64; 3] {
-    let nav = NavState {
-        q: e.to_quaternion(),
-        ..NavState::from_truth(truth)
-    };
-    NavError::new(&nav, truth).misalignment
 }
 
 fn arcsec(x: f64) -> String {
@@ -165,7 +157,111 @@ pub fn section(md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
         arcsec(want[1]),
         arcsec(want[2]),
     );
+    in_runs(md)?;
     laser_gyro(md, figs)?;
+    Ok(())
+}
+
+/// `[alignment]` inside runs: over 60 runs the errors at the start of navigation divided by the
+/// reported σ, for biases drawn per run (the filter's own model) and for the navigation preset's
+/// Gauss–Markov biases (which the filter carries as a random walk).
+fn in_runs(md: &mut String) -> Result<(), Failure> {
+    use rayon::prelude::*;
+    use sinsim::analysis::montecarlo::run_seed;
+    use sinsim::scenario::AlignmentSettings;
+    let runs = 60u64;
+    let drawn = ImuErrorModel {
+        gyro: TriadErrors {
+            turn_on_sigma: [0.003 * DEG_PER_HOUR; 3],
+            white: [0.002 * DEG_PER_SQRT_HOUR; 3],
+            ..TriadErrors::default()
+        },
+        accel: TriadErrors {
+            turn_on_sigma: [25.0 * MICRO_G; 3],
+            white: [0.003 * MPS_PER_SQRT_HOUR; 3],
+            ..TriadErrors::default()
+        },
+        ..ImuErrorModel::default()
+    };
+    let mut rows = String::new();
+    for (name, model) in [
+        ("turn-on biases drawn per run", drawn),
+        (
+            "navigation preset (Gauss–Markov biases, τ 100 s)",
+            sinsim::imu::Preset::Navigation.model(),
+        ),
+    ] {
+        let start = InitialState::at(34.0, 108.9, 400.0).with_attitude(1.0, -0.5, -30.0);
+        let s = Scenario::build(
+            "align-runs",
+            start,
+            [
+                SegmentMotion::Sway {
+                    duration_s: 300.0,
+                    amplitude_deg: [0.2, 0.3, 0.1],
+                    period_s: [5.0, 7.0, 11.0],
+                    heave_m: 0.0,
+                    heave_period_s: 0.0,
+                }
+                .into(),
+                SegmentMotion::Uniform { duration_s: 1.0 }.into(),
+            ],
+        )
+        .rate_hz(100.0)
+        .errors(model)
+        .alignment(AlignmentSettings {
+            method: AlignMethod::Kalman,
+            duration_s: 300.0,
+            base_motion_m: 0.05,
+        })
+        .finish()?;
+        let draws = (0..runs)
+            .into_par_iter()
+            .map(|i| {
+                let run = Simulation::new(&s).seed(run_seed(7, i)).run()?;
+                let a = run.alignment().expect("the scenario aligns");
+                Ok((a.error.attitude, a.alignment.result.sigma))
+            })
+            .collect::<Result<Vec<_>, sinsim::SimError>>()?;
+        let n = runs as f64;
+        let stat = |axis: usize| {
+            let nees = draws
+                .iter()
+                .map(|(e, sg)| (e[axis] / sg[axis]).powi(2))
+                .sum::<f64>()
+                / n;
+            let sigma = draws.iter().map(|(_, sg)| sg[axis]).sum::<f64>() / n;
+            let spread = (draws.iter().map(|(e, _)| e[axis].powi(2)).sum::<f64>() / n).sqrt();
+            (nees, sigma, spread)
+        };
+        let [p, r, y] = [stat(0), stat(1), stat(2)];
+        let _ = writeln!(
+            rows,
+            "| {name} | {:.2} / {:.2} / {:.2} | {} / {} | {} / {} |",
+            p.0,
+            r.0,
+            y.0,
+            arcsec(p.1),
+            arcsec(p.2),
+            arcsec(y.1),
+            arcsec(y.2),
+        );
+    }
+    let (lo, hi) = sinsim::analysis::montecarlo::Consistency::band(runs, 1, 0.999);
+    let _ = writeln!(
+        md,
+        "\n**An alignment inside a run** (`[alignment]` in the scenario): {runs} runs of 5 minutes on a \
+         gently swaying base (0.2° / 0.3° / 0.1° at 5 / 7 / 11 s), Kalman alignment on each run's own \
+         erroneous data; the errors where navigation starts divided by the σ the alignment reports have \
+         a mean square that should lie in the 99.9 % band of χ²({runs})/{runs}, {:.2} … {:.2}. With the \
+         biases drawn per run (the filter's model) they do; the navigation preset's Gauss–Markov biases, \
+         which the filter carries as a random walk, leave the yaw σ optimistic and the level σ \
+         pessimistic. Test: `the_run_alignment_error_matches_its_sigma_over_runs`.\n\n\
+         | sensor biases | mean (e/σ)² pitch / roll / yaw | pitch σ / RMS error [″] | yaw σ / RMS error [″] |\n\
+         | --- | --- | --- | --- |\n{rows}",
+        lo,
+        hi,
+    );
     Ok(())
 }
 

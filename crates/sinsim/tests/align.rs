@@ -2,10 +2,12 @@
 //! φ_E = −∇_N/g, φ_N = ∇_E/g, φ_U = −ε_E/(ω_ie cos L) set by the biases; on a swaying base the analytic
 //! method fails and the inertial-frame + Kalman alignment still reaches that limit; bad data are refused.
 
-use sinsim::align::{align, bias_limit, AlignError, AlignMethod, AlignSettings, StaticLimits};
+use sinsim::align::{
+    align, bias_limit, misalignment, AlignError, AlignMethod, AlignSettings, StaticLimits,
+};
 use sinsim::imu::units::{DEG_PER_HOUR, DEG_PER_SQRT_HOUR, MICRO_G, MPS_PER_SQRT_HOUR};
 use sinsim::imu::{ImuErrorModel, TriadErrors};
-use sinsim::records::{Geodetic, ImuIncrement, NavError, NavState, TruthState};
+use sinsim::records::{Geodetic, ImuIncrement, TruthState};
 use sinsim::{InitialState, Scenario, SegmentMotion, Simulation};
 
 /// A navigation-grade IMU with constant biases (the limit's premise) and white noise low enough
@@ -45,15 +47,6 @@ fn data(
         last = Some(step.sample.truth);
     }
     (out, last.unwrap())
-}
-
-/// The misalignment φ (ENU) of an estimated attitude against the truth.
-fn misalignment(e: &sinsim::attitude::Euler, truth: &TruthState) -> [f64; 3] {
-    let nav = NavState {
-        q: e.to_quaternion(),
-        ..NavState::from_truth(truth)
-    };
-    NavError::new(&nav, truth).misalignment
 }
 
 /// At rest at three latitudes, headings and grades, ten minutes each: the Kalman alignment's

@@ -263,3 +263,156 @@ fn in_motion_alignment_from_the_files_of_a_run() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("give them with --gnss FILE"));
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A swaying base that aligns for two minutes, then drives off (navigation-grade IMU).
+const ALIGN_RUN: &str = r#"name = "align-run"
+seed = 3
+[initial]
+lat_deg = 34.0
+lon_deg = 108.9
+height_m = 400.0
+yaw_deg = -30.0
+[imu]
+rate_hz = 100.0
+preset = "navigation"
+[alignment]
+method = "kalman"
+duration_s = 120.0
+[[segment]]
+kind = "sway"
+duration_s = 120.0
+amplitude_deg = [0.2, 0.3, 0.1]
+period_s = [5.0, 7.0, 11.0]
+[[segment]]
+kind = "accelerate"
+accel_mps2 = 1.0
+to_speed_mps = 10.0
+[[segment]]
+kind = "uniform"
+duration_s = 30.0
+"#;
+
+/// The first data row of a CSV file, as numbers.
+fn first_row(p: &Path) -> Vec<f64> {
+    let text = fs::read_to_string(p).unwrap();
+    let line = text.lines().nth(1).expect("a data row");
+    line.split(',').map(|x| x.parse().unwrap()).collect()
+}
+
+/// `[alignment]` in a scenario: `sinsim run` aligns on the first 120 s of its own erroneous data and
+/// navigates from there. summary.json's `alignment` has the method, the start time and the attitude
+/// error against the truth, within 3σ of the alignment's own σ on each axis; the truth and IMU files
+/// start at t = 0, nav.csv and errors.csv at 120 s with that error; the error table's times count from
+/// there; `check` says so.
+#[test]
+fn a_run_with_alignment_navigates_from_it() {
+    let dir = tmp("align-run");
+    let path = write(&dir, ALIGN_RUN);
+    let out = dir.join("out");
+    let o = sinsim_ok(&["run", &path, "--out", out.to_str().unwrap(), "--no-plots"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("alignment: kalman on the first 120 s; navigation from 120 s"),
+        "{text}"
+    );
+    let s = summary_json(&out);
+    let a = &s["alignment"];
+    assert_eq!(a["method"], "kalman");
+    assert_eq!(a["t_s"], 120.0);
+    for axis in ["pitch", "roll", "yaw"] {
+        let e = a["error"][format!("{axis}_deg")].as_f64().unwrap();
+        let sg = a[format!("sigma_{axis}_deg")].as_f64().unwrap();
+        assert!(sg > 0.0 && e.abs() < 3.0 * sg, "{axis}: {e} vs σ {sg}");
+    }
+    assert_eq!(first_row(&out.join("truth.csv"))[0], 0.0);
+    assert_eq!(first_row(&out.join("imu.csv"))[0], 0.01);
+    let nav = first_row(&out.join("nav.csv"));
+    assert_eq!(nav[0], 120.0);
+    assert!((nav[9] - a["yaw_deg"].as_f64().unwrap()).abs() < 1e-9);
+    let errors = first_row(&out.join("errors.csv"));
+    assert_eq!(errors[0], 120.0);
+    assert!((errors[3] - a["error"]["yaw_deg"].as_f64().unwrap()).abs() < 1e-9);
+    assert_eq!(s["at_times"][0]["t_s"], 121.0);
+    let c = sinsim_ok(&["check", &path]);
+    assert!(String::from_utf8_lossy(&c.stdout).contains(
+        "alignment: kalman on the first 120 s of the measured data; navigation starts at 120 s"
+    ));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Bad `[alignment]` tables: exit 2, the place and what is allowed, nothing written.
+#[test]
+fn bad_alignment_tables_exit_2() {
+    let with = |from: &str, to: &str| {
+        assert!(ALIGN_RUN.contains(from), "{from}");
+        ALIGN_RUN.replace(from, to)
+    };
+    bad(
+        "align-method",
+        &with("method = \"kalman\"", "method = \"kalmann\""),
+        &[
+            "[alignment] `method` = \"kalmann\" is unknown",
+            "did you mean `kalman`",
+        ],
+    );
+    bad(
+        "align-no-duration",
+        &with("duration_s = 120.0\n[[segment]]", "[[segment]]"),
+        &["[alignment] is missing `duration_s`"],
+    );
+    bad(
+        "align-short",
+        &with(
+            "method = \"kalman\"\nduration_s = 120.0",
+            "method = \"kalman\"\nduration_s = 5.0",
+        ),
+        &["`duration_s` = 5 is out of range; allowed: at least 10 s"],
+    );
+    bad(
+        "align-moving",
+        &with(
+            "duration_s = 120.0\n[[segment]]",
+            "duration_s = 150.0\n[[segment]]",
+        ),
+        &[
+            "at rest (static and sway segments from a standing start) for 120 s only",
+            "method = \"gnss\"",
+        ],
+    );
+    bad(
+        "align-gnss-no-receiver",
+        &with("method = \"kalman\"", "method = \"gnss\""),
+        &["method `gnss` aligns on the receiver's fixes; add a [gnss] table"],
+    );
+    bad(
+        "align-base-motion",
+        &with("method = \"kalman\"", "method = \"analytic\"\nbase_motion_m = 0.1"),
+        &["`base_motion_m` is the Kalman alignment's measurement σ; method `analytic` does not use it"],
+    );
+    bad(
+        "align-times",
+        &format!("{ALIGN_RUN}[output]\ntimes_s = [60, 200]\n"),
+        &[
+            "[output] `times_s` holds 60, before navigation starts",
+            "allowed: times >= 120 s",
+        ],
+    );
+    bad(
+        "align-initial-attitude",
+        &format!("{ALIGN_RUN}[nav.initial_error]\nattitude_arcsec = [10, 0, 0]\n"),
+        &["[nav.initial_error] `attitude_arcsec` and [alignment] both set the initial attitude"],
+    );
+    bad(
+        "align-pole",
+        &with("lat_deg = 34.0", "lat_deg = 89.5"),
+        &["cannot find the heading: beyond ±89°"],
+    );
+    // A window as long as the whole run leaves nothing to navigate.
+    let whole = "name = \"w\"\n[initial]\nlat_deg = 34.0\nlon_deg = 108.9\n[imu]\nrate_hz = 100.0\n\
+                 [alignment]\nduration_s = 30.0\n[[segment]]\nkind = \"static\"\nduration_s = 30.0\n";
+    bad(
+        "align-whole-run",
+        whole,
+        &["[alignment] `duration_s` = 30 s leaves no time to navigate: the scenario lasts 30 s"],
+    );
+}

@@ -225,6 +225,16 @@ pub fn bias_limit(imu: &ImuErrorModel, attitude: &Euler, lat: f64, height: f64) 
     [-acc.y / g, acc.x / g, -gyro.x / (OMEGA_IE * lat.cos())]
 }
 
+/// The misalignment φ [E, N, U] [rad] of an estimated `attitude` against the `truth`:
+/// C^n_b(estimate) = exp(−[φ×])·C^n_b(truth), as in the error files.
+pub fn misalignment(attitude: &Euler, truth: &crate::records::TruthState) -> [f64; 3] {
+    let nav = crate::records::NavState {
+        q: attitude.to_quaternion(),
+        ..crate::records::NavState::from_truth(truth)
+    };
+    crate::records::NavError::new(&nav, truth).misalignment
+}
+
 /// An alignment's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Alignment {
