@@ -5,12 +5,16 @@
 use crate::scenario::{Scenario, ScenarioError};
 
 /// The examples: (name = file stem, TOML text), the paper's first.
-pub const ALL: [(&str, &str); 8] = [
+pub const ALL: [(&str, &str); 9] = [
     ("paper", include_str!("../../../examples/paper.toml")),
     ("car", include_str!("../../../examples/car.toml")),
     ("car-gnss", include_str!("../../../examples/car-gnss.toml")),
     ("ship", include_str!("../../../examples/ship.toml")),
     ("ship-24h", include_str!("../../../examples/ship-24h.toml")),
+    (
+        "ship-align",
+        include_str!("../../../examples/ship-align.toml"),
+    ),
     ("static", include_str!("../../../examples/static.toml")),
     (
         "aerobatic",

@@ -452,7 +452,9 @@ impl Scenario {
                     return Err(ctx.err(
                         header_line(text, "nav"),
                         None,
-                        "[nav.initial_error] `attitude_arcsec` and [alignment] both set the initial                          attitude; with [alignment] the attitude comes from the alignment (keep                          `position_m` and `velocity_mps`, drop `attitude_arcsec`)"
+                        "[nav.initial_error] `attitude_arcsec` and [alignment] both set the initial \
+                         attitude; with [alignment] the attitude comes from the alignment (keep \
+                         `position_m` and `velocity_mps`, drop `attitude_arcsec`)"
                             .into(),
                     ));
                 }
@@ -468,7 +470,8 @@ impl Scenario {
                     header_line(text, "output"),
                     None,
                     format!(
-                        "[output] `times_s` holds {}, before navigation starts at the end of                          [alignment] `duration_s` = {} s; allowed: times >= {} s",
+                        "[output] `times_s` holds {}, before navigation starts at the end of \
+                         [alignment] `duration_s` = {} s; allowed: times >= {} s",
                         shown_number(*t),
                         shown_number(a.duration_s),
                         shown_number(a.duration_s)

@@ -23,8 +23,20 @@ pub struct Closure {
 }
 
 /// Runs `scenario` at `rate_hz` — with its sensor errors, or with an ideal IMU when `ideal` — and
-/// returns the largest errors.
+/// returns the largest errors. With an ideal IMU the navigator starts from the truth at t = 0 even when
+/// the scenario has an `[alignment]`: the closure measures the navigator, not an alignment (whose
+/// Kalman filter takes a heaving base for one at rest).
 pub fn closure(scenario: &Scenario, rate_hz: f64, ideal: bool) -> Result<Closure, SimError> {
+    let without_alignment;
+    let scenario = if ideal && scenario.alignment.is_some() {
+        without_alignment = Scenario {
+            alignment: None,
+            ..scenario.clone()
+        };
+        &without_alignment
+    } else {
+        scenario
+    };
     let run = Simulation::new(scenario)
         .rate_hz(rate_hz)
         .ideal_imu(ideal)
