@@ -9,20 +9,89 @@ use parquet::data_type::DoubleType;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
+use std::collections::BTreeMap;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// An output directory whose files are written under temporary names and renamed into place by
 /// [`StagedDir::commit`]. Dropped without a commit, it removes what it wrote (and the directory, if it
 /// created it), so a failed run leaves nothing half-written.
+///
+/// [`StagedDir::memory`] makes one that keeps everything in memory instead — the series as f64
+/// columns, the other files as bytes — for a program that wants the tables, not files (the Python
+/// package): the same code writes both, so the tables are the files' contents.
 pub struct StagedDir {
     dir: PathBuf,
     /// The directories this run created (the output directory and any missing parents), innermost first.
     created: Vec<PathBuf>,
     files: Vec<(PathBuf, PathBuf)>,
     committed: bool,
+    memory: Option<Arc<Mutex<MemoryOutput>>>,
+}
+
+/// What a [`StagedDir::memory`] received: the series tables by stem (`truth`, `nav`, …) and the
+/// other files (`summary.json`, …) by name.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct MemoryOutput {
+    /// Each series: its column names and its columns.
+    pub tables: BTreeMap<String, MemoryTable>,
+    /// Each other file's bytes.
+    pub files: BTreeMap<String, Vec<u8>>,
+}
+
+/// A series kept in memory: the columns of the file of that name, in its order.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct MemoryTable {
+    /// The column names.
+    pub names: Vec<String>,
+    /// The columns, each as long as the table.
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// A file of a [`StagedDir`]: on disk, or bytes kept in memory under its name.
+pub enum Output {
+    /// A file on disk.
+    File(File),
+    /// Bytes for the memory output.
+    Memory {
+        /// The file's name.
+        name: String,
+        /// What was written so far.
+        bytes: Vec<u8>,
+        /// Where they go when the writer is flushed.
+        to: Arc<Mutex<MemoryOutput>>,
+    },
+}
+
+impl Drop for Output {
+    fn drop(&mut self) {
+        let _ = self.flush();
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Output::File(f) => f.write(buf),
+            Output::Memory { bytes, .. } => {
+                bytes.extend_from_slice(buf);
+                Ok(buf.len())
+            }
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Output::File(f) => f.flush(),
+            Output::Memory { name, bytes, to } => {
+                let mut m = to.lock().unwrap_or_else(|e| e.into_inner());
+                m.files.insert(name.clone(), bytes.clone());
+                Ok(())
+            }
+        }
+    }
 }
 
 impl StagedDir {
@@ -48,16 +117,49 @@ impl StagedDir {
             created,
             files: Vec::new(),
             committed: false,
+            memory: None,
         })
     }
 
+    /// An output kept in memory (see the type's documentation); [`StagedDir::take_memory`] gives it.
+    pub fn memory() -> Self {
+        Self {
+            dir: PathBuf::new(),
+            created: Vec::new(),
+            files: Vec::new(),
+            committed: false,
+            memory: Some(Arc::default()),
+        }
+    }
+
+    /// Whether the output is kept in memory (there are no paths to draw figures at).
+    pub fn is_memory(&self) -> bool {
+        self.memory.is_some()
+    }
+
+    /// What a memory output received (empty for a directory).
+    pub fn take_memory(&self) -> MemoryOutput {
+        self.memory
+            .as_ref()
+            .map_or_else(MemoryOutput::default, |m| {
+                std::mem::take(&mut *m.lock().unwrap_or_else(|e| e.into_inner()))
+            })
+    }
+
     /// A buffered writer for `name` inside the directory (written to a temporary name until commit).
-    pub fn file(&mut self, name: &str) -> Result<BufWriter<File>> {
+    pub fn file(&mut self, name: &str) -> Result<BufWriter<Output>> {
+        if let Some(m) = &self.memory {
+            return Ok(BufWriter::new(Output::Memory {
+                name: name.to_string(),
+                bytes: Vec::new(),
+                to: m.clone(),
+            }));
+        }
         let tmp = self.dir.join(format!(".partial.{name}"));
         let fin = self.dir.join(name);
         let f = File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
         self.files.push((tmp, fin));
-        Ok(BufWriter::with_capacity(1 << 16, f))
+        Ok(BufWriter::with_capacity(1 << 16, Output::File(f)))
     }
 
     /// Registers `name` and returns the temporary path to write it at, for writers that take a path.
@@ -225,8 +327,9 @@ pub struct TableWriter {
 }
 
 enum Table {
-    Csv(CsvWriter<BufWriter<File>>),
-    Parquet(Box<ParquetTable<BufWriter<File>>>),
+    Csv(CsvWriter<BufWriter<Output>>),
+    Parquet(Box<ParquetTable<BufWriter<Output>>>),
+    Memory(MemoryTable, Arc<Mutex<MemoryOutput>>),
 }
 
 impl TableWriter {
@@ -237,6 +340,17 @@ impl TableWriter {
         format: OutputFormat,
         columns: &[&str],
     ) -> Result<Self> {
+        if let Some(m) = &dir.memory {
+            let table = MemoryTable {
+                names: columns.iter().map(|c| c.to_string()).collect(),
+                columns: vec![Vec::new(); columns.len()],
+            };
+            return Ok(Self {
+                name: stem.to_string(),
+                rows: 0,
+                inner: Table::Memory(table, m.clone()),
+            });
+        }
         let name = format!("{stem}.{}", format.name());
         let out = dir.file(&name)?;
         let path = dir.path(&name).display().to_string();
@@ -271,6 +385,12 @@ impl TableWriter {
         let r = match &mut self.inner {
             Table::Csv(w) => w.row(values),
             Table::Parquet(w) => w.row(values),
+            Table::Memory(t, _) => {
+                for (c, v) in t.columns.iter_mut().zip(values) {
+                    c.push(*v);
+                }
+                Ok(())
+            }
         };
         r.map_err(|e| named(&self.name, e))
     }
@@ -280,6 +400,11 @@ impl TableWriter {
         let r = match self.inner {
             Table::Csv(w) => w.finish().map(drop),
             Table::Parquet(w) => w.finish(),
+            Table::Memory(t, to) => {
+                let mut m = to.lock().unwrap_or_else(|e| e.into_inner());
+                m.tables.insert(self.name.clone(), t);
+                Ok(())
+            }
         };
         r.map_err(|e| named(&self.name, e))
     }

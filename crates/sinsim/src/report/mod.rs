@@ -19,7 +19,7 @@ pub use align::{align_json, align_panels, write_align, AlignInputs};
 pub use export::{write_gnss, GnssExport, GnssReport};
 pub use fuse::{write_fuse, FuseInputs, FuseReport, Stream};
 pub use fusion::FusionResult;
-pub use run::{write_run, RunOptions, RunReport};
+pub use run::{run_in_memory, write_run, RunOptions, RunReport};
 
 use std::fmt;
 

@@ -2,7 +2,7 @@
 //! facade with constant memory, with progress and cancellation for callers that show them.
 
 use super::figures::FigureSeries;
-use super::files::{StagedDir, TableWriter};
+use super::files::{MemoryOutput, StagedDir, TableWriter};
 use super::fusion::{FusionOutput, FusionResult};
 use super::rows::{error_row, imu_row, truth_row, ERROR_COLUMNS, IMU_COLUMNS, TRUTH_COLUMNS};
 use super::summary::{Summary, SummaryInputs};
@@ -61,6 +61,30 @@ pub fn write_run(
     out: &Path,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<RunReport> {
+    run_into(scenario, options, StagedDir::create(out)?, progress).map(|(r, _)| r)
+}
+
+/// Runs `scenario` as [`write_run`] does, keeping its files in memory: the series as f64 columns under
+/// their stems (`truth`, `imu`, `fused`, …), `summary.json` as bytes (no figures). A program gets the
+/// tables `sinsim run` would write, value for value.
+pub fn run_in_memory(
+    scenario: &Scenario,
+    options: RunOptions,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<(RunReport, MemoryOutput)> {
+    let options = RunOptions {
+        figures: false,
+        ..options
+    };
+    run_into(scenario, options, StagedDir::memory(), progress)
+}
+
+fn run_into(
+    scenario: &Scenario,
+    options: RunOptions,
+    mut dir: StagedDir,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<(RunReport, MemoryOutput)> {
     let started = Instant::now();
     let mut sim = Simulation::new(scenario);
     if let Some(r) = options.rate_hz {
@@ -73,7 +97,6 @@ pub fn write_run(
     let (n, rate, seed) = (run.sample_count(), run.rate_hz(), run.seed());
     let plan = run.plan().clone();
 
-    let mut dir = StagedDir::create(out)?;
     let o = &scenario.output;
     let mut open = |file: OutputFile, columns: &[&str]| -> Result<Option<TableWriter>> {
         scenario
@@ -199,9 +222,10 @@ pub fn write_run(
     f.flush().context("writing summary.json")?;
     drop(f);
     let shown = dir.path("");
+    let memory = dir.take_memory();
     dir.commit()?;
     progress(n, n);
-    Ok(RunReport {
+    let report = RunReport {
         summary,
         plan,
         rate_hz: rate,
@@ -211,5 +235,6 @@ pub fn write_run(
         wall_s: started.elapsed().as_secs_f64(),
         fusion,
         alignment: run.alignment().cloned(),
-    })
+    };
+    Ok((report, memory))
 }
