@@ -1,7 +1,7 @@
 //! The scenario file as written: serde mirror types of the TOML tables, every key optional so that a
 //! missing key gets our own message, and the conversion of a [`Scenario`] back into them.
 
-use super::{MotionSettings, OutputFormat, Scenario, Thinning};
+use super::{MotionSettings, OutputFormat, OutputSettings, Scenario, Thinning};
 use crate::imu::presets::Preset;
 use crate::imu::spec::KeyTable;
 use crate::motion::{Segment, SegmentMotion, SpeedChangeEnd};
@@ -304,13 +304,13 @@ impl Scenario {
                     Thinning::Rate(r) => Some(r),
                     Thinning::Every(_) => None,
                 },
-                files: Some(
+                files: (self.output.files != OutputSettings::default().files).then(|| {
                     self.output
                         .files
                         .iter()
                         .map(|f| f.name().to_string())
-                        .collect(),
-                ),
+                        .collect()
+                }),
                 format: (self.output.format != OutputFormat::Csv)
                     .then(|| self.output.format.name().to_string()),
             }),

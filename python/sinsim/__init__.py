@@ -1,0 +1,111 @@
+"""sinsim from Python: strapdown inertial navigation simulation with exact truth, the full sensor error
+model, the navigator, GNSS/INS fusion and alignment, with every series as a pandas DataFrame whose
+columns are those of the command line's files (``docs/formats.md``), time in seconds.
+
+>>> import sinsim
+>>> s = sinsim.Scenario.example("paper")
+>>> r = sinsim.run(s, seed=1)
+>>> r.errors[["t_s", "pos_horizontal_m"]].tail(1)   # doctest: +SKIP
+
+A scenario that breaks a rule raises ``ValueError`` with the message ``sinsim check`` prints.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, Optional, Union
+
+import pandas as pd
+
+from . import _sinsim
+from ._sinsim import Scenario
+
+__all__ = ["Scenario", "Result", "run", "__version__"]
+__version__: str = _sinsim.__version__
+
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
+
+#: The tables a run can give, in the order of ``sinsim run``'s files.
+TABLES = (
+    "truth",
+    "imu_ideal",
+    "imu",
+    "nav",
+    "errors",
+    "gnss",
+    "fused",
+    "fused_errors",
+    "smoothed",
+    "smoothed_errors",
+)
+
+
+def _scenario(scenario: ScenarioLike) -> Scenario:
+    """A Scenario from a Scenario, a path to a scenario file, or scenario TOML text."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, os.PathLike):
+        return Scenario.from_file(os.fspath(scenario))
+    if isinstance(scenario, str):
+        # TOML text has a newline or a `=`; anything else is taken for a path.
+        if "\n" in scenario or "=" in scenario:
+            return Scenario.from_toml(scenario)
+        return Scenario.from_file(scenario)
+    raise TypeError(
+        f"scenario must be a sinsim.Scenario, a path or TOML text, not {type(scenario).__name__}"
+    )
+
+
+class Result:
+    """What a run produced: one DataFrame per file ``sinsim run`` would write (``truth``, ``imu_ideal``,
+    ``imu``, ``nav``, ``errors``, and with GNSS and fusion ``gnss``, ``fused``, ``fused_errors``,
+    ``smoothed``, ``smoothed_errors``), and ``summary``, the dict of ``summary.json``. A table the
+    scenario does not write (its ``[output] files``, or no receiver) is ``None``."""
+
+    truth: Optional[pd.DataFrame]
+    imu_ideal: Optional[pd.DataFrame]
+    imu: Optional[pd.DataFrame]
+    nav: Optional[pd.DataFrame]
+    errors: Optional[pd.DataFrame]
+    gnss: Optional[pd.DataFrame]
+    fused: Optional[pd.DataFrame]
+    fused_errors: Optional[pd.DataFrame]
+    smoothed: Optional[pd.DataFrame]
+    smoothed_errors: Optional[pd.DataFrame]
+    summary: Dict[str, Any]
+
+    def __init__(self, tables: Dict[str, Dict[str, Any]], summary: Dict[str, Any]):
+        for name in TABLES:
+            columns = tables.get(name)
+            if columns is None:
+                setattr(self, name, None)
+                continue
+            order = columns.pop("__columns__")
+            # The numpy columns come from the run without a copy; pandas keeps them as they are.
+            setattr(self, name, pd.DataFrame({c: columns[c] for c in order}, columns=order, copy=False))
+        self.summary = summary
+
+    def tables(self) -> Dict[str, pd.DataFrame]:
+        """The tables the run produced, by name."""
+        return {n: getattr(self, n) for n in TABLES if getattr(self, n) is not None}
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{n}: {len(t)} rows" for n, t in self.tables().items())
+        return f"Result({self.summary.get('name', '?')}: {parts})"
+
+
+def run(
+    scenario: ScenarioLike,
+    seed: Optional[int] = None,
+    rate_hz: Optional[float] = None,
+) -> Result:
+    """Runs ``scenario`` (a Scenario, a path or TOML text) as ``sinsim run`` does, with ``seed`` and
+    ``rate_hz`` overriding the scenario's, and returns its tables, equal to the files ``sinsim run``
+    writes for the same scenario and seed, and its summary. Raises ``ValueError`` with the command
+    line's message when the scenario or the options are wrong."""
+    s = _scenario(scenario)
+    if seed is not None and not (0 <= seed <= 2**63 - 1):
+        raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
+    tables, summary = _sinsim.run(s, seed, rate_hz)
+    return Result(tables, json.loads(summary))
