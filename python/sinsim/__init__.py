@@ -12,6 +12,7 @@ A scenario that breaks a rule raises ``ValueError`` with the message ``sinsim ch
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from typing import Any, Dict, Optional, Union
@@ -21,7 +22,7 @@ import pandas as pd
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -109,3 +110,38 @@ def run(
         raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
     tables, summary = _sinsim.run(s, seed, rate_hz)
     return Result(tables, json.loads(summary))
+
+
+def _csv(data: bytes) -> pd.DataFrame:
+    """A table from the CSV bytes the library wrote (every f64 in its shortest round-trip form, which
+    pandas 3 reads back exactly; older pandas is told to)."""
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    return pd.read_csv(io.BytesIO(data), **exact)
+
+
+def montecarlo(
+    scenario: ScenarioLike,
+    runs: int,
+    seed: Optional[int] = None,
+    stat_rate_hz: float = 1.0,
+    client: Any = None,
+) -> pd.DataFrame:
+    """Runs ``runs`` noise draws of ``scenario`` on all cores, as ``sinsim montecarlo`` does (run i's
+    seed derives from ``seed``, else the scenario's), and returns the per-time mean and σ of every
+    error component: a DataFrame equal to its ``mc_stats.csv``. ``.attrs`` holds the rest:
+    ``"summary"`` (``mc_summary.json``), and with fusion ``"fused"`` (``mc_fused_stats.csv``),
+    ``"nees"`` and ``"nis"``."""
+    if client is not None:
+        raise NotImplementedError(
+            "montecarlo(client=...) (Dask) is not available yet; run with client=None"
+        )
+    s = _scenario(scenario)
+    if seed is not None and not (0 <= seed <= 2**63 - 1):
+        raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
+    files = _sinsim.montecarlo(s, int(runs), seed, float(stat_rate_hz))
+    stats = _csv(files["mc_stats.csv"])
+    stats.attrs["summary"] = json.loads(files["mc_summary.json"])
+    for key, name in (("fused", "mc_fused_stats.csv"), ("nees", "nees.csv"), ("nis", "nis.csv")):
+        if name in files:
+            stats.attrs[key] = _csv(files[name])
+    return stats

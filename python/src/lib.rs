@@ -261,11 +261,66 @@ fn run<'py>(
     Ok((tables, summary))
 }
 
+/// Runs `runs` noise draws of `scenario` as `sinsim montecarlo` does (run i's seed derived from
+/// `seed`, else the scenario's; statistics at about `stat_rate_hz`) and returns its files as
+/// name → bytes (`mc_stats.csv`, `mc_summary.json`, and with fusion `mc_fused_stats.csv`, `nees.csv`,
+/// `nis.csv`). The GIL is released while the runs work, on all cores.
+#[pyfunction]
+#[pyo3(signature = (scenario, runs, seed=None, stat_rate_hz=1.0))]
+fn montecarlo<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    runs: u64,
+    seed: Option<u64>,
+    stat_rate_hz: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use sinsim::analysis::montecarlo::monte_carlo;
+    use sinsim::report::files::StagedDir;
+    use sinsim::report::montecarlo::{stat_every, write_montecarlo};
+    if runs < 2 {
+        return Err(value_error(format!("runs = {runs}; allowed: at least 2")));
+    }
+    if !(stat_rate_hz.is_finite() && stat_rate_hz > 0.0) {
+        return Err(value_error(format!(
+            "stat_rate_hz = {stat_rate_hz}; allowed: > 0"
+        )));
+    }
+    let mut s = scenario.inner.clone();
+    if let Some(seed) = seed {
+        s.seed = seed;
+    }
+    let written = py
+        .detach(move || -> Result<_, String> {
+            let (every, update_hz) = stat_every(&s, stat_rate_hz);
+            let started = std::time::Instant::now();
+            let stats =
+                monte_carlo(&s, s.imu.rate_hz, runs, every, &|| {}).map_err(|e| e.to_string())?;
+            let wall = started.elapsed().as_secs_f64();
+            write_montecarlo(
+                &s,
+                &stats,
+                every,
+                update_hz,
+                wall,
+                false,
+                StagedDir::memory(),
+            )
+            .map_err(|e| e.to_string())
+        })
+        .map_err(value_error)?;
+    let files = PyDict::new(py);
+    for (name, bytes) in written.memory.files {
+        files.set_item(name, pyo3::types::PyBytes::new(py, &bytes))?;
+    }
+    Ok(files)
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
