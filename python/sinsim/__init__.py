@@ -125,23 +125,49 @@ def montecarlo(
     seed: Optional[int] = None,
     stat_rate_hz: float = 1.0,
     client: Any = None,
+    shards: Optional[int] = None,
 ) -> pd.DataFrame:
     """Runs ``runs`` noise draws of ``scenario`` on all cores, as ``sinsim montecarlo`` does (run i's
     seed derives from ``seed``, else the scenario's), and returns the per-time mean and σ of every
     error component: a DataFrame equal to its ``mc_stats.csv``. ``.attrs`` holds the rest:
     ``"summary"`` (``mc_summary.json``), and with fusion ``"fused"`` (``mc_fused_stats.csv``),
-    ``"nees"`` and ``"nis"``."""
-    if client is not None:
-        raise NotImplementedError(
-            "montecarlo(client=...) (Dask) is not available yet; run with client=None"
-        )
+    ``"nees"`` and ``"nis"``.
+
+    With ``client`` (a ``dask.distributed.Client``) the runs are split into ``shards`` tasks (default:
+    twice the workers, at most one per run); each worker returns the exact sums of its runs and they
+    are merged here, so the result is the same, bit for bit, as with ``client=None``."""
     s = _scenario(scenario)
     if seed is not None and not (0 <= seed <= 2**63 - 1):
         raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
-    files = _sinsim.montecarlo(s, int(runs), seed, float(stat_rate_hz))
+    if client is None:
+        files = _sinsim.montecarlo(s, int(runs), seed, float(stat_rate_hz))
+    else:
+        files = _on_dask(client, s, int(runs), seed, float(stat_rate_hz), shards)
     stats = _csv(files["mc_stats.csv"])
     stats.attrs["summary"] = json.loads(files["mc_summary.json"])
     for key, name in (("fused", "mc_fused_stats.csv"), ("nees", "nees.csv"), ("nis", "nis.csv")):
         if name in files:
             stats.attrs[key] = _csv(files[name])
     return stats
+
+
+def _shard(toml: str, origin: str, runs: int, k: int, m: int, seed, stat_rate_hz: float) -> bytes:
+    """One Dask task: shard k of m as the bytes of its exact partial sums."""
+    return _sinsim.montecarlo_part(toml, origin, runs, k, m, seed, stat_rate_hz)
+
+
+def _on_dask(client: Any, s: Scenario, runs: int, seed, stat_rate_hz: float, shards) -> Dict[str, bytes]:
+    """The Monte Carlo's files, its shards run as tasks of ``client`` and merged in this process."""
+    if runs < 2:
+        raise ValueError(f"runs = {runs}; allowed: at least 2")
+    if shards is None:
+        workers = len(client.scheduler_info().get("workers", {})) or 1
+        shards = 2 * workers
+    shards = max(1, min(int(shards), runs))
+    toml, origin = s.to_toml(), s.origin
+    futures = [
+        client.submit(_shard, toml, origin, runs, k, shards, seed, stat_rate_hz, pure=False)
+        for k in range(shards)
+    ]
+    parts = client.gather(futures)
+    return _sinsim.montecarlo_merge(list(parts))

@@ -33,3 +33,13 @@ def run(
 def montecarlo(
     scenario: Scenario, runs: int, seed: Optional[int] = None, stat_rate_hz: float = 1.0
 ) -> Dict[str, bytes]: ...
+def montecarlo_part(
+    toml: str,
+    origin: str,
+    runs: int,
+    k: int,
+    m: int,
+    seed: Optional[int] = None,
+    stat_rate_hz: float = 1.0,
+) -> bytes: ...
+def montecarlo_merge(parts: list[bytes]) -> Dict[str, bytes]: ...

@@ -315,12 +315,102 @@ fn montecarlo<'py>(
     Ok(files)
 }
 
+/// Shard `k` of `m` of a Monte Carlo of `runs` runs of the scenario TOML `toml` (from `origin`),
+/// as the bytes of its partial sums (what `sinsim montecarlo --shard K/M --partial` writes): the
+/// task of one Dask worker. The GIL is released while it works.
+#[pyfunction]
+#[pyo3(signature = (toml, origin, runs, k, m, seed=None, stat_rate_hz=1.0))]
+#[allow(clippy::too_many_arguments)] // the shard's identity, each needed once
+fn montecarlo_part<'py>(
+    py: Python<'py>,
+    toml: &str,
+    origin: &str,
+    runs: u64,
+    k: u64,
+    m: u64,
+    seed: Option<u64>,
+    stat_rate_hz: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+    use sinsim::analysis::montecarlo::{monte_carlo_part as part, shard_range};
+    use sinsim::report::mc_partial::partial_bytes;
+    use sinsim::report::montecarlo::stat_every;
+    if m == 0 || k >= m {
+        return Err(value_error(format!("shard {k}/{m}; allowed: 0 <= k < m")));
+    }
+    let mut s = Scenario::from_toml_str(toml, origin).map_err(value_error)?;
+    if let Some(seed) = seed {
+        s.seed = seed;
+    }
+    let bytes = py
+        .detach(move || -> Result<Vec<u8>, String> {
+            let (every, _) = stat_every(&s, stat_rate_hz);
+            let p = part(
+                &s,
+                s.imu.rate_hz,
+                runs,
+                shard_range(runs, k, m),
+                every,
+                &|| {},
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(partial_bytes(&p))
+        })
+        .map_err(value_error)?;
+    Ok(pyo3::types::PyBytes::new(py, &bytes))
+}
+
+/// Merges the partial sums `parts` (bytes of `montecarlo_part`, in any order) and returns the files of
+/// the whole Monte Carlo as `montecarlo` does.
+#[pyfunction]
+fn montecarlo_merge<'py>(py: Python<'py>, parts: Vec<Vec<u8>>) -> PyResult<Bound<'py, PyDict>> {
+    use sinsim::analysis::montecarlo::McPartial;
+    use sinsim::report::files::StagedDir;
+    use sinsim::report::mc_partial::partial_from_bytes;
+    use sinsim::report::montecarlo::write_montecarlo;
+    let written = py
+        .detach(move || -> Result<_, String> {
+            let started = std::time::Instant::now();
+            let mut total: Option<McPartial> = None;
+            for (i, b) in parts.iter().enumerate() {
+                let p = partial_from_bytes(b, &format!("part {i}")).map_err(|e| e.to_string())?;
+                match total.as_mut() {
+                    None => total = Some(p),
+                    Some(t) => t.merge(&p).map_err(|e| format!("part {i}: {e}"))?,
+                }
+            }
+            let total = total.ok_or("no parts to merge")?;
+            let s = Scenario::from_toml_str(&total.scenario_toml, &total.origin)
+                .map_err(|e| e.to_string())?;
+            let (every, update_hz) = (total.every, total.rate_hz / s.nav.config.subsamples as f64);
+            let stats = total.finish().map_err(|e| e.to_string())?;
+            let wall = started.elapsed().as_secs_f64();
+            write_montecarlo(
+                &s,
+                &stats,
+                every,
+                update_hz,
+                wall,
+                false,
+                StagedDir::memory(),
+            )
+            .map_err(|e| e.to_string())
+        })
+        .map_err(value_error)?;
+    let files = PyDict::new(py);
+    for (name, bytes) in written.memory.files {
+        files.set_item(name, pyo3::types::PyBytes::new(py, &bytes))?;
+    }
+    Ok(files)
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

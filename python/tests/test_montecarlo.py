@@ -39,3 +39,30 @@ def test_montecarlo_refuses_bad_arguments():
         sinsim.montecarlo(CAR, runs=1)
     with pytest.raises(ValueError, match="stat_rate_hz = 0; allowed: > 0"):
         sinsim.montecarlo(CAR, runs=2, stat_rate_hz=0.0)
+
+
+def test_shards_merge_to_the_single_process_result():
+    # Exact sums: any split of the runs merges into the same bits.
+    import sinsim._sinsim as native
+
+    s = sinsim.Scenario.from_toml(CAR)
+    whole = sinsim.montecarlo(s, runs=5, seed=2, stat_rate_hz=2.0)
+    for m in (2, 5, 7):
+        parts = [native.montecarlo_part(s.to_toml(), s.origin, 5, k, m, 2, 2.0) for k in range(m)]
+        files = native.montecarlo_merge(parts[::-1])
+        merged = sinsim._csv(files["mc_stats.csv"])
+        pd.testing.assert_frame_equal(merged, whole, check_exact=True, obj=f"{m} shards")
+
+
+def test_dask_local_cluster_gives_the_same_statistics():
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        s = sinsim.Scenario.from_toml(CAR)
+        local = sinsim.montecarlo(s, runs=6, seed=3, stat_rate_hz=2.0)
+        on_dask = sinsim.montecarlo(s, runs=6, seed=3, stat_rate_hz=2.0, client=client)
+        pd.testing.assert_frame_equal(on_dask, local, check_exact=True)
+        for key in ("fused", "nees", "nis"):
+            pd.testing.assert_frame_equal(on_dask.attrs[key], local.attrs[key], check_exact=True)
+        assert on_dask.attrs["summary"]["runs"] == 6

@@ -1,24 +1,33 @@
 //! `sinsim montecarlo SCENARIO --runs N --out DIR`: independent noise draws in parallel, with per-time mean
-//! and σ of every error component, the Table 2 statistics and a figure with σ envelopes.
+//! and σ of every error component, the Table 2 statistics and a figure with σ envelopes. With
+//! `--shard K/M --partial FILE` only shard K of M runs and its exact sums go to FILE; `sinsim montecarlo
+//! merge FILES... --out DIR` merges the shards into the same outputs as one run over all of them.
 
 use crate::{load_scenario, Failure};
 use indicatif::{ProgressBar, ProgressStyle};
-use sinsim::analysis::montecarlo::monte_carlo;
+use sinsim::analysis::montecarlo::{monte_carlo_part, shard_range, McPartial, McStats};
 use sinsim::report::files::StagedDir;
+use sinsim::report::mc_partial::{read_partial, write_partial};
 pub use sinsim::report::montecarlo::{mean_std_columns, push_mean_std, NAMES};
-use sinsim::report::montecarlo::{stat_every, write_montecarlo};
+use sinsim::report::montecarlo::{stat_every, write_montecarlo, McWritten};
+use sinsim::Scenario;
+use std::path::PathBuf;
 
 /// The options of `sinsim montecarlo`.
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct McArgs {
+    /// Merge shards instead of running.
+    #[command(subcommand)]
+    pub merge: Option<McCommand>,
     /// Scenario file (TOML); default the built-in paper scenario.
-    pub scenario: Option<std::path::PathBuf>,
+    pub scenario: Option<PathBuf>,
     /// Number of runs (≥ 2).
     #[arg(long, default_value_t = 100)]
     pub runs: u64,
     /// Output directory.
     #[arg(long, short, default_value = "mc")]
-    pub out: std::path::PathBuf,
+    pub out: PathBuf,
     /// Rate of the stored statistics [Hz].
     #[arg(long, default_value_t = 1.0)]
     pub stat_rate_hz: f64,
@@ -28,6 +37,31 @@ pub struct McArgs {
     /// The seed the runs' seeds derive from, instead of the scenario's.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Run only shard K of M (K = 0 … M−1: runs K·N/M to (K+1)·N/M − 1) and write its exact sums to
+    /// --partial, for `sinsim montecarlo merge`.
+    #[arg(long, value_name = "K/M", requires = "partial")]
+    pub shard: Option<String>,
+    /// The file of the shard's sums (with --shard).
+    #[arg(long, value_name = "FILE", requires = "shard")]
+    pub partial: Option<PathBuf>,
+}
+
+/// `sinsim montecarlo merge`.
+#[derive(clap::Subcommand)]
+pub enum McCommand {
+    /// Merge the partial files of shards 0 … M−1 into mc_stats.csv and the rest, identical to one run
+    /// over all the runs.
+    Merge {
+        /// The shards' --partial files, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, short, default_value = "mc")]
+        out: PathBuf,
+        /// Do not draw the figure.
+        #[arg(long)]
+        no_plots: bool,
+    },
 }
 
 /// Checks a flag that must be a finite number > 0 (`--stat-rate-hz`, `--step-s`).
@@ -39,7 +73,33 @@ pub fn positive(flag: &str, v: f64) -> Result<(), Failure> {
     }
 }
 
+/// `--shard K/M` as (K, M).
+fn parse_shard(text: &str) -> Result<(u64, u64), Failure> {
+    let bad = || {
+        Failure::Input(format!(
+            "--shard {text}: allowed K/M with whole numbers 0 <= K < M (shard K of M)"
+        ))
+    };
+    let (k, m) = text.split_once('/').ok_or_else(bad)?;
+    let (k, m): (u64, u64) = (
+        k.trim().parse().map_err(|_| bad())?,
+        m.trim().parse().map_err(|_| bad())?,
+    );
+    if m == 0 || k >= m {
+        return Err(bad());
+    }
+    Ok((k, m))
+}
+
 pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
+    if let Some(McCommand::Merge {
+        files,
+        out,
+        no_plots,
+    }) = &a.merge
+    {
+        return merge(files, out, *no_plots);
+    }
     if a.runs < 2 {
         return Err(Failure::Input(format!(
             "--runs {}: allowed at least 2",
@@ -47,6 +107,7 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
         )));
     }
     positive("stat-rate-hz", a.stat_rate_hz)?;
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let mut scenario = load_scenario(a.scenario.as_deref())?;
     if let Some(seed) = a.seed {
         scenario.seed = seed;
@@ -56,8 +117,12 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     scenario.plan()?;
     let rate = scenario.imu.rate_hz;
     let (every, update_hz) = stat_every(&scenario, a.stat_rate_hz);
+    let range = match shard {
+        Some((k, m)) => shard_range(a.runs, k, m),
+        None => 0..a.runs,
+    };
     let started = std::time::Instant::now();
-    let bar = ProgressBar::new(a.runs);
+    let bar = ProgressBar::new(range.end - range.start);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
             .expect("a valid template"),
@@ -65,10 +130,26 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
     if std::env::var_os("CI").is_some() {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let stats = monte_carlo(&scenario, rate, a.runs, every, &|| bar.inc(1))?;
+    let part = monte_carlo_part(&scenario, rate, a.runs, range.clone(), every, &|| {
+        bar.inc(1)
+    })?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
-
+    if let (Some((k, m)), Some(path)) = (shard, &a.partial) {
+        write_partial(&part, path)?;
+        say!(
+            "{}: shard {k}/{m}: runs {}..{} of {} on {} threads in {:.2} s; wrote {}",
+            scenario.name,
+            range.start,
+            range.end,
+            a.runs,
+            rayon::current_num_threads(),
+            secs,
+            path.display()
+        );
+        return Ok(());
+    }
+    let stats = part.finish().map_err(|e| Failure::Input(e.to_string()))?;
     let written = write_montecarlo(
         &scenario,
         &stats,
@@ -78,15 +159,63 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
         !a.no_plots,
         StagedDir::create(&a.out)?,
     )?;
-
-    say!(
-        "{}: {} runs on {} threads in {:.2} s ({:.2} runs/s)",
+    let how = format!(
+        "{}: {} runs on {} threads in {secs:.2} s ({:.2} runs/s)",
         scenario.name,
         stats.runs,
         rayon::current_num_threads(),
-        secs,
         stats.runs as f64 / secs
     );
+    print_stats(&how, &stats, &written, &a.out)
+}
+
+/// `sinsim montecarlo merge FILES --out DIR`.
+fn merge(files: &[PathBuf], out: &std::path::Path, no_plots: bool) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let mut total: Option<McPartial> = None;
+    for f in files {
+        let p = read_partial(f)?;
+        match total.as_mut() {
+            None => total = Some(p),
+            Some(t) => t
+                .merge(&p)
+                .map_err(|e| Failure::Input(format!("{}: {e}", f.display())))?,
+        }
+    }
+    let total = total.expect("clap requires a file");
+    let scenario = Scenario::from_toml_str(&total.scenario_toml, &total.origin)?;
+    let update_hz = total.rate_hz / scenario.nav.config.subsamples as f64;
+    let every = total.every;
+    let stats = total
+        .finish()
+        .map_err(|e| Failure::Input(format!("merging {} files: {e}", files.len())))?;
+    let secs = started.elapsed().as_secs_f64();
+    let written = write_montecarlo(
+        &scenario,
+        &stats,
+        every,
+        update_hz,
+        secs,
+        !no_plots,
+        StagedDir::create(out)?,
+    )?;
+    let how = format!(
+        "{}: {} runs merged from {} partial files in {secs:.2} s",
+        scenario.name,
+        stats.runs,
+        files.len()
+    );
+    print_stats(&how, &stats, &written, out)
+}
+
+/// What `sinsim montecarlo` prints of its statistics.
+fn print_stats(
+    how: &str,
+    stats: &McStats,
+    written: &McWritten,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    say!("{how}");
     say!(
         "  {:>8} {:>24} {:>22} {:>22}",
         "t [s]",
@@ -122,10 +251,6 @@ pub fn montecarlo(a: &McArgs) -> Result<(), Failure> {
             c.used + c.rejected
         );
     }
-    say!(
-        "  wrote {} in {}",
-        written.files.join(", "),
-        a.out.display()
-    );
+    say!("  wrote {} in {}", written.files.join(", "), out.display());
     Ok(())
 }

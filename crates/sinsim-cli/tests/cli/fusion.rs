@@ -581,3 +581,114 @@ fn fuse_on_navego_synthetic_data() {
     assert!(yaw < 1.0, "filter yaw RMS {yaw}°");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `sinsim montecarlo --shard K/M --partial FILE` and `sinsim montecarlo merge`: 7 runs of a car with a
+/// filter split into 3 shards, and into 9 (two of them empty), merge into files identical byte for byte
+/// to the unsharded run's (the sums are exact, so their grouping cannot change a bit); a shard given
+/// twice, a missing shard, a shard of another seed, a bad --shard and a file that is no partial exit 2.
+#[test]
+fn sharded_montecarlo_merges_to_the_same_bytes() {
+    let dir = tmp("mc-shards");
+    let path = write(&dir, CONSISTENT_CAR);
+    let base = |extra: &[&str]| {
+        let mut a = vec![
+            "montecarlo",
+            path.as_str(),
+            "--runs",
+            "7",
+            "--stat-rate-hz",
+            "2",
+        ];
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let run = |extra: &[&str]| {
+        let args = base(extra);
+        sinsim_ok(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let full = dir.join("full");
+    run(&["--no-plots", "--out", full.to_str().unwrap(), "--seed", "0"]);
+    let shard_files = |m: u64, seed: &str| -> Vec<String> {
+        (0..m)
+            .map(|k| {
+                let f = dir.join(format!("s{seed}-{k}of{m}.part"));
+                let shard = format!("{k}/{m}");
+                run(&[
+                    "--shard",
+                    &shard,
+                    "--partial",
+                    f.to_str().unwrap(),
+                    "--seed",
+                    seed,
+                ]);
+                f.display().to_string()
+            })
+            .collect()
+    };
+    let seed = "0";
+    for m in [3, 9] {
+        let files = shard_files(m, seed);
+        let out = dir.join(format!("merged{m}"));
+        // In reverse order: the order of the files does not matter either.
+        let mut args = vec!["montecarlo", "merge"];
+        args.extend(files.iter().rev().map(String::as_str));
+        args.extend(["--no-plots", "--out", out.to_str().unwrap()]);
+        let o = sinsim_ok(&args);
+        assert!(String::from_utf8_lossy(&o.stdout)
+            .contains(&format!("7 runs merged from {m} partial files")));
+        for f in ["mc_stats.csv", "mc_fused_stats.csv", "nees.csv", "nis.csv"] {
+            assert_eq!(
+                read(&full.join(f)),
+                read(&out.join(f)),
+                "{f} with {m} shards"
+            );
+        }
+        let (a, b) = (summary_at(&full), summary_at(&out));
+        assert_eq!(a, b, "mc_summary.json at_times with {m} shards");
+    }
+    let three = shard_files(3, seed);
+    let other_seed = shard_files(3, "5");
+    let merge_fails = |files: &[&str], expect: &str| {
+        let out = dir.join("bad");
+        let mut args = vec!["montecarlo", "merge"];
+        args.extend_from_slice(files);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = sinsim(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "`{expect}` not in {err}");
+        assert!(!out.exists(), "nothing written on failure");
+    };
+    merge_fails(
+        &[&three[0], &three[1], &three[1], &three[2]],
+        "are in two partials",
+    );
+    merge_fails(&[&three[0], &three[2]], "are in no partial");
+    merge_fails(
+        &[&three[0], &three[1], &other_seed[2]],
+        "belong to different Monte Carlos",
+    );
+    merge_fails(&[&path], "does not start with `sinsim-mc-partial 1`");
+    for bad in ["3/3", "a/b", "1"] {
+        let args = base(&["--shard", bad, "--partial", "x.part"]);
+        let o = sinsim(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(o.status.code(), Some(2), "--shard {bad}");
+        assert!(String::from_utf8_lossy(&o.stderr)
+            .contains("allowed K/M with whole numbers 0 <= K < M"));
+    }
+    let o = sinsim(
+        &base(&["--shard", "0/2"])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(2), "--shard needs --partial");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `mc_summary.json`'s statistics at the output times.
+fn summary_at(dir: &Path) -> serde_json::Value {
+    let j: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("mc_summary.json")).unwrap()).unwrap();
+    j["at_times"].clone()
+}

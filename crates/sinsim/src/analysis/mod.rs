@@ -2,4 +2,5 @@
 
 pub mod allan;
 pub mod covariance;
+pub mod exact;
 pub mod montecarlo;

@@ -6,6 +6,7 @@
 //! accumulated in index order and the blocks are merged in index order, so the result is bit-identical
 //! whatever the number of threads.
 
+use super::exact::ExactSum;
 use crate::records::NavError;
 use crate::scenario::Scenario;
 use crate::sim::{Recorder, SimError, Simulation};
@@ -30,31 +31,112 @@ pub fn components(e: &NavError) -> [f64; COMPONENTS] {
     e.components()
 }
 
-/// Sums for mean and variance at each recorded time (Σx and Σx² relative to the first run's value would be
-/// more robust; with errors of similar size across runs plain sums in f64 are ample here).
-#[derive(Debug, Clone, PartialEq)]
-struct Sums {
-    n: u64,
-    s1: Vec<[f64; COMPONENTS]>,
-    s2: Vec<[f64; COMPONENTS]>,
+/// Exact sums of one component set at each recorded time.
+type Cells<const K: usize> = Vec<[ExactSum; K]>;
+
+/// Adds `x` to the cells `sums` (grown to its length), and with `squares` its squares to those.
+fn add_cells<const K: usize>(sums: &mut Cells<K>, x: &[[f64; K]], square: bool) {
+    if sums.len() < x.len() {
+        sums.resize_with(x.len(), || std::array::from_fn(|_| ExactSum::default()));
+    }
+    for (cell, v) in sums.iter_mut().zip(x) {
+        for c in 0..K {
+            cell[c].add(if square { v[c] * v[c] } else { v[c] });
+        }
+    }
+}
+
+/// Merges the cells `src` into `dst` (grown to its length).
+fn merge_cells<const K: usize>(dst: &mut Cells<K>, src: &Cells<K>) {
+    if dst.len() < src.len() {
+        dst.resize_with(src.len(), || std::array::from_fn(|_| ExactSum::default()));
+    }
+    for (a, b) in dst.iter_mut().zip(src) {
+        for c in 0..K {
+            a[c].merge(&b[c]);
+        }
+    }
+}
+
+/// The Monte Carlo's statistics before they are divided out: exact Σx and Σx² at each recorded time
+/// (and with fusion, of the fused errors, the NEES and the NIS), with the counts. Being exact, sums of
+/// any subsets of the runs merge into the same numbers in any order, so a Monte Carlo split into shards
+/// (threads, batch jobs, Dask tasks) gives the single-process result bit for bit; see [`McPartial`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sums {
+    pub(crate) n: u64,
+    pub(crate) s1: Cells<COMPONENTS>,
+    pub(crate) s2: Cells<COMPONENTS>,
     /// With fusion: Σx and Σx² of the fused solution's error components at each time.
-    f1: Vec<[f64; COMPONENTS]>,
-    f2: Vec<[f64; COMPONENTS]>,
+    pub(crate) f1: Cells<COMPONENTS>,
+    pub(crate) f2: Cells<COMPONENTS>,
     /// With fusion: Σ NEES of the position, velocity and attitude blocks at each time.
-    nees: Vec<[f64; 3]>,
+    pub(crate) nees: Cells<3>,
     /// With fusion: Σ NIS and the count at each fix index, the fix's time and dimension.
-    nis: Vec<NisSum>,
-    used: u64,
-    rejected: u64,
+    pub(crate) nis: Vec<NisSum>,
+    pub(crate) used: u64,
+    pub(crate) rejected: u64,
 }
 
 /// The NIS of one fix epoch summed over runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct NisSum {
-    t: f64,
-    dof: usize,
-    sum: f64,
-    n: u64,
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct NisSum {
+    pub(crate) t: f64,
+    pub(crate) dof: usize,
+    pub(crate) sum: ExactSum,
+    pub(crate) n: u64,
+}
+
+impl Sums {
+    fn add_run(&mut self, r: &RunSeries) {
+        self.n += 1;
+        add_cells(&mut self.s1, &r.errors, false);
+        add_cells(&mut self.s2, &r.errors, true);
+        add_cells(&mut self.f1, &r.fused, false);
+        add_cells(&mut self.f2, &r.fused, true);
+        add_cells(&mut self.nees, &r.nees, false);
+        for (k, (t, nis, dof)) in r.nis.iter().enumerate() {
+            let e = self.nis_at(k, *t, *dof);
+            e.sum.add(*nis);
+            e.n += 1;
+        }
+        self.used += r.used;
+        self.rejected += r.rejected;
+    }
+
+    fn nis_at(&mut self, k: usize, t: f64, dof: usize) -> &mut NisSum {
+        while self.nis.len() <= k {
+            self.nis.push(NisSum {
+                t,
+                dof,
+                sum: ExactSum::default(),
+                n: 0,
+            });
+        }
+        &mut self.nis[k]
+    }
+
+    /// Adds the runs `o` holds.
+    pub fn merge(&mut self, o: &Sums) {
+        self.n += o.n;
+        merge_cells(&mut self.s1, &o.s1);
+        merge_cells(&mut self.s2, &o.s2);
+        merge_cells(&mut self.f1, &o.f1);
+        merge_cells(&mut self.f2, &o.f2);
+        merge_cells(&mut self.nees, &o.nees);
+        for (k, x) in o.nis.iter().enumerate() {
+            let e = self.nis_at(k, x.t, x.dof);
+            e.sum.merge(&x.sum);
+            e.n += x.n;
+        }
+        self.used += o.used;
+        self.rejected += o.rejected;
+    }
+
+    /// The number of runs summed.
+    pub fn runs(&self) -> u64 {
+        self.n
+    }
 }
 
 /// One run's series: times, error components, and with fusion the NEES at the same times, the NIS of
@@ -69,117 +151,24 @@ struct RunSeries {
     rejected: u64,
 }
 
-#[allow(clippy::needless_range_loop)] // the component index c runs over parallel arrays
-impl Sums {
-    fn new(len: usize) -> Self {
-        Self {
-            n: 0,
-            s1: vec![[0.0; COMPONENTS]; len],
-            s2: vec![[0.0; COMPONENTS]; len],
-            f1: Vec::new(),
-            f2: Vec::new(),
-            nees: Vec::new(),
-            nis: Vec::new(),
-            used: 0,
-            rejected: 0,
-        }
-    }
-    /// Adds `x` and its squares into the sums `s1`, `s2` (grown to its length).
-    fn add_squares(
-        s1: &mut Vec<[f64; COMPONENTS]>,
-        s2: &mut Vec<[f64; COMPONENTS]>,
-        x: &[[f64; COMPONENTS]],
-    ) {
-        s1.resize(x.len().max(s1.len()), [0.0; COMPONENTS]);
-        s2.resize(x.len().max(s2.len()), [0.0; COMPONENTS]);
-        for (k, v) in x.iter().enumerate() {
-            for c in 0..COMPONENTS {
-                s1[k][c] += v[c];
-                s2[k][c] += v[c] * v[c];
-            }
-        }
-    }
-    fn add_nis(&mut self, k: usize, t: f64, dof: usize, sum: f64, n: u64) {
-        if self.nis.len() <= k {
-            self.nis.resize(
-                k + 1,
-                NisSum {
-                    t,
-                    dof,
-                    sum: 0.0,
-                    n: 0,
-                },
-            );
-        }
-        self.nis[k].sum += sum;
-        self.nis[k].n += n;
-    }
-    fn add_run(&mut self, r: &RunSeries) {
-        self.n += 1;
-        Self::add_squares(&mut self.f1, &mut self.f2, &r.fused);
-        for (k, x) in r.errors.iter().enumerate() {
-            for c in 0..COMPONENTS {
-                self.s1[k][c] += x[c];
-                self.s2[k][c] += x[c] * x[c];
-            }
-        }
-        if !r.nees.is_empty() {
-            self.nees.resize(r.nees.len(), [0.0; 3]);
-            for (k, x) in r.nees.iter().enumerate() {
-                for b in 0..3 {
-                    self.nees[k][b] += x[b];
-                }
-            }
-        }
-        for (k, (t, nis, dof)) in r.nis.iter().enumerate() {
-            self.add_nis(k, *t, *dof, *nis, 1);
-        }
-        self.used += r.used;
-        self.rejected += r.rejected;
-    }
-    fn merge(&mut self, o: &Sums) {
-        self.n += o.n;
-        for (dst, src) in [(&mut self.f1, &o.f1), (&mut self.f2, &o.f2)] {
-            dst.resize(src.len().max(dst.len()), [0.0; COMPONENTS]);
-            for (a, b) in dst.iter_mut().zip(src) {
-                for c in 0..COMPONENTS {
-                    a[c] += b[c];
-                }
-            }
-        }
-        for k in 0..self.s1.len() {
-            for c in 0..COMPONENTS {
-                self.s1[k][c] += o.s1[k][c];
-                self.s2[k][c] += o.s2[k][c];
-            }
-        }
-        if !o.nees.is_empty() {
-            self.nees.resize(o.nees.len(), [0.0; 3]);
-            for (k, x) in o.nees.iter().enumerate() {
-                for b in 0..3 {
-                    self.nees[k][b] += x[b];
-                }
-            }
-        }
-        for (k, x) in o.nis.iter().enumerate() {
-            self.add_nis(k, x.t, x.dof, x.sum, x.n);
-        }
-        self.used += o.used;
-        self.rejected += o.rejected;
-    }
-}
-
 /// One value of every component at each time.
 type Series = Vec<[f64; COMPONENTS]>;
 
-/// Mean and standard deviation (with N − 1) from Σx and Σx² over `n` runs.
-fn mean_std(s1: &[[f64; COMPONENTS]], s2: &[[f64; COMPONENTS]], n: f64) -> (Series, Series) {
-    let mean: Vec<[f64; COMPONENTS]> = s1.iter().map(|s| s.map(|x| x / n)).collect();
+/// Mean and standard deviation (with N − 1) from the exact Σx and Σx² over `n` runs.
+fn mean_std(s1: &Cells<COMPONENTS>, s2: &Cells<COMPONENTS>, n: f64) -> (Series, Series) {
+    let mean: Series = s1
+        .iter()
+        .map(|s| std::array::from_fn(|c| s[c].value() / n))
+        .collect();
     let std = s2
         .iter()
         .zip(&mean)
         .map(|(s2, m)| {
-            std::array::from_fn(|c| ((s2[c] - n * m[c] * m[c]) / (n - 1.0)).max(0.0).sqrt())
+            std::array::from_fn(|c| {
+                ((s2[c].value() - n * m[c] * m[c]) / (n - 1.0))
+                    .max(0.0)
+                    .sqrt()
+            })
         })
         .collect();
     (mean, std)
@@ -308,7 +297,6 @@ fn one_run(
 
 /// Runs `runs` noise draws of `scenario` in parallel and returns their statistics at every `every`-th
 /// navigation update. `progress` is called (from any thread) after each finished run.
-#[allow(clippy::needless_range_loop)]
 pub fn monte_carlo(
     scenario: &Scenario,
     rate_hz: f64,
@@ -317,7 +305,69 @@ pub fn monte_carlo(
     progress: &(dyn Fn() + Sync),
 ) -> Result<McStats, SimError> {
     assert!(runs >= 2 && every >= 1);
+    let part = monte_carlo_part(scenario, rate_hz, runs, 0..runs, every, progress)?;
+    Ok(part.finish().expect("one part of all the runs is complete"))
+}
+
+/// A share of a Monte Carlo: the exact sums of the runs in `ranges` of a Monte Carlo of `runs_total`
+/// runs of a scenario (kept as its TOML, to tell partials of different Monte Carlos apart). Partials of
+/// disjoint ranges [`McPartial::merge`] into one; once they cover every run, [`McPartial::finish`]
+/// gives the statistics, bit for bit those of [`monte_carlo`] over all the runs at once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct McPartial {
+    /// The scenario, as `Scenario::to_toml_string` writes it.
+    pub scenario_toml: String,
+    /// Its origin, for messages.
+    pub origin: String,
+    /// The seed the runs' seeds derive from.
+    pub seed: u64,
+    /// The IMU rate [Hz].
+    pub rate_hz: f64,
+    /// Statistics every this many navigation updates.
+    pub every: u64,
+    /// The number of runs of the whole Monte Carlo.
+    pub runs_total: u64,
+    /// The run indices summed, as half-open ranges in increasing order.
+    pub ranges: Vec<(u64, u64)>,
+    /// The statistics times [s].
+    pub times: Vec<f64>,
+    /// Whether the scenario has a filter.
+    pub fusion: bool,
+    /// The sums.
+    pub sums: Sums,
+}
+
+/// Why partials cannot be merged or finished.
+#[derive(Debug, Clone, PartialEq)]
+pub struct McMergeError(pub String);
+
+impl std::fmt::Display for McMergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for McMergeError {}
+
+/// Shard `k` of `m` (k = 0 … m − 1) of `runs` runs: the run indices [k·runs/m, (k+1)·runs/m).
+pub fn shard_range(runs: u64, k: u64, m: u64) -> std::ops::Range<u64> {
+    let at = |i: u64| ((i as u128 * runs as u128) / m as u128) as u64;
+    at(k)..at(k + 1)
+}
+
+/// The runs `range` of a Monte Carlo of `runs_total` runs of `scenario` (run i's seed is
+/// `run_seed(scenario.seed, i)`), as a partial; see [`McPartial`].
+pub fn monte_carlo_part(
+    scenario: &Scenario,
+    rate_hz: f64,
+    runs_total: u64,
+    range: std::ops::Range<u64>,
+    every: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<McPartial, SimError> {
+    assert!(every >= 1 && range.end <= runs_total);
     let per_run = scenario.plan()?.duration() * rate_hz;
+    let runs = range.end - range.start;
     if runs as f64 * per_run > crate::sim::MAX_MONTE_CARLO_SAMPLES {
         return Err(SimError::TooMuchWork {
             origin: scenario.origin.clone(),
@@ -325,61 +375,169 @@ pub fn monte_carlo(
             allowed: crate::sim::MAX_MONTE_CARLO_SAMPLES,
         });
     }
-    // Blocks are run a wave at a time and merged in block order as each wave ends, so memory holds one
-    // wave's sums (not every block's to the end), and the result is the same whatever the thread count.
+    // Blocks are run a wave at a time and merged as each wave ends, so memory holds one wave's sums;
+    // the sums being exact, neither the blocks nor the thread count change the result.
     let n_blocks = runs.div_ceil(BLOCK as u64);
     let wave = (4 * rayon::current_num_threads()).max(1) as u64;
     let mut times = Vec::new();
-    let mut total: Option<Sums> = None;
+    let mut total = Sums::default();
     for first in (0..n_blocks).step_by(wave as usize) {
         let blocks: Vec<u64> = (first..(first + wave).min(n_blocks)).collect();
         let partial: Vec<Result<(Vec<f64>, Sums), SimError>> = blocks
             .par_iter()
             .map(|&b| {
-                let mut sums: Option<Sums> = None;
+                let mut sums = Sums::default();
                 let mut t = Vec::new();
-                for i in b * BLOCK as u64..((b + 1) * BLOCK as u64).min(runs) {
+                let start = range.start + b * BLOCK as u64;
+                for i in start..(start + BLOCK as u64).min(range.end) {
                     let series = one_run(scenario, rate_hz, run_seed(scenario.seed, i), every)?;
-                    let s = sums.get_or_insert_with(|| Sums::new(series.errors.len()));
-                    s.add_run(&series);
+                    sums.add_run(&series);
                     t = series.times;
                     progress();
                 }
-                Ok((t, sums.expect("a block has at least one run")))
+                Ok((t, sums))
             })
             .collect();
         for r in partial {
             let (t, s) = r?;
             times = t;
-            match total.as_mut() {
-                None => total = Some(s),
-                Some(tot) => tot.merge(&s),
-            }
+            total.merge(&s);
         }
     }
-    let tot = total.expect("at least one block");
-    let n = tot.n as f64;
-    let (mean, std) = mean_std(&tot.s1, &tot.s2, n);
-    let (fused_mean, fused_std) = mean_std(&tot.f1, &tot.f2, n);
-    let fusion = scenario.fusion.is_some().then(|| Consistency {
-        fused_mean,
-        fused_std,
-        nees: tot.nees.iter().map(|x| x.map(|v| v / n)).collect(),
-        nis: tot
-            .nis
-            .iter()
-            .map(|x| (x.t, x.sum / x.n as f64, x.dof, x.n))
-            .collect(),
-        used: tot.used,
-        rejected: tot.rejected,
-    });
-    Ok(McStats {
-        runs: tot.n,
+    if times.is_empty() {
+        // An empty shard still knows the times (for merging): one run's would give them, but the
+        // motion plan and the thinning do too.
+        times = one_run_times(scenario, rate_hz, every)?;
+    }
+    Ok(McPartial {
+        scenario_toml: scenario.to_toml_string(),
+        origin: scenario.origin.clone(),
+        seed: scenario.seed,
+        rate_hz,
+        every,
+        runs_total,
+        ranges: if runs > 0 {
+            vec![(range.start, range.end)]
+        } else {
+            Vec::new()
+        },
         times,
-        mean,
-        std,
-        fusion,
+        fusion: scenario.fusion.is_some(),
+        sums: total,
     })
+}
+
+/// The statistics times of a run of `scenario` (no noise is drawn for them; the navigation updates
+/// are counted off the sample grid).
+fn one_run_times(scenario: &Scenario, rate_hz: f64, every: u64) -> Result<Vec<f64>, SimError> {
+    let run = Simulation::new(scenario)
+        .rate_hz(rate_hz)
+        .ideal_imu(true)
+        .run()?;
+    let start = run.initial_error().t;
+    let m = run.nav_config().subsamples as f64;
+    let dt = m / rate_hz;
+    let mut times = vec![start];
+    let n = run.update_count();
+    let mut k = every;
+    while k <= n {
+        times.push(start + k as f64 * dt);
+        k += every;
+    }
+    Ok(times)
+}
+
+impl McPartial {
+    /// Adds the runs of `other`, a partial of the same Monte Carlo over other runs.
+    pub fn merge(&mut self, other: &McPartial) -> Result<(), McMergeError> {
+        if other.scenario_toml != self.scenario_toml
+            || other.seed != self.seed
+            || other.rate_hz.to_bits() != self.rate_hz.to_bits()
+            || other.every != self.every
+            || other.runs_total != self.runs_total
+        {
+            return Err(McMergeError(format!(
+                "the partials belong to different Monte Carlos ({}, seed {}, {} runs at {} Hz, every {} \
+                 updates; and {}, seed {}, {} runs at {} Hz, every {} updates); allowed: partials of the \
+                 same scenario, seed, runs and statistics rate",
+                self.origin,
+                self.seed,
+                self.runs_total,
+                self.rate_hz,
+                self.every,
+                other.origin,
+                other.seed,
+                other.runs_total,
+                other.rate_hz,
+                other.every
+            )));
+        }
+        for (a, b) in &other.ranges {
+            if let Some((c, d)) = self.ranges.iter().find(|(c, d)| a < d && c < b) {
+                return Err(McMergeError(format!(
+                    "runs {a}..{b} are in two partials (the other holds {c}..{d}); allowed: each run \
+                     in one partial"
+                )));
+            }
+        }
+        if self.ranges.is_empty() && !other.ranges.is_empty() {
+            // An empty shard's times were counted off the grid; a run's are what the runs give.
+            self.times = other.times.clone();
+        }
+        self.ranges.extend(&other.ranges);
+        self.ranges.sort_unstable();
+        self.sums.merge(&other.sums);
+        Ok(())
+    }
+
+    /// The statistics, once the partials merged cover every run.
+    pub fn finish(self) -> Result<McStats, McMergeError> {
+        let mut next = 0;
+        for (a, b) in &self.ranges {
+            if *a != next {
+                return Err(McMergeError(format!(
+                    "runs {next}..{a} of the {} are in no partial; allowed: partials that together \
+                     hold every run (shards 0 … M−1 of M)",
+                    self.runs_total
+                )));
+            }
+            next = *b;
+        }
+        if next != self.runs_total {
+            return Err(McMergeError(format!(
+                "runs {next}..{} of the {} are in no partial; allowed: partials that together hold \
+                 every run (shards 0 … M−1 of M)",
+                self.runs_total, self.runs_total
+            )));
+        }
+        let tot = self.sums;
+        let n = tot.n as f64;
+        let (mean, std) = mean_std(&tot.s1, &tot.s2, n);
+        let (fused_mean, fused_std) = mean_std(&tot.f1, &tot.f2, n);
+        let fusion = self.fusion.then(|| Consistency {
+            fused_mean,
+            fused_std,
+            nees: tot
+                .nees
+                .iter()
+                .map(|x| std::array::from_fn(|b| x[b].value() / n))
+                .collect(),
+            nis: tot
+                .nis
+                .iter()
+                .map(|x| (x.t, x.sum.value() / x.n as f64, x.dof, x.n))
+                .collect(),
+            used: tot.used,
+            rejected: tot.rejected,
+        });
+        Ok(McStats {
+            runs: tot.n,
+            times: self.times,
+            mean,
+            std,
+            fusion,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod files;
 mod fuse;
 mod fusion;
+pub mod mc_partial;
 pub mod montecarlo;
 pub mod plot;
 pub mod resources;
