@@ -17,12 +17,13 @@ import json
 import os
 from typing import Any, Dict, Optional, Union
 
+import numpy as np
 import pandas as pd
 
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "montecarlo", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -171,3 +172,57 @@ def _on_dask(client: Any, s: Scenario, runs: int, seed, stat_rate_hz: float, sha
     ]
     parts = client.gather(futures)
     return _sinsim.montecarlo_merge(list(parts))
+
+
+#: The columns of ``imu_ideal.csv`` and ``imu.csv``, and of ``truth.csv`` and ``nav.csv``.
+IMU_COLUMNS = list(_sinsim.IMU_COLUMNS)
+TRUTH_COLUMNS = list(_sinsim.TRUTH_COLUMNS)
+
+
+def _increments(imu: Any) -> np.ndarray:
+    """An (n, 7) float64 array from a DataFrame with the IMU files' columns, or from an array."""
+    if isinstance(imu, pd.DataFrame):
+        missing = [c for c in IMU_COLUMNS if c not in imu.columns]
+        if missing:
+            raise ValueError(
+                f"the increments have no column {missing[0]!r}; allowed: a DataFrame with the columns "
+                f"{', '.join(IMU_COLUMNS)} (as sinsim.run's imu and imu_ideal), or an (n, 7) array"
+            )
+        imu = imu[IMU_COLUMNS].to_numpy(dtype=np.float64)
+    a = np.ascontiguousarray(imu, dtype=np.float64)
+    if a.ndim != 2:
+        raise ValueError(f"the increments are a {a.ndim}-dimensional array; allowed: (n, 7)")
+    return a
+
+
+def apply_errors(imu_ideal: Any, scenario: ScenarioLike, seed: Optional[int] = None) -> pd.DataFrame:
+    """``imu_ideal`` (a DataFrame with the IMU files' columns, or an (n, 7) array of t and increments)
+    with the sensor errors of ``scenario``'s ``[imu]``, drawn with ``seed`` (else the scenario's): the
+    DataFrame equal to what ``sinsim imu`` writes for the same file, scenario and seed."""
+    out = _sinsim.apply_errors(_increments(imu_ideal), _scenario(scenario), seed)
+    return pd.DataFrame(out, columns=IMU_COLUMNS, copy=False)
+
+
+def navigate(
+    imu: Any,
+    init: Any,
+    subsamples: int = 2,
+    variant: str = "multi",
+    second_order: bool = False,
+) -> pd.DataFrame:
+    """Navigates your own increments ``imu`` (a DataFrame with the IMU files' columns, or an (n, 7)
+    array) from ``init`` (a row with truth.csv's columns: a Series such as ``run.truth.iloc[0]``, a dict,
+    or ten numbers in that order) with sinsim's rotation-vector navigator, ``subsamples`` increments per
+    update. Returns the solution at ``init`` and after every update, with nav.csv's columns."""
+    if isinstance(init, (pd.Series, dict)):
+        missing = [c for c in TRUTH_COLUMNS if c not in init]
+        if missing:
+            raise ValueError(
+                f"init has no {missing[0]!r}; allowed: a row with the columns {', '.join(TRUTH_COLUMNS)}"
+            )
+        init = [float(init[c]) for c in TRUTH_COLUMNS]
+    init = [float(x) for x in init]
+    if len(init) != 10:
+        raise ValueError(f"init has {len(init)} values; allowed: 10 ({', '.join(TRUTH_COLUMNS)})")
+    out = _sinsim.navigate(_increments(imu), init, int(subsamples), str(variant), bool(second_order))
+    return pd.DataFrame(out, columns=TRUTH_COLUMNS, copy=False)

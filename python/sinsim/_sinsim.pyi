@@ -1,6 +1,8 @@
 from typing import Any, Dict, Optional, Tuple
 
 __version__: str
+IMU_COLUMNS: list[str]
+TRUTH_COLUMNS: list[str]
 
 class Scenario:
     """A scenario, checked by the same rules and with the same messages as ``sinsim check``."""
@@ -43,3 +45,7 @@ def montecarlo_part(
     stat_rate_hz: float = 1.0,
 ) -> bytes: ...
 def montecarlo_merge(parts: list[bytes]) -> Dict[str, bytes]: ...
+def apply_errors(imu: Any, scenario: Scenario, seed: Optional[int] = None) -> Any: ...
+def navigate(
+    imu: Any, init: list[float], subsamples: int = 2, variant: str = "multi", second_order: bool = False
+) -> Any: ...

@@ -2,7 +2,7 @@
 //! see): scenarios parsed and checked by the library with the command line's messages, and runs kept in
 //! memory and handed over as numpy columns without copies.
 
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -403,14 +403,151 @@ fn montecarlo_merge<'py>(py: Python<'py>, parts: Vec<Vec<u8>>) -> PyResult<Bound
     Ok(files)
 }
 
+/// The rows (t, Δθ, Δv) of an (n, 7) float64 array in the IMU files' column order, checked as the
+/// file's rows are.
+fn increments(imu: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<sinsim::ImuIncrement>> {
+    let a = imu.as_array();
+    if a.ncols() != 7 {
+        return Err(value_error(format!(
+            "the increments have {} columns; allowed: 7 ({})",
+            a.ncols(),
+            sinsim::report::rows::IMU_COLUMNS.join(", ")
+        )));
+    }
+    let rows: Vec<(f64, [f64; 6])> = a
+        .rows()
+        .into_iter()
+        .map(|r| (r[0], [r[1], r[2], r[3], r[4], r[5], r[6]]))
+        .collect();
+    sinsim::io::imu_csv::increments_from_rows(&rows).map_err(value_error)
+}
+
+/// An (n, k) float64 array of `rows`.
+fn array2<'py, const K: usize>(py: Python<'py>, rows: Vec<[f64; K]>) -> Bound<'py, PyArray2<f64>> {
+    let n = rows.len();
+    let flat: Vec<f64> = rows.into_iter().flatten().collect();
+    PyArray1::from_vec(py, flat)
+        .reshape([n, K])
+        .expect("n·K values make an (n, K) array")
+}
+
+/// `imu` (an (n, 7) array of ideal increments) with the sensor errors of `scenario`'s `[imu]`, drawn
+/// with `seed` (else the scenario's), as `sinsim imu` gives them.
+#[pyfunction]
+#[pyo3(signature = (imu, scenario, seed=None))]
+fn apply_errors<'py>(
+    py: Python<'py>,
+    imu: PyReadonlyArray2<'py, f64>,
+    scenario: &PyScenario,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let samples = increments(&imu)?;
+    let model = scenario.inner.imu.errors.clone();
+    let seed = seed.unwrap_or(scenario.inner.seed);
+    let rows = py.detach(move || {
+        let mut inj = sinsim::imu::ErrorInjector::new(&model, seed);
+        samples
+            .iter()
+            .map(|s| sinsim::report::rows::imu_row(&inj.apply(s)))
+            .collect::<Vec<_>>()
+    });
+    Ok(array2(py, rows))
+}
+
+/// Navigates `imu` (an (n, 7) array of increments) from `init` (a truth row: t_s, lat_deg, lon_deg,
+/// h_m, vE_mps, vN_mps, vU_mps, pitch_deg, roll_deg, yaw_deg) with the rotation-vector strapdown
+/// navigator: the samples after `init`'s time, `subsamples` per update (a shorter last update for the
+/// rest). Returns the solution at `init` and after every update, as nav.csv's rows.
+#[pyfunction]
+#[pyo3(signature = (imu, init, subsamples=2, variant="multi", second_order=false))]
+fn navigate<'py>(
+    py: Python<'py>,
+    imu: PyReadonlyArray2<'py, f64>,
+    init: [f64; 10],
+    subsamples: usize,
+    variant: &str,
+    second_order: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    use sinsim::names::Named;
+    use sinsim::nav::{NavConfig, Strapdown, Variant, VelocityRotation};
+    let samples = increments(&imu)?;
+    if !(1..=6).contains(&subsamples) {
+        return Err(value_error(format!(
+            "subsamples = {subsamples}; allowed: 1 to 6"
+        )));
+    }
+    let variant = Variant::from_name(variant).ok_or_else(|| {
+        value_error(format!(
+            "variant = \"{variant}\"; allowed: {}",
+            Variant::allowed()
+        ))
+    })?;
+    if variant == Variant::OnePlusPrevious && subsamples != 1 {
+        return Err(value_error(format!(
+            "variant one-plus-previous needs subsamples = 1 (it is {subsamples})"
+        )));
+    }
+    if let Some(x) = init.iter().find(|x| !x.is_finite()) {
+        return Err(value_error(format!(
+            "init holds {x}; allowed: finite values"
+        )));
+    }
+    if init[1].abs() >= 90.0 {
+        return Err(value_error(format!(
+            "init lat_deg = {}; allowed: -90 < lat_deg < 90",
+            init[1]
+        )));
+    }
+    let r = |d: f64| d.to_radians();
+    let start = sinsim::TruthState {
+        t: init[0],
+        lat: r(init[1]),
+        lon: r(init[2]),
+        height: init[3],
+        vel: sinsim::NavVec::new(init[4], init[5], init[6]),
+        attitude: sinsim::Euler::new(r(init[7]), r(init[8]), r(init[9])),
+    };
+    let config = NavConfig {
+        subsamples,
+        variant,
+        velocity_rotation: if second_order {
+            VelocityRotation::SecondOrder
+        } else {
+            VelocityRotation::Exact
+        },
+    };
+    let rows = py.detach(move || {
+        use sinsim::report::rows::truth_row;
+        let mut nav = Strapdown::new(sinsim::NavState::from_truth(&start), config);
+        let mut rows = vec![truth_row(&nav.state().as_truth())];
+        let after: Vec<_> = samples
+            .into_iter()
+            .filter(|s| s.t > start.t + 1e-9)
+            .collect();
+        for chunk in after.chunks(subsamples) {
+            nav.update(chunk);
+            rows.push(truth_row(&nav.state().as_truth()));
+        }
+        rows
+    });
+    Ok(array2(py, rows))
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(apply_errors, m)?)?;
+    m.add_function(wrap_pyfunction!(navigate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("IMU_COLUMNS", sinsim::report::rows::IMU_COLUMNS.to_vec())?;
+    m.add(
+        "TRUTH_COLUMNS",
+        sinsim::report::rows::TRUTH_COLUMNS.to_vec(),
+    )?;
     Ok(())
 }

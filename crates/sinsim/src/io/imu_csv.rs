@@ -116,14 +116,20 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
             format!("{} data rows; at least 2 are needed", rows.len()),
         ));
     }
+    Ok(assemble(&rows))
+}
+
+/// The increments of checked rows (t, Δθ, Δv): each sample's interval is the time since the row before;
+/// the first's is its own time when the data start at t = 0 (its time equals the spacing), else the
+/// spacing.
+fn assemble(rows: &[(f64, [f64; 6])]) -> Vec<ImuIncrement> {
     let spacing = rows[1].0 - rows[0].0;
     let first_dt = if (rows[0].0 - spacing).abs() <= 1e-6 * spacing {
         rows[0].0
     } else {
         spacing
     };
-    Ok(rows
-        .iter()
+    rows.iter()
         .enumerate()
         .map(|(k, (t, d))| ImuIncrement {
             t: *t,
@@ -131,7 +137,37 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
             dtheta: BodyVec::new(d[0], d[1], d[2]),
             dvel: BodyVec::new(d[3], d[4], d[5]),
         })
-        .collect())
+        .collect()
+}
+
+/// The increments of rows in this file's column order (t, Δθ x y z, Δv x y z) held in memory (a
+/// program's arrays), checked as the file's rows are: finite, times increasing without gaps, at least
+/// two rows. Errors name the 0-based row.
+pub fn increments_from_rows(rows: &[(f64, [f64; 6])]) -> Result<Vec<ImuIncrement>, String> {
+    if rows.len() < 2 {
+        return Err(format!("{} rows; at least 2 are needed", rows.len()));
+    }
+    let first = rows[1].0 - rows[0].0;
+    for (k, (t, d)) in rows.iter().enumerate() {
+        if let Some(c) = std::iter::once(t).chain(d).position(|x| !x.is_finite()) {
+            return Err(format!(
+                "row {k}: column `{}` is not a finite number",
+                COLUMNS[c]
+            ));
+        }
+        if k > 0 {
+            let prev = rows[k - 1].0;
+            if *t <= prev {
+                return Err(format!(
+                    "row {k}: time {t} s does not increase (previous row {prev} s)"
+                ));
+            }
+            if let Some(m) = super::gap(*t, t - prev, first) {
+                return Err(format!("row {k}: {m}"));
+            }
+        }
+    }
+    Ok(assemble(rows))
 }
 
 #[cfg(test)]

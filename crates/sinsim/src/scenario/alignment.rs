@@ -4,10 +4,11 @@
 //! window, the GNSS method needs a receiver, and the error table's times must fall after the window.
 
 use super::raw::RawAlignment;
-use super::PAPER_TIMES_S;
+use super::{OutputSettings, PAPER_TIMES_S};
 use crate::align::{AlignMethod, AlignSettings, MAX_LAT_DEG, MIN_DURATION_S};
 use crate::motion::{InitialState, Segment, SegmentKind, SegmentMotion};
 use crate::names::{shown_number, Named};
+use crate::nav::NavSettings;
 
 /// How a run aligns before it navigates (`[alignment]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,6 +136,41 @@ pub(super) fn alignment(
         duration_s: d,
         base_motion_m: base,
     })
+}
+
+/// Fits the other tables to an alignment: `[nav.initial_error]` may not set the attitude, and the
+/// error table's times count from the end of the window (by default) or fall after it (when given).
+/// An error names the table it is about.
+pub(super) fn fit(
+    a: &AlignmentSettings,
+    nav: &NavSettings,
+    output: &mut OutputSettings,
+    explicit_times: bool,
+) -> Result<(), (&'static str, String)> {
+    if nav.initial_error.attitude_arcsec != [0.0; 3] {
+        return Err((
+            "nav",
+            "[nav.initial_error] `attitude_arcsec` and [alignment] both set the initial attitude; \
+             with [alignment] the attitude comes from the alignment (keep `position_m` and \
+             `velocity_mps`, drop `attitude_arcsec`)"
+                .into(),
+        ));
+    }
+    if !explicit_times {
+        output.times_s = a.default_times();
+    } else if let Some(t) = output.times_s.iter().find(|t| **t < a.duration_s) {
+        return Err((
+            "output",
+            format!(
+                "[output] `times_s` holds {}, before navigation starts at the end of [alignment] \
+                 `duration_s` = {} s; allowed: times >= {} s",
+                shown_number(*t),
+                shown_number(a.duration_s),
+                shown_number(a.duration_s)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The raw table that gives `s`.

@@ -442,43 +442,18 @@ impl Scenario {
                 )
             }
         };
+        let mut output = output;
         let alignment = match &raw.alignment {
             None => None,
             Some(a) => {
                 let l = header_line(text, "alignment");
                 let a = super::alignment::alignment(a, &initial, &segments, gnss.is_some())
                     .map_err(|m| ctx.err(l, None, format!("[alignment] {m}")))?;
-                if nav.initial_error.attitude_arcsec != [0.0; 3] {
-                    return Err(ctx.err(
-                        header_line(text, "nav"),
-                        None,
-                        "[nav.initial_error] `attitude_arcsec` and [alignment] both set the initial \
-                         attitude; with [alignment] the attitude comes from the alignment (keep \
-                         `position_m` and `velocity_mps`, drop `attitude_arcsec`)"
-                            .into(),
-                    ));
-                }
+                super::alignment::fit(&a, &nav, &mut output, explicit_times)
+                    .map_err(|(table, m)| ctx.err(header_line(text, table), None, m))?;
                 Some(a)
             }
         };
-        let mut output = output;
-        if let Some(a) = &alignment {
-            if !explicit_times {
-                output.times_s = a.default_times();
-            } else if let Some(t) = output.times_s.iter().find(|t| **t < a.duration_s) {
-                return Err(ctx.err(
-                    header_line(text, "output"),
-                    None,
-                    format!(
-                        "[output] `times_s` holds {}, before navigation starts at the end of \
-                         [alignment] `duration_s` = {} s; allowed: times >= {} s",
-                        shown_number(*t),
-                        shown_number(a.duration_s),
-                        shown_number(a.duration_s)
-                    ),
-                ));
-            }
-        }
         let scenario = Scenario {
             nav,
             motion,
