@@ -23,7 +23,7 @@ import pandas as pd
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -226,3 +226,50 @@ def navigate(
         raise ValueError(f"init has {len(init)} values; allowed: 10 ({', '.join(TRUTH_COLUMNS)})")
     out = _sinsim.navigate(_increments(imu), init, int(subsamples), str(variant), bool(second_order))
     return pd.DataFrame(out, columns=TRUTH_COLUMNS, copy=False)
+
+
+def read_imu(path: Union[str, "os.PathLike[str]"], format: Optional[str] = None) -> pd.DataFrame:
+    """An IMU file in any format sinsim reads — its own CSV, PSINS's ``[wm, vm, t]`` text and count
+    log (``.imu``), KF-GINS's binary-free text — as a DataFrame with the IMU files' columns (increments
+    in rad and m/s, body axes right-forward-up). ``format`` is ``"csv"``, ``"psins"``, ``"psins-log"``
+    or ``"kfgins"``, detected from the content when None. A PSINS log's site is in ``.attrs["site"]``
+    ([lat_deg, lon_deg, h_m])."""
+    rows, site = _sinsim.read_imu(os.fspath(path), format)
+    df = pd.DataFrame(rows, columns=IMU_COLUMNS, copy=False)
+    if site is not None:
+        df.attrs["site"] = list(site)
+    return df
+
+
+def align(
+    imu: Any,
+    site: Optional[Any] = None,
+    method: str = "auto",
+    duration_s: Optional[float] = None,
+    base_motion_m: float = 0.05,
+    model: Optional[ScenarioLike] = None,
+) -> Dict[str, Any]:
+    """Initial alignment of ``imu`` (increments of an IMU at rest or on a swaying base: a DataFrame with
+    the IMU files' columns or an (n, 7) array) at ``site`` ([lat_deg, lon_deg, h_m]; default the
+    ``.attrs["site"]`` that ``read_imu`` gives a PSINS log), as ``sinsim align`` does: ``method`` auto,
+    analytic, inertial or kalman; the first ``duration_s`` seconds; the sensor model of ``model``'s
+    ``[imu]`` (default the navigation preset). Returns the dict of align.json (attitude and σ at
+    ``t_s``, method, biases, limits) with ``"history"``, a DataFrame of the estimate over time."""
+    if site is None:
+        site = getattr(imu, "attrs", {}).get("site")
+        if site is None:
+            raise ValueError(
+                "the increments do not say where they were recorded; give site=[lat_deg, lon_deg, h_m]"
+            )
+    site = [float(x) for x in site]
+    if len(site) != 3:
+        raise ValueError(f"site has {len(site)} values; allowed: [lat_deg, lon_deg, h_m]")
+    m = None if model is None else _scenario(model)
+    text, history = _sinsim.align(_increments(imu), site, method, duration_s, float(base_motion_m), m)
+    out = json.loads(text)
+    out["history"] = pd.DataFrame(
+        history,
+        columns=["t_s", "pitch_deg", "roll_deg", "yaw_deg", "sigma_pitch_deg", "sigma_roll_deg",
+                 "sigma_yaw_deg"],
+    )
+    return out

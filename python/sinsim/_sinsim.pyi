@@ -49,3 +49,12 @@ def apply_errors(imu: Any, scenario: Scenario, seed: Optional[int] = None) -> An
 def navigate(
     imu: Any, init: list[float], subsamples: int = 2, variant: str = "multi", second_order: bool = False
 ) -> Any: ...
+def read_imu(path: str, format: Optional[str] = None) -> Tuple[Any, Optional[list[float]]]: ...
+def align(
+    imu: Any,
+    site: list[float],
+    method: str = "auto",
+    duration_s: Optional[float] = None,
+    base_motion_m: float = 0.05,
+    model: Optional[Scenario] = None,
+) -> Tuple[str, Any]: ...

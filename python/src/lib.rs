@@ -533,6 +533,122 @@ fn navigate<'py>(
     Ok(array2(py, rows))
 }
 
+/// An (n, 7) array of increments and the site a file's header gives.
+type ArrayAndSite<'py> = (Bound<'py, PyArray2<f64>>, Option<[f64; 3]>);
+
+/// Reads an IMU file in any supported format (`csv`, `psins`, `psins-log`, `kfgins`; detected when
+/// `format` is None) as an (n, 7) array in the IMU files' column order, and the site its header gives
+/// (a PSINS log's [lat, lon, h], degrees and metres), if any.
+#[pyfunction]
+#[pyo3(signature = (path, format=None))]
+fn read_imu<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    format: Option<&str>,
+) -> PyResult<ArrayAndSite<'py>> {
+    use sinsim::io::imu_file::{self, ImuFileFormat};
+    let asked = format
+        .map(|f| ImuFileFormat::parse(f, false))
+        .transpose()
+        .map_err(|m| value_error(format!("format: {m}")))?;
+    let reader = imu_file::open(&path, asked).map_err(value_error)?;
+    let site = reader.psins_header().map(|h| h.position);
+    let rows = py
+        .detach(move || -> Result<Vec<[f64; 7]>, String> {
+            reader
+                .map(|s| {
+                    s.map(|s| sinsim::report::rows::imu_row(&s))
+                        .map_err(|e| e.to_string())
+                })
+                .collect()
+        })
+        .map_err(value_error)?;
+    Ok((array2(py, rows), site))
+}
+
+/// Aligns `imu` (an (n, 7) array of increments of an IMU at rest or on a swaying base) at `site`
+/// ([lat, lon, h], degrees and metres) as `sinsim align` does; the sensor model is `model`'s `[imu]`
+/// (default: the navigation preset). Returns (the keys of align.json as JSON text, the estimate over
+/// time as rows of [t, pitch, roll, yaw, σ pitch, σ roll, σ yaw] in degrees).
+#[pyfunction]
+#[pyo3(signature = (imu, site, method="auto", duration_s=None, base_motion_m=0.05, model=None))]
+fn align<'py>(
+    py: Python<'py>,
+    imu: PyReadonlyArray2<'py, f64>,
+    site: [f64; 3],
+    method: &str,
+    duration_s: Option<f64>,
+    base_motion_m: f64,
+    model: Option<&PyScenario>,
+) -> PyResult<(String, Bound<'py, PyArray2<f64>>)> {
+    use sinsim::align::{AlignMethod, AlignSettings};
+    use sinsim::names::Named;
+    use sinsim::report::{align_json, AlignInputs};
+    let samples = increments(&imu)?;
+    let method = AlignMethod::from_name(method).ok_or_else(|| {
+        value_error(format!(
+            "method = \"{method}\"; allowed: {}",
+            AlignMethod::allowed()
+        ))
+    })?;
+    if method == AlignMethod::Gnss {
+        return Err(value_error(
+            "method gnss aligns a moving vehicle on GNSS fixes; sinsim.align aligns at rest (auto, \
+             analytic, inertial, kalman)",
+        ));
+    }
+    if let Some(d) = duration_s.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(value_error(format!(
+            "duration_s = {d}; allowed: a number of seconds > 0"
+        )));
+    }
+    if !(base_motion_m.is_finite() && base_motion_m > 0.0 && base_motion_m <= 100.0) {
+        return Err(value_error(format!(
+            "base_motion_m = {base_motion_m}; allowed: 0 < m <= 100"
+        )));
+    }
+    if !(site[0].abs() <= 90.0 && site[1].is_finite() && site[2].abs() <= 1e5) {
+        return Err(value_error(format!(
+            "site = {site:?}; allowed: |lat| <= 90 deg, a finite longitude, |h| <= 100000 m"
+        )));
+    }
+    let (errors, model_name) = match model {
+        Some(m) => (m.inner.imu.errors.clone(), m.inner.origin.clone()),
+        None => (
+            sinsim::imu::presets::Preset::Navigation.model(),
+            "navigation preset".to_string(),
+        ),
+    };
+    let geo = sinsim::Geodetic::new(site[0].to_radians(), site[1].to_radians(), site[2]);
+    let settings = AlignSettings {
+        method,
+        duration_s,
+        base_motion_m,
+    };
+    let e2 = errors.clone();
+    let a = py
+        .detach(move || sinsim::align::align(&samples, geo, &e2, &settings))
+        .map_err(value_error)?;
+    let inputs = AlignInputs {
+        imu_file: ("<array>".into(), "array".into()),
+        site: geo,
+        site_from: "site".into(),
+        model: (errors, model_name),
+        figures: false,
+    };
+    let json = align_json(&a, &inputs).to_string();
+    let rows: Vec<[f64; 7]> = a
+        .history
+        .iter()
+        .map(|e| {
+            let [p, r, y] = e.attitude.to_degrees_wrapped();
+            let sg = e.sigma.map(f64::to_degrees);
+            [e.t, p, r, y, sg[0], sg[1], sg[2]]
+        })
+        .collect();
+    Ok((json, array2(py, rows)))
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -541,6 +657,8 @@ fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(apply_errors, m)?)?;
     m.add_function(wrap_pyfunction!(navigate, m)?)?;
+    m.add_function(wrap_pyfunction!(read_imu, m)?)?;
+    m.add_function(wrap_pyfunction!(align, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
