@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import sys
 from typing import Any, Dict, Optional, Union
 
 import numpy as np
@@ -97,19 +98,52 @@ class Result:
         return f"Result({self.summary.get('name', '?')}: {parts})"
 
 
+def _progress(progress: Any, unit: str):
+    """The callback for ``progress``: False none, a callable itself, True a tqdm bar, None a tqdm bar when
+    tqdm is installed and stderr is a terminal. Returns (callback, bar to close)."""
+    if progress is False:
+        return None, None
+    if callable(progress):
+        return progress, None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, None
+    if progress is None and not sys.stderr.isatty():
+        return None, None
+    bar = tqdm(unit=unit, unit_scale=True)
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return update, bar
+
+
 def run(
     scenario: ScenarioLike,
     seed: Optional[int] = None,
     rate_hz: Optional[float] = None,
+    progress: Any = None,
 ) -> Result:
     """Runs ``scenario`` (a Scenario, a path or TOML text) as ``sinsim run`` does, with ``seed`` and
     ``rate_hz`` overriding the scenario's, and returns its tables, equal to the files ``sinsim run``
     writes for the same scenario and seed, and its summary. Raises ``ValueError`` with the command
-    line's message when the scenario or the options are wrong."""
+    line's message when the scenario or the options are wrong.
+
+    ``progress``: a callable ``f(done, total)`` called every few thousand samples, True for a tqdm bar,
+    False for none; by default a bar when tqdm is installed and stderr is a terminal. Ctrl-C stops the
+    run (KeyboardInterrupt)."""
     s = _scenario(scenario)
     if seed is not None and not (0 <= seed <= 2**63 - 1):
         raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
-    tables, summary = _sinsim.run(s, seed, rate_hz)
+    cb, bar = _progress(progress, "samples")
+    try:
+        tables, summary = _sinsim.run(s, seed, rate_hz, cb)
+    finally:
+        if bar is not None:
+            bar.close()
     return Result(tables, json.loads(summary))
 
 
@@ -127,6 +161,7 @@ def montecarlo(
     stat_rate_hz: float = 1.0,
     client: Any = None,
     shards: Optional[int] = None,
+    progress: Any = None,
 ) -> pd.DataFrame:
     """Runs ``runs`` noise draws of ``scenario`` on all cores, as ``sinsim montecarlo`` does (run i's
     seed derives from ``seed``, else the scenario's), and returns the per-time mean and σ of every
@@ -136,12 +171,18 @@ def montecarlo(
 
     With ``client`` (a ``dask.distributed.Client``) the runs are split into ``shards`` tasks (default:
     twice the workers, at most one per run); each worker returns the exact sums of its runs and they
-    are merged here, so the result is the same, bit for bit, as with ``client=None``."""
+    are merged here, so the result is the same, bit for bit, as with ``client=None``. ``progress`` is as
+    for ``run``, counting runs (without a client)."""
     s = _scenario(scenario)
     if seed is not None and not (0 <= seed <= 2**63 - 1):
         raise ValueError(f"seed = {seed}; allowed: 0 to {2**63 - 1}")
     if client is None:
-        files = _sinsim.montecarlo(s, int(runs), seed, float(stat_rate_hz))
+        cb, bar = _progress(progress, "runs")
+        try:
+            files = _sinsim.montecarlo(s, int(runs), seed, float(stat_rate_hz), cb)
+        finally:
+            if bar is not None:
+                bar.close()
     else:
         files = _on_dask(client, s, int(runs), seed, float(stat_rate_hz), shards)
     stats = _csv(files["mc_stats.csv"])

@@ -1,4 +1,4 @@
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 __version__: str
 IMU_COLUMNS: list[str]
@@ -30,10 +30,17 @@ class Scenario:
     def duration_s(self) -> float: ...
 
 def run(
-    scenario: Scenario, seed: Optional[int] = None, rate_hz: Optional[float] = None
+    scenario: Scenario,
+    seed: Optional[int] = None,
+    rate_hz: Optional[float] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Tuple[Dict[str, Dict[str, Any]], str]: ...
 def montecarlo(
-    scenario: Scenario, runs: int, seed: Optional[int] = None, stat_rate_hz: float = 1.0
+    scenario: Scenario,
+    runs: int,
+    seed: Optional[int] = None,
+    stat_rate_hz: float = 1.0,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, bytes]: ...
 def montecarlo_part(
     toml: str,

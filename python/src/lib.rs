@@ -226,14 +226,17 @@ fn from_py(o: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
 
 /// Runs `scenario` as `sinsim run` does and returns (tables, summary JSON text): each table a dict of
 /// column name → numpy array (handed over without copying), in the file's column order, plus the
-/// column order itself under `"__columns__"`. The GIL is released while the run works.
+/// column order itself under `"__columns__"`. The GIL is released while the run works; every few
+/// thousand samples it is taken back to call `progress(done, total)` (if given) and to look for Ctrl-C,
+/// which stops the run with KeyboardInterrupt, as an exception raised by `progress` does.
 #[pyfunction]
-#[pyo3(signature = (scenario, seed=None, rate_hz=None))]
+#[pyo3(signature = (scenario, seed=None, rate_hz=None, progress=None))]
 fn run<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
     seed: Option<u64>,
     rate_hz: Option<f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
     let s = scenario.inner.clone();
     let options = RunOptions {
@@ -241,9 +244,29 @@ fn run<'py>(
         seed,
         figures: false,
     };
-    let (_, memory) = py
-        .detach(move || run_in_memory(&s, options, &mut |_, _| true))
-        .map_err(value_error)?;
+    let (result, failure) = py.detach(move || {
+        let mut failure: Option<PyErr> = None;
+        let r = run_in_memory(&s, options, &mut |done, total| {
+            Python::attach(|py| {
+                let called = py.check_signals().and_then(|_| match &progress {
+                    Some(cb) => cb.call1(py, (done, total)).map(drop),
+                    None => Ok(()),
+                });
+                match called {
+                    Ok(()) => true,
+                    Err(e) => {
+                        failure = Some(e);
+                        false
+                    }
+                }
+            })
+        });
+        (r, failure)
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let (_, memory) = result.map_err(value_error)?;
     let tables = PyDict::new(py);
     for (stem, table) in memory.tables {
         let columns = PyDict::new(py);
@@ -264,15 +287,17 @@ fn run<'py>(
 /// Runs `runs` noise draws of `scenario` as `sinsim montecarlo` does (run i's seed derived from
 /// `seed`, else the scenario's; statistics at about `stat_rate_hz`) and returns its files as
 /// name → bytes (`mc_stats.csv`, `mc_summary.json`, and with fusion `mc_fused_stats.csv`, `nees.csv`,
-/// `nis.csv`). The GIL is released while the runs work, on all cores.
+/// `nis.csv`). The GIL is released while the runs work, on all cores; `progress(done, runs)` is called
+/// after each run.
 #[pyfunction]
-#[pyo3(signature = (scenario, runs, seed=None, stat_rate_hz=1.0))]
+#[pyo3(signature = (scenario, runs, seed=None, stat_rate_hz=1.0, progress=None))]
 fn montecarlo<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
     runs: u64,
     seed: Option<u64>,
     stat_rate_hz: f64,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sinsim::analysis::montecarlo::monte_carlo;
     use sinsim::report::files::StagedDir;
@@ -293,8 +318,16 @@ fn montecarlo<'py>(
         .detach(move || -> Result<_, String> {
             let (every, update_hz) = stat_every(&s, stat_rate_hz);
             let started = std::time::Instant::now();
+            let done = std::sync::atomic::AtomicU64::new(0);
+            let tick = || {
+                let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                if let Some(cb) = &progress {
+                    // A progress display that fails does not stop the runs.
+                    Python::attach(|py| drop(cb.call1(py, (k, runs))));
+                }
+            };
             let stats =
-                monte_carlo(&s, s.imu.rate_hz, runs, every, &|| {}).map_err(|e| e.to_string())?;
+                monte_carlo(&s, s.imu.rate_hz, runs, every, &tick).map_err(|e| e.to_string())?;
             let wall = started.elapsed().as_secs_f64();
             write_montecarlo(
                 &s,

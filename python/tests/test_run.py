@@ -136,3 +136,23 @@ def test_bad_input_raises_valueerror_with_the_cli_message(cli, tmp_path):
         sinsim.Scenario.example("nope")
     with pytest.raises(TypeError):
         sinsim.run(42)
+
+
+def test_progress_is_reported_and_an_exception_in_it_stops_the_run():
+    seen = []
+    r = sinsim.run(CAR, progress=lambda done, total: seen.append((done, total)))
+    n = len(r.imu_ideal) * 5  # stored at 20 Hz of 100
+    assert seen[-1] == (n, n) and all(t == n for _, t in seen) and len(seen) >= n // 4096
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        sinsim.run(CAR, progress=stop)
+    runs = []
+    sinsim.montecarlo(CAR, runs=3, progress=lambda k, n: runs.append((k, n)))
+    assert sorted(runs) == [(1, 3), (2, 3), (3, 3)]
