@@ -24,7 +24,7 @@ import pandas as pd
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "allan", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -314,3 +314,15 @@ def align(
                  "sigma_yaw_deg"],
     )
     return out
+
+
+def allan(imu: Any) -> pd.DataFrame:
+    """The overlapping Allan deviation of ``imu`` (evenly spaced increments: a DataFrame with the IMU
+    files' columns, or an (n, 7) array), as ``sinsim allan`` computes it: a DataFrame equal to its
+    ``allan.csv`` (``tau_s`` and σ(τ) per channel in rad/s and m/s²), with the fitted noise terms of
+    ``allan.json`` (ARW/VRW, noise density, bias instability, rate random walk per channel) in
+    ``.attrs["terms"]``."""
+    data, terms = _sinsim.allan(_increments(imu))
+    df = _csv(data)
+    df.attrs["terms"] = json.loads(terms)
+    return df

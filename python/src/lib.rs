@@ -682,6 +682,26 @@ fn align<'py>(
     Ok((json, array2(py, rows)))
 }
 
+/// The overlapping Allan deviation of `imu` (an (n, 7) array of evenly spaced increments) and the noise
+/// terms fitted to it, as `sinsim allan` writes them: (allan.csv bytes, allan.json text).
+#[pyfunction]
+fn allan<'py>(
+    py: Python<'py>,
+    imu: PyReadonlyArray2<'py, f64>,
+) -> PyResult<(Bound<'py, pyo3::types::PyBytes>, String)> {
+    use sinsim::report::allan::write_allan;
+    use sinsim::report::files::StagedDir;
+    let samples = increments(&imu)?;
+    let r = py
+        .detach(move || write_allan(&samples, "<array>", StagedDir::memory(), false))
+        .map_err(value_error)?;
+    let file = |n: &str| r.memory.files.get(n).cloned().unwrap_or_default();
+    Ok((
+        pyo3::types::PyBytes::new(py, &file("allan.csv")),
+        String::from_utf8_lossy(&file("allan.json")).into_owned(),
+    ))
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -692,6 +712,7 @@ fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate, m)?)?;
     m.add_function(wrap_pyfunction!(read_imu, m)?)?;
     m.add_function(wrap_pyfunction!(align, m)?)?;
+    m.add_function(wrap_pyfunction!(allan, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

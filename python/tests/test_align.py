@@ -92,3 +92,36 @@ def test_align_refuses_bad_input():
         sinsim.align(r.imu, site=[34, 108.9, 400], duration_s=5.0)
     with pytest.raises(ValueError, match="format: "):
         sinsim.read_imu("x.csv", format="matlab")
+
+
+def test_allan_equals_sinsim_allan_and_reads_the_noise_back(cli, tmp_path):
+    # An hour at rest would be the textbook case; 10 minutes at 100 Hz of white noise alone suffice for
+    # the ARW read off the τ^-1/2 slope: σ(τ) = N/√τ (IEEE Std 952), N the ARW set in the scenario.
+    text = """
+name = "still"
+seed = 4
+[initial]
+lat_deg = 30.0
+lon_deg = 100.0
+[imu]
+rate_hz = 100.0
+[imu.gyro]
+arw_dpsh = 0.1
+[imu.accel]
+vrw_mg_psqrthz = 0.05
+[[segment]]
+kind = "static"
+duration_s = 600.0
+"""
+    r = sinsim.run(text)
+    imu = tmp_path / "imu.csv"
+    r.imu.to_csv(imu, index=False)
+    out = tmp_path / "allan"
+    cli("allan", imu, "--out", out)
+    want = pd.read_csv(out / "allan.csv", **READ_EXACT)
+    got = sinsim.allan(r.imu)
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    terms = json.loads((out / "allan.json").read_text())
+    assert got.attrs["terms"]["channels"] == terms["channels"]
+    arw = got.attrs["terms"]["channels"]["gyro_x"]["random_walk_of_increments"]
+    assert arw == pytest.approx(0.1, rel=0.1)

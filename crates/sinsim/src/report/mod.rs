@@ -4,6 +4,7 @@
 //! as `sinsim run`.
 
 mod align;
+pub mod allan;
 mod export;
 pub mod figures;
 pub mod files;
