@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import pathlib
 import sys
 from typing import Any, Dict, Optional, Union
 
@@ -24,7 +25,7 @@ import pandas as pd
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "allan", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "allan", "fuse", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -326,3 +327,41 @@ def allan(imu: Any) -> pd.DataFrame:
     df = _csv(data)
     df.attrs["terms"] = json.loads(terms)
     return df
+
+
+def fuse(
+    imu: Any,
+    gnss: Any,
+    model: ScenarioLike,
+    init: Optional[Any] = None,
+    truth: Optional[Any] = None,
+) -> Result:
+    """The GNSS/INS filter (and with ``[fusion] smoother = true`` the smoother) on your own data, as
+    ``sinsim fuse`` runs it: ``imu`` increments (a DataFrame with the IMU files' columns or an (n, 7)
+    array), ``gnss`` the fixes (a DataFrame with gnss.csv's columns, or a path or the text of a fix file:
+    sinsim's, KF-GINS's or NaveGo's), ``model`` a scenario whose ``[imu]``, ``[nav]``, ``[gnss]``,
+    ``[fusion]`` and ``[output]`` set the filter, ``init`` the state at the start of the first IMU
+    interval (a truth row; by default ``truth``'s row there) and ``truth`` a reference to compare with (a
+    DataFrame with truth.csv's columns). Returns a Result whose ``fused``, ``fused_errors``,
+    ``smoothed``, ``smoothed_errors`` (with a reference) and ``summary`` are what ``sinsim fuse``
+    writes."""
+    if isinstance(gnss, pd.DataFrame):
+        text = gnss.to_csv(index=False)
+    elif isinstance(gnss, os.PathLike) or (isinstance(gnss, str) and "\n" not in gnss):
+        text = pathlib.Path(gnss).read_text()
+    else:
+        text = str(gnss)
+    ref = None
+    if truth is not None:
+        if isinstance(truth, pd.DataFrame):
+            missing = [c for c in TRUTH_COLUMNS if c not in truth.columns]
+            if missing:
+                raise ValueError(f"truth has no column {missing[0]!r}; allowed: truth.csv's columns")
+            truth = truth[TRUTH_COLUMNS]
+        ref = np.ascontiguousarray(truth, dtype=np.float64)
+    if init is not None:
+        if isinstance(init, (pd.Series, dict)):
+            init = [float(init[c]) for c in TRUTH_COLUMNS]
+        init = [float(x) for x in init]
+    tables, summary = _sinsim.fuse(_increments(imu), text, _scenario(model), init, ref)
+    return Result(tables, json.loads(summary))

@@ -66,3 +66,10 @@ def align(
     model: Optional[Scenario] = None,
 ) -> Tuple[str, Any]: ...
 def allan(imu: Any) -> Tuple[bytes, str]: ...
+def fuse(
+    imu: Any,
+    gnss: str,
+    model: Scenario,
+    init: Optional[list[float]] = None,
+    truth: Optional[Any] = None,
+) -> Tuple[Dict[str, Dict[str, Any]], str]: ...

@@ -267,21 +267,7 @@ fn run<'py>(
         return Err(e);
     }
     let (_, memory) = result.map_err(value_error)?;
-    let tables = PyDict::new(py);
-    for (stem, table) in memory.tables {
-        let columns = PyDict::new(py);
-        for (name, values) in table.names.iter().zip(table.columns) {
-            columns.set_item(name, PyArray1::from_vec(py, values))?;
-        }
-        columns.set_item("__columns__", table.names)?;
-        tables.set_item(stem, columns)?;
-    }
-    let summary = memory
-        .files
-        .get("summary.json")
-        .map(|b| String::from_utf8_lossy(b).into_owned())
-        .unwrap_or_default();
-    Ok((tables, summary))
+    tables_of(py, memory)
 }
 
 /// Runs `runs` noise draws of `scenario` as `sinsim montecarlo` does (run i's seed derived from
@@ -702,6 +688,133 @@ fn allan<'py>(
     ))
 }
 
+/// A truth row (t_s, lat_deg, lon_deg, h_m, vE, vN, vU, pitch_deg, roll_deg, yaw_deg) as a state.
+fn truth_of(r: &[f64]) -> sinsim::TruthState {
+    let d = |x: f64| x.to_radians();
+    sinsim::TruthState {
+        t: r[0],
+        lat: d(r[1]),
+        lon: d(r[2]),
+        height: r[3],
+        vel: sinsim::NavVec::new(r[4], r[5], r[6]),
+        attitude: sinsim::Euler::new(d(r[7]), d(r[8]), d(r[9])),
+    }
+}
+
+/// Tables and summary of a run kept in memory, for Python: each table a dict of column → numpy array
+/// with the order under `"__columns__"`, and the summary's JSON text.
+fn tables_of<'py>(
+    py: Python<'py>,
+    memory: sinsim::report::files::MemoryOutput,
+) -> PyResult<(Bound<'py, PyDict>, String)> {
+    let tables = PyDict::new(py);
+    for (stem, table) in memory.tables {
+        let columns = PyDict::new(py);
+        for (name, values) in table.names.iter().zip(table.columns) {
+            columns.set_item(name, PyArray1::from_vec(py, values))?;
+        }
+        columns.set_item("__columns__", table.names)?;
+        tables.set_item(stem, columns)?;
+    }
+    let summary = memory
+        .files
+        .get("summary.json")
+        .map(|b| String::from_utf8_lossy(b).into_owned())
+        .unwrap_or_default();
+    Ok((tables, summary))
+}
+
+/// The GNSS/INS filter (and smoother) on your own data, as `sinsim fuse` runs it: `imu` an (n, 7)
+/// array of increments, `gnss` the text of a fix file (sinsim's gnss.csv, KF-GINS or NaveGo; its
+/// columns say which), `model` the scenario whose `[imu]`, `[nav]`, `[gnss]`, `[fusion]`, `[output]`
+/// set the filter, `init` a truth row at the start of the first IMU interval (else the reference's row
+/// there), `truth` an (m, 10) array of truth rows to compare with. Returns (tables, summary JSON).
+#[pyfunction]
+#[pyo3(signature = (imu, gnss, model, init=None, truth=None))]
+fn fuse<'py>(
+    py: Python<'py>,
+    imu: PyReadonlyArray2<'py, f64>,
+    gnss: &str,
+    model: &PyScenario,
+    init: Option<[f64; 10]>,
+    truth: Option<PyReadonlyArray2<'py, f64>>,
+) -> PyResult<(Bound<'py, PyDict>, String)> {
+    use sinsim::io::gnss_file::{self, SigmaOverride};
+    use sinsim::report::{fuse_in_memory, FuseInputs, Stream};
+    let samples = increments(&imu)?;
+    let fixes = gnss_file::parse(gnss, "<gnss>", SigmaOverride::default()).map_err(value_error)?;
+    let reference: Option<Vec<sinsim::TruthState>> = match &truth {
+        None => None,
+        Some(t) => {
+            let a = t.as_array();
+            if a.ncols() != 10 {
+                return Err(value_error(format!(
+                    "truth has {} columns; allowed: 10 ({})",
+                    a.ncols(),
+                    sinsim::report::rows::TRUTH_COLUMNS.join(", ")
+                )));
+            }
+            let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.to_vec()).collect();
+            if let Some(k) = rows.iter().position(|r| r.iter().any(|x| !x.is_finite())) {
+                return Err(value_error(format!("truth row {k} is not finite")));
+            }
+            Some(rows.iter().map(|r| truth_of(r)).collect())
+        }
+    };
+    let t_first = samples[0].t - samples[0].dt;
+    let start = match (init, &reference) {
+        (Some(r), _) => {
+            if r.iter().any(|x| !x.is_finite()) || r[1].abs() >= 90.0 {
+                return Err(value_error(format!(
+                    "init = {r:?}; allowed: finite values with -90 < lat_deg < 90"
+                )));
+            }
+            sinsim::NavState::from_truth(&truth_of(&r))
+        }
+        (None, Some(rows)) => {
+            let first = rows.iter().find(|s| s.t >= t_first - 1e-6).ok_or_else(|| {
+                value_error(format!(
+                    "truth: no row at or after the IMU's start ({t_first} s)"
+                ))
+            })?;
+            if (first.t - t_first).abs() > 1e-6 {
+                return Err(value_error(format!(
+                    "truth: its first row at or after the IMU's start is at {} s, not at the start of \
+                     the first IMU interval ({t_first} s); give init",
+                    first.t
+                )));
+            }
+            sinsim::NavState::from_truth(first)
+        }
+        (None, None) => {
+            return Err(value_error(
+                "give the initial state (init, a truth row) or a reference (truth)",
+            ))
+        }
+    };
+    let model = model.inner.clone();
+    let (result, _) = py.detach(move || {
+        let imu: Stream<sinsim::ImuIncrement> = Box::new(samples.into_iter().map(Ok));
+        let truth = reference.map(|rows| {
+            let s: Stream<sinsim::TruthState> = Box::new(rows.into_iter().map(Ok));
+            (s, "<truth>".to_string())
+        });
+        let inputs = FuseInputs {
+            imu,
+            imu_file: ("<array>".into(), "array".into()),
+            fixes,
+            gnss_file: "<gnss>".into(),
+            truth,
+            start,
+            model,
+            figures: false,
+        };
+        (fuse_in_memory(inputs, &mut |_| true), ())
+    });
+    let (_, memory) = result.map_err(value_error)?;
+    tables_of(py, memory)
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -713,6 +826,7 @@ fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_imu, m)?)?;
     m.add_function(wrap_pyfunction!(align, m)?)?;
     m.add_function(wrap_pyfunction!(allan, m)?)?;
+    m.add_function(wrap_pyfunction!(fuse, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

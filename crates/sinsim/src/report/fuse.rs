@@ -2,7 +2,7 @@
 //! file of any supported format, optionally a reference to compare with — with the outputs of a
 //! simulated run: `fused.csv`, `fused_errors.csv` (with a reference), `smoothed*.csv`, `summary.json`.
 
-use super::files::{StagedDir, TableWriter};
+use super::files::{MemoryOutput, StagedDir, TableWriter};
 use super::fusion::{draw, final_sensors, Curves};
 use super::rows::{
     fused_columns, fused_error_row, fused_row, joined, ERROR_COLUMNS, SIGMA_COLUMNS,
@@ -95,6 +95,27 @@ pub fn write_fuse(
     out: &Path,
     progress: &mut dyn FnMut(u64) -> bool,
 ) -> Result<FuseReport> {
+    fuse_into(inputs, StagedDir::create(out)?, progress).map(|(r, _)| r)
+}
+
+/// Runs the filter as [`write_fuse`] does, keeping the files in memory (no figures): the tables under
+/// their stems (`fused`, `fused_errors`, `smoothed`, …) and `summary.json` as bytes.
+pub fn fuse_in_memory(
+    inputs: FuseInputs,
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Result<(FuseReport, MemoryOutput)> {
+    let inputs = FuseInputs {
+        figures: false,
+        ..inputs
+    };
+    fuse_into(inputs, StagedDir::memory(), progress)
+}
+
+fn fuse_into(
+    inputs: FuseInputs,
+    mut dir: StagedDir,
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Result<(FuseReport, MemoryOutput)> {
     let m = &inputs.model;
     let settings = m.fusion.clone().unwrap_or_default();
     let receiver = m
@@ -112,7 +133,6 @@ pub fn write_fuse(
     );
     let mut truth = inputs.truth.map(|(t, _)| t.peekable());
     let has_truth = truth.is_some();
-    let mut dir = StagedDir::create(out)?;
     let format = m.output.format;
     let mut fused_w = TableWriter::create(
         &mut dir,
@@ -317,13 +337,15 @@ pub fn write_fuse(
     f.flush().context("writing summary.json")?;
     drop(f);
     let shown = dir.path("");
+    let memory = dir.take_memory();
     dir.commit()?;
-    Ok(FuseReport {
+    let report = FuseReport {
         updates,
         stats,
         fixes_in_span,
         rms,
         files,
         dir: shown,
-    })
+    };
+    Ok((report, memory))
 }

@@ -20,7 +20,7 @@ pub mod summary;
 
 pub use align::{align_json, align_panels, write_align, AlignInputs};
 pub use export::{write_gnss, GnssExport, GnssReport};
-pub use fuse::{write_fuse, FuseInputs, FuseReport, Stream};
+pub use fuse::{fuse_in_memory, write_fuse, FuseInputs, FuseReport, Stream};
 pub use fusion::FusionResult;
 pub use run::{run_in_memory, write_run, RunOptions, RunReport};
 
