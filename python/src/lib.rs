@@ -327,11 +327,7 @@ fn montecarlo<'py>(
             .map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
-    let files = PyDict::new(py);
-    for (name, bytes) in written.memory.files {
-        files.set_item(name, pyo3::types::PyBytes::new(py, &bytes))?;
-    }
-    Ok(files)
+    files_dict(py, written.memory)
 }
 
 /// Shard `k` of `m` of a Monte Carlo of `runs` runs of the scenario TOML `toml` (from `origin`),
@@ -415,11 +411,7 @@ fn montecarlo_merge<'py>(py: Python<'py>, parts: Vec<Vec<u8>>) -> PyResult<Bound
             .map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
-    let files = PyDict::new(py);
-    for (name, bytes) in written.memory.files {
-        files.set_item(name, pyo3::types::PyBytes::new(py, &bytes))?;
-    }
-    Ok(files)
+    files_dict(py, written.memory)
 }
 
 /// The rows (t, Δθ, Δv) of an (n, 7) float64 array in the IMU files' column order, checked as the
@@ -686,6 +678,18 @@ fn allan<'py>(
         pyo3::types::PyBytes::new(py, &file("allan.csv")),
         String::from_utf8_lossy(&file("allan.json")).into_owned(),
     ))
+}
+
+/// The files of a memory output as name → bytes.
+fn files_dict<'py>(
+    py: Python<'py>,
+    memory: sinsim::report::files::MemoryOutput,
+) -> PyResult<Bound<'py, PyDict>> {
+    let files = PyDict::new(py);
+    for (name, bytes) in memory.files {
+        files.set_item(name, pyo3::types::PyBytes::new(py, &bytes))?;
+    }
+    Ok(files)
 }
 
 /// A truth row (t_s, lat_deg, lon_deg, h_m, vE, vN, vU, pitch_deg, roll_deg, yaw_deg) as a state.

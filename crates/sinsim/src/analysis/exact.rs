@@ -118,9 +118,11 @@ mod tests {
         for x in [0.1, 0.2, 0.3] {
             t.add(x);
         }
-        // 0.1 + 0.2 + 0.3 exactly is 0.6000000000000000055511151231257827…, whose nearest double is
-        // 0.6000000000000001 (what math.fsum gives), not 0.6.
-        assert_eq!(t.value(), 0.600_000_000_000_000_1);
+        // The three doubles add up exactly to 0.6000000000000000055511151231257827…, whose nearest double
+        // is 0.6 (Python's math.fsum and its exact fractions.Fraction sum agree); adding them in order in
+        // f64 gives 0.6000000000000001.
+        assert_eq!(t.value(), 0.6);
+        assert_eq!(0.1 + 0.2 + 0.3, 0.600_000_000_000_000_1);
     }
 
     proptest! {
