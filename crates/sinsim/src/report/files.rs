@@ -367,6 +367,17 @@ impl TableWriter {
         })
     }
 
+    /// Makes room for `rows` more rows in a memory table (files need none): a table kept in memory
+    /// then fills without growing, which is most of its cost.
+    pub fn reserve(&mut self, rows: u64) {
+        if let Table::Memory(t, _) = &mut self.inner {
+            let rows = usize::try_from(rows).unwrap_or(usize::MAX);
+            for c in &mut t.columns {
+                c.reserve(rows);
+            }
+        }
+    }
+
     /// Writes one row. A row with a NaN or an infinity is refused: no output file ever holds one (an input
     /// in range cannot make one; if one appears, it is reported, not written).
     #[inline]

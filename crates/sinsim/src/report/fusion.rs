@@ -123,6 +123,11 @@ impl FusionOutput {
             &joined(&ERROR_COLUMNS, &SIGMA_COLUMNS),
         )?;
         let has_fusion = run.has_fusion();
+        // Memory tables fill without growing when they know their rows.
+        let (mut fused, mut fused_errors) = (fused, fused_errors);
+        for w in [&mut fused, &mut fused_errors].into_iter().flatten() {
+            w.reserve(rows + 1);
+        }
         let mut out = Self {
             gnss,
             fused,

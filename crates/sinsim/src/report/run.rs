@@ -132,6 +132,17 @@ fn run_into(
         .updates_every(update_every)
         .errors_at_rows(errors_w.is_some());
     let stored_updates = run.update_count() / update_every;
+    // A memory output knows its rows beforehand (one more for the row at the start).
+    let stored_samples = n / sample_every + 1;
+    for w in [&mut truth_w, &mut ideal_w, &mut imu_w]
+        .into_iter()
+        .flatten()
+    {
+        w.reserve(stored_samples);
+    }
+    for w in [&mut nav_w, &mut errors_w].into_iter().flatten() {
+        w.reserve(stored_updates + 1);
+    }
     let mut aiding = FusionOutput::open(
         &mut dir,
         scenario,
