@@ -290,24 +290,29 @@ def align(
     duration_s: Optional[float] = None,
     base_motion_m: float = 0.05,
     model: Optional[ScenarioLike] = None,
+    gnss: Optional[Any] = None,
 ) -> Dict[str, Any]:
     """Initial alignment of ``imu`` (increments of an IMU at rest or on a swaying base: a DataFrame with
     the IMU files' columns or an (n, 7) array) at ``site`` ([lat_deg, lon_deg, h_m]; default the
     ``.attrs["site"]`` that ``read_imu`` gives a PSINS log), as ``sinsim align`` does: ``method`` auto,
     analytic, inertial or kalman; the first ``duration_s`` seconds; the sensor model of ``model``'s
     ``[imu]`` (default the navigation preset). Returns the dict of align.json (attitude and σ at
-    ``t_s``, method, biases, limits) with ``"history"``, a DataFrame of the estimate over time."""
+    ``t_s``, method, biases, limits) with ``"history"``, a DataFrame of the estimate over time.
+
+    With ``gnss`` (fixes as for ``fuse``: a DataFrame with gnss.csv's columns, a path or a file's text)
+    it aligns a moving vehicle as ``sinsim align --gnss`` does: the heading from the GNSS track once it
+    shows 3 m/s, then the filter (``model``'s ``[gnss]`` gives the lever arm and latency)."""
+    text_gnss = None if gnss is None else _fix_text(gnss)
     if site is None:
         site = getattr(imu, "attrs", {}).get("site")
-        if site is None:
-            raise ValueError(
-                "the increments do not say where they were recorded; give site=[lat_deg, lon_deg, h_m]"
-            )
-    site = [float(x) for x in site]
-    if len(site) != 3:
-        raise ValueError(f"site has {len(site)} values; allowed: [lat_deg, lon_deg, h_m]")
+    if site is not None:
+        site = [float(x) for x in site]
+        if len(site) != 3:
+            raise ValueError(f"site has {len(site)} values; allowed: [lat_deg, lon_deg, h_m]")
     m = None if model is None else _scenario(model)
-    text, history = _sinsim.align(_increments(imu), site, method, duration_s, float(base_motion_m), m)
+    text, history = _sinsim.align(
+        _increments(imu), site, method, duration_s, float(base_motion_m), m, text_gnss
+    )
     out = json.loads(text)
     out["history"] = pd.DataFrame(
         history,
@@ -329,6 +334,15 @@ def allan(imu: Any) -> pd.DataFrame:
     return df
 
 
+def _fix_text(gnss: Any) -> str:
+    """The text of a fix file from a DataFrame with gnss.csv's columns, a path, or the text itself."""
+    if isinstance(gnss, pd.DataFrame):
+        return gnss.to_csv(index=False)
+    if isinstance(gnss, os.PathLike) or (isinstance(gnss, str) and "\n" not in gnss):
+        return pathlib.Path(gnss).read_text()
+    return str(gnss)
+
+
 def fuse(
     imu: Any,
     gnss: Any,
@@ -345,12 +359,7 @@ def fuse(
     DataFrame with truth.csv's columns). Returns a Result whose ``fused``, ``fused_errors``,
     ``smoothed``, ``smoothed_errors`` (with a reference) and ``summary`` are what ``sinsim fuse``
     writes."""
-    if isinstance(gnss, pd.DataFrame):
-        text = gnss.to_csv(index=False)
-    elif isinstance(gnss, os.PathLike) or (isinstance(gnss, str) and "\n" not in gnss):
-        text = pathlib.Path(gnss).read_text()
-    else:
-        text = str(gnss)
+    text = _fix_text(gnss)
     ref = None
     if truth is not None:
         if isinstance(truth, pd.DataFrame):

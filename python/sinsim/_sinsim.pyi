@@ -59,11 +59,12 @@ def navigate(
 def read_imu(path: str, format: Optional[str] = None) -> Tuple[Any, Optional[list[float]]]: ...
 def align(
     imu: Any,
-    site: list[float],
+    site: Optional[list[float]],
     method: str = "auto",
     duration_s: Optional[float] = None,
     base_motion_m: float = 0.05,
     model: Optional[Scenario] = None,
+    gnss: Optional[str] = None,
 ) -> Tuple[str, Any]: ...
 def allan(imu: Any) -> Tuple[bytes, str]: ...
 def fuse(

@@ -582,15 +582,17 @@ fn read_imu<'py>(
 /// (default: the navigation preset). Returns (the keys of align.json as JSON text, the estimate over
 /// time as rows of [t, pitch, roll, yaw, σ pitch, σ roll, σ yaw] in degrees).
 #[pyfunction]
-#[pyo3(signature = (imu, site, method="auto", duration_s=None, base_motion_m=0.05, model=None))]
+#[pyo3(signature = (imu, site, method="auto", duration_s=None, base_motion_m=0.05, model=None, gnss=None))]
+#[allow(clippy::too_many_arguments)] // sinsim align's options, each needed once
 fn align<'py>(
     py: Python<'py>,
     imu: PyReadonlyArray2<'py, f64>,
-    site: [f64; 3],
+    site: Option<[f64; 3]>,
     method: &str,
     duration_s: Option<f64>,
     base_motion_m: f64,
     model: Option<&PyScenario>,
+    gnss: Option<&str>,
 ) -> PyResult<(String, Bound<'py, PyArray2<f64>>)> {
     use sinsim::align::{AlignMethod, AlignSettings};
     use sinsim::names::Named;
@@ -602,10 +604,15 @@ fn align<'py>(
             AlignMethod::allowed()
         ))
     })?;
-    if method == AlignMethod::Gnss {
+    if gnss.is_some() && !matches!(method, AlignMethod::Auto | AlignMethod::Gnss) {
+        return Err(value_error(format!(
+            "gnss fixes align in motion (method gnss); method {} is a static method",
+            method.name()
+        )));
+    }
+    if method == AlignMethod::Gnss && gnss.is_none() {
         return Err(value_error(
-            "method gnss aligns a moving vehicle on GNSS fixes; sinsim.align aligns at rest (auto, \
-             analytic, inertial, kalman)",
+            "method gnss aligns a moving vehicle on GNSS fixes: give them with gnss=",
         ));
     }
     if let Some(d) = duration_s.filter(|d| !(d.is_finite() && *d > 0.0)) {
@@ -618,11 +625,6 @@ fn align<'py>(
             "base_motion_m = {base_motion_m}; allowed: 0 < m <= 100"
         )));
     }
-    if !(site[0].abs() <= 90.0 && site[1].is_finite() && site[2].abs() <= 1e5) {
-        return Err(value_error(format!(
-            "site = {site:?}; allowed: |lat| <= 90 deg, a finite longitude, |h| <= 100000 m"
-        )));
-    }
     let (errors, model_name) = match model {
         Some(m) => (m.inner.imu.errors.clone(), m.inner.origin.clone()),
         None => (
@@ -630,20 +632,64 @@ fn align<'py>(
             "navigation preset".to_string(),
         ),
     };
-    let geo = sinsim::Geodetic::new(site[0].to_radians(), site[1].to_radians(), site[2]);
-    let settings = AlignSettings {
-        method,
-        duration_s,
-        base_motion_m,
+    let samples = match duration_s {
+        None => samples,
+        Some(d) => {
+            let t0 = samples[0].t - samples[0].dt;
+            samples
+                .into_iter()
+                .take_while(|s| s.t - t0 <= d + 1e-9)
+                .collect()
+        }
     };
-    let e2 = errors.clone();
-    let a = py
-        .detach(move || sinsim::align::align(&samples, geo, &e2, &settings))
-        .map_err(value_error)?;
+    let (a, geo, site_from) = if let Some(text) = gnss {
+        use sinsim::align::InMotionSettings;
+        use sinsim::fusion::ReceiverModel;
+        use sinsim::io::gnss_file::{self, SigmaOverride};
+        let fixes =
+            gnss_file::parse(text, "<gnss>", SigmaOverride::default()).map_err(value_error)?;
+        let settings = InMotionSettings {
+            receiver: model
+                .and_then(|m| m.inner.gnss.as_ref())
+                .map_or(ReceiverModel::white([0.0; 3], 0.0), ReceiverModel::from),
+            ..InMotionSettings::default()
+        };
+        let e2 = errors.clone();
+        let f2 = fixes.clone();
+        let a = py
+            .detach(move || sinsim::align::in_motion(&samples, &f2, &e2, &settings))
+            .map_err(value_error)?;
+        let start = a.history.first().map_or(0.0, |e| e.t);
+        let site = fixes
+            .iter()
+            .find(|f| f.t >= start - 1.0)
+            .map_or(fixes[0].position, |f| f.position);
+        (a, site, "the fix where the filter started".to_string())
+    } else {
+        let site = site.ok_or_else(|| {
+            value_error("the increments do not say where they were recorded; give site=[lat_deg, lon_deg, h_m]")
+        })?;
+        if !(site[0].abs() <= 90.0 && site[1].is_finite() && site[2].abs() <= 1e5) {
+            return Err(value_error(format!(
+                "site = {site:?}; allowed: |lat| <= 90 deg, a finite longitude, |h| <= 100000 m"
+            )));
+        }
+        let geo = sinsim::Geodetic::new(site[0].to_radians(), site[1].to_radians(), site[2]);
+        let settings = AlignSettings {
+            method,
+            duration_s: None,
+            base_motion_m,
+        };
+        let e2 = errors.clone();
+        let a = py
+            .detach(move || sinsim::align::align(&samples, geo, &e2, &settings))
+            .map_err(value_error)?;
+        (a, geo, "site".to_string())
+    };
     let inputs = AlignInputs {
         imu_file: ("<array>".into(), "array".into()),
         site: geo,
-        site_from: "site".into(),
+        site_from,
         model: (errors, model_name),
         figures: false,
     };

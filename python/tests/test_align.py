@@ -125,3 +125,56 @@ duration_s = 600.0
     assert got.attrs["terms"]["channels"] == terms["channels"]
     arw = got.attrs["terms"]["channels"]["gyro_x"]["random_walk_of_increments"]
     assert arw == pytest.approx(0.1, rel=0.1)
+
+
+DRIVE = """
+name = "drive-off"
+seed = 9
+[initial]
+lat_deg = 34.0
+lon_deg = 108.0
+height_m = 400.0
+yaw_deg = 137.0
+[imu]
+rate_hz = 100.0
+preset = "tactical"
+[gnss]
+preset = "rtk"
+rate_hz = 5.0
+velocity_sigma_mps = [0.03, 0.03, 0.05]
+[[segment]]
+kind = "static"
+duration_s = 10.0
+[[segment]]
+kind = "accelerate"
+accel_mps2 = 1.5
+to_speed_mps = 15.0
+[[segment]]
+kind = "turn"
+direction = "left"
+angle_deg = 90.0
+duration_s = 10.0
+roll_s = 1.0
+[[segment]]
+kind = "uniform"
+duration_s = 20.0
+"""
+
+
+def test_in_motion_align_equals_sinsim_align_gnss(cli, tmp_path):
+    r = sinsim.run(DRIVE)
+    imu, gnss, model = tmp_path / "imu.csv", tmp_path / "gnss.csv", tmp_path / "drive.toml"
+    r.imu.to_csv(imu, index=False)
+    r.gnss.to_csv(gnss, index=False)
+    model.write_text(DRIVE)
+    out = tmp_path / "al"
+    cli("align", "--imu", imu, "--gnss", gnss, "--model", model, "--out", out, "--no-plots")
+    want = json.loads((out / "align.json").read_text())
+    got = sinsim.align(r.imu, gnss=r.gnss, model=DRIVE)
+    for k in ("method", "t_s", "pitch_deg", "roll_deg", "yaw_deg", "sigma_yaw_deg", "lat_deg"):
+        assert got[k] == want[k], k
+    assert got["method"] == "gnss"
+    err = got["yaw_deg"] - r.truth.iloc[-1]["yaw_deg"]
+    assert abs(err) < 3 * got["sigma_yaw_deg"] and abs(err) < 0.5
+    with pytest.raises(ValueError, match="method kalman is a static method"):
+        sinsim.align(r.imu, gnss=r.gnss, method="kalman")
