@@ -25,7 +25,7 @@ import pandas as pd
 from . import _sinsim
 from ._sinsim import Scenario
 
-__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "allan", "fuse", "__version__"]
+__all__ = ["Scenario", "Result", "run", "montecarlo", "apply_errors", "navigate", "read_imu", "align", "allan", "fuse", "write_imu", "__version__"]
 __version__: str = _sinsim.__version__
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
@@ -281,6 +281,14 @@ def read_imu(path: Union[str, "os.PathLike[str]"], format: Optional[str] = None)
     if site is not None:
         df.attrs["site"] = list(site)
     return df
+
+
+def write_imu(imu: Any, path: Union[str, "os.PathLike[str]"], format: str = "csv") -> None:
+    """Writes increments (a DataFrame with the IMU files' columns, or an (n, 7) array) to ``path`` as
+    ``format``: ``"csv"`` (sinsim's imu.csv, every value in its shortest round-trip form), ``"parquet"``
+    (the same columns) or ``"kfgins"`` (KF-GINS's IMU text, forward-right-down body axes), all or
+    nothing. ``read_imu`` reads each back."""
+    _sinsim.write_imu(_increments(imu), os.fspath(path), format)
 
 
 def align(

@@ -865,6 +865,72 @@ fn fuse<'py>(
     tables_of(py, memory)
 }
 
+/// Writes `imu` (an (n, 7) array of increments, checked as a file's rows) to `path` in `format`:
+/// `csv` (sinsim's imu.csv), `parquet` (the same columns), or `kfgins` (KF-GINS's IMU text, body
+/// forward-right-down). All or nothing: the file appears only when written whole.
+#[pyfunction]
+#[pyo3(signature = (imu, path, format="csv"))]
+fn write_imu(
+    py: Python<'_>,
+    imu: PyReadonlyArray2<'_, f64>,
+    path: std::path::PathBuf,
+    format: &str,
+) -> PyResult<()> {
+    use sinsim::report::files::{StagedDir, TableWriter};
+    use sinsim::report::rows::{imu_row, IMU_COLUMNS};
+    use sinsim::scenario::OutputFormat;
+    use std::io::Write;
+    let samples = increments(&imu)?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| value_error(format!("{}: not a file path", path.display())))?
+        .to_string_lossy()
+        .into_owned();
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."))
+        .to_path_buf();
+    let format = format.to_string();
+    py.detach(move || -> Result<(), String> {
+        let e = |e: sinsim::report::ReportError| e.to_string();
+        let mut dir = StagedDir::create(&parent).map_err(e)?;
+        match format.as_str() {
+            "csv" | "parquet" => {
+                let (stem, ext) = name.rsplit_once('.').unwrap_or((name.as_str(), ""));
+                let f = if format == "csv" {
+                    OutputFormat::Csv
+                } else {
+                    OutputFormat::Parquet
+                };
+                if ext != format {
+                    return Err(format!("{name}: a {format} file's name ends in .{format}"));
+                }
+                let mut w = TableWriter::create(&mut dir, stem, f, &IMU_COLUMNS).map_err(e)?;
+                for s in &samples {
+                    w.row(&imu_row(s)).map_err(e)?;
+                }
+                w.finish().map_err(e)?;
+            }
+            "kfgins" => {
+                let mut f = dir.file(&name).map_err(e)?;
+                for s in &samples {
+                    let line = sinsim::io::kfgins::line(&sinsim::io::kfgins::imu_row(s));
+                    f.write_all(line.as_bytes()).map_err(|x| x.to_string())?;
+                }
+                f.flush().map_err(|x| x.to_string())?;
+            }
+            other => {
+                return Err(format!(
+                    "format = \"{other}\"; allowed: csv, parquet, kfgins"
+                ))
+            }
+        }
+        dir.commit().map_err(e)
+    })
+    .map_err(value_error)
+}
+
 /// The native module.
 #[pymodule]
 fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -877,6 +943,7 @@ fn _sinsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(align, m)?)?;
     m.add_function(wrap_pyfunction!(allan, m)?)?;
     m.add_function(wrap_pyfunction!(fuse, m)?)?;
+    m.add_function(wrap_pyfunction!(write_imu, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_part, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_merge, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -66,3 +66,26 @@ def test_bad_increments_and_init_raise_valueerror():
         sinsim.navigate(r.imu, r.truth.iloc[0], subsamples=9)
     with pytest.raises(ValueError, match="no column 'dv_z_mps'"):
         sinsim.apply_errors(r.imu_ideal.drop(columns="dv_z_mps"), CAR)
+
+
+def test_write_imu_round_trips_through_every_format(tmp_path):
+    r = sinsim.run(CAR, seed=2)
+    for fmt, name in (("csv", "imu.csv"), ("kfgins", "imu.txt")):
+        p = tmp_path / name
+        sinsim.write_imu(r.imu, p, format=fmt)
+        back = sinsim.read_imu(p, format=fmt)
+        # The increments come back exactly (shortest round-trip text); KF-GINS's axes are swapped back.
+        np.testing.assert_array_equal(back.to_numpy(), r.imu.to_numpy())
+    with pytest.raises(ValueError, match="allowed: csv, parquet, kfgins"):
+        sinsim.write_imu(r.imu, tmp_path / "x.mat", format="mat")
+    with pytest.raises(ValueError, match="a csv file's name ends in .csv"):
+        sinsim.write_imu(r.imu, tmp_path / "x.txt", format="csv")
+    assert not (tmp_path / "x.mat").exists()
+
+
+def test_write_imu_parquet_reads_in_pandas(tmp_path):
+    pytest.importorskip("pyarrow")
+    r = sinsim.run(CAR, seed=2)
+    p = tmp_path / "imu.parquet"
+    sinsim.write_imu(r.imu, p, format="parquet")
+    pd.testing.assert_frame_equal(pd.read_parquet(p), r.imu, check_exact=True)
