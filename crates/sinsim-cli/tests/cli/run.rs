@@ -68,6 +68,10 @@ fn default_run_is_the_paper_scenario_and_examples_check() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for e in fs::read_dir(root).unwrap() {
         let p = e.unwrap().path();
+        // Scenario files only (examples/python holds the Python walk-through).
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
         let o = sinsim(&["check", p.to_str().unwrap()]);
         assert!(
             o.status.success(),
