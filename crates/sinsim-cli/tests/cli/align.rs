@@ -84,14 +84,7 @@ fn a_simulated_swaying_base_aligns_within_its_sigma() {
     ]);
     let j = json(&out.join("align.json"));
     assert_eq!(j["method"], "kalman");
-    let truth = fs::read_to_string(run.join("truth.csv")).unwrap();
-    let last: Vec<f64> = truth
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let last = rows(&run.join("truth.csv")).pop().expect("a data row");
     // truth.csv: t, lat, lon, h, vE, vN, vU, pitch, roll, yaw (deg).
     for (k, name) in [(7, "pitch"), (8, "roll"), (9, "yaw")] {
         let est = j[format!("{name}_deg")].as_f64().unwrap();
@@ -228,14 +221,7 @@ fn in_motion_alignment_from_the_files_of_a_run() {
     assert_eq!(j["method"], "gnss");
     assert!(j["limits"].is_null());
     assert!(out.join("align.png").exists());
-    let truth = fs::read_to_string(run.join("truth.csv")).unwrap();
-    let last: Vec<f64> = truth
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let last = rows(&run.join("truth.csv")).pop().expect("a data row");
     assert!((j["t_s"].as_f64().unwrap() - last[0]).abs() < 1e-6);
     let (yaw, s) = (
         j["yaw_deg"].as_f64().unwrap(),
@@ -262,6 +248,11 @@ fn in_motion_alignment_from_the_files_of_a_run() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("give them with --gnss FILE"));
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The first data row of a CSV file.
+fn first_row_of(p: &Path) -> Vec<f64> {
+    rows(p).swap_remove(0)
 }
 
 /// A swaying base that aligns for two minutes, then drives off (navigation-grade IMU).
@@ -292,13 +283,6 @@ kind = "uniform"
 duration_s = 30.0
 "#;
 
-/// The first data row of a CSV file, as numbers.
-fn first_row(p: &Path) -> Vec<f64> {
-    let text = fs::read_to_string(p).unwrap();
-    let line = text.lines().nth(1).expect("a data row");
-    line.split(',').map(|x| x.parse().unwrap()).collect()
-}
-
 /// `[alignment]` in a scenario: `sinsim run` aligns on the first 120 s of its own erroneous data and
 /// navigates from there. summary.json's `alignment` has the method, the start time and the attitude
 /// error against the truth, within 3σ of the alignment's own σ on each axis; the truth and IMU files
@@ -324,12 +308,12 @@ fn a_run_with_alignment_navigates_from_it() {
         let sg = a[format!("sigma_{axis}_deg")].as_f64().unwrap();
         assert!(sg > 0.0 && e.abs() < 3.0 * sg, "{axis}: {e} vs σ {sg}");
     }
-    assert_eq!(first_row(&out.join("truth.csv"))[0], 0.0);
-    assert_eq!(first_row(&out.join("imu.csv"))[0], 0.01);
-    let nav = first_row(&out.join("nav.csv"));
+    assert_eq!(first_row_of(&out.join("truth.csv"))[0], 0.0);
+    assert_eq!(first_row_of(&out.join("imu.csv"))[0], 0.01);
+    let nav = first_row_of(&out.join("nav.csv"));
     assert_eq!(nav[0], 120.0);
     assert!((nav[9] - a["yaw_deg"].as_f64().unwrap()).abs() < 1e-9);
-    let errors = first_row(&out.join("errors.csv"));
+    let errors = first_row_of(&out.join("errors.csv"));
     assert_eq!(errors[0], 120.0);
     assert!((errors[3] - a["error"]["yaw_deg"].as_f64().unwrap()).abs() < 1e-9);
     assert_eq!(s["at_times"][0]["t_s"], 121.0);

@@ -8,16 +8,6 @@ fn aided(gnss: &str, fusion: &str) -> String {
     format!("{BASE}\n[gnss]\n{gnss}\n[fusion]\n{fusion}\n")
 }
 
-fn csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = fs::read_to_string(p).unwrap();
-    let mut lines = text.lines();
-    let head = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (head, rows)
-}
-
 #[test]
 fn run_with_gnss_and_fusion_writes_the_aided_files() {
     let dir = tmp("fusion-run");

@@ -89,6 +89,22 @@ fn bad(name: &str, text: &str, expect: &[&str]) {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A CSV file the command wrote: its header and its rows as numbers.
+fn csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+/// The data rows of a CSV file the command wrote.
+fn rows(p: &Path) -> Vec<Vec<f64>> {
+    csv(p).1
+}
+
 fn read(p: &Path) -> Vec<u8> {
     fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }

@@ -55,12 +55,7 @@ fn nav_command_reads_every_format_and_closes_on_ideal_data() {
             .status
             .success()
     );
-    let ideal = fs::read_to_string(out.join("imu_ideal.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = ideal
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let rows = rows(&out.join("imu_ideal.csv"));
     // PSINS [wm, vm, t] and KF-GINS [t, Δθ, Δv] (forward-right-down) versions of the same data.
     let fmt = |v: &[f64]| {
         v.iter()
@@ -349,14 +344,7 @@ fn nav_takes_a_psins_log_without_format_or_init() {
     assert_eq!(summary["format"], "psins-log");
     assert_eq!(summary["start_s"], 100.0);
     assert!((summary["end_s"].as_f64().unwrap() - 110.0).abs() < 1e-9);
-    let nav = fs::read_to_string(out.join("nav.csv")).unwrap();
-    let first: Vec<f64> = nav
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let first = rows(&out.join("nav.csv")).swap_remove(0);
     assert_eq!(&first[..4], &[100.0, 34.0, 108.0, 400.0]);
     let o = sinsim_ok(&[
         "nav",

@@ -116,14 +116,7 @@ fn decimated_output_keeps_full_rate_statistics() {
         out_dec.to_str().unwrap(),
     ]);
     assert!(!out_dec.join("truth.csv").exists() && !out_dec.join("imu.csv").exists());
-    let parse = |p: &Path| -> Vec<Vec<f64>> {
-        fs::read_to_string(p)
-            .unwrap()
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect()
-    };
+    let parse = rows;
     let (f, d) = (
         parse(&out_full.join("imu_ideal.csv")),
         parse(&out_dec.join("imu_ideal.csv")),
