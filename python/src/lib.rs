@@ -381,7 +381,8 @@ fn montecarlo_merge<'py>(py: Python<'py>, parts: Vec<Vec<u8>>) -> PyResult<Bound
     use sinsim::analysis::montecarlo::McPartial;
     use sinsim::report::files::StagedDir;
     use sinsim::report::mc_partial::partial_from_bytes;
-    use sinsim::report::montecarlo::write_montecarlo;
+    use sinsim::report::montecarlo::write_merged;
+    let n = parts.len();
     let written = py
         .detach(move || -> Result<_, String> {
             let started = std::time::Instant::now();
@@ -394,21 +395,11 @@ fn montecarlo_merge<'py>(py: Python<'py>, parts: Vec<Vec<u8>>) -> PyResult<Bound
                 }
             }
             let total = total.ok_or("no parts to merge")?;
-            let s = Scenario::from_toml_str(&total.scenario_toml, &total.origin)
-                .map_err(|e| e.to_string())?;
-            let (every, update_hz) = (total.every, total.rate_hz / s.nav.config.subsamples as f64);
-            let stats = total.finish().map_err(|e| e.to_string())?;
             let wall = started.elapsed().as_secs_f64();
-            write_montecarlo(
-                &s,
-                &stats,
-                every,
-                update_hz,
-                wall,
-                false,
-                StagedDir::memory(),
-            )
-            .map_err(|e| e.to_string())
+            let name = format!("merging {n} parts");
+            write_merged(total, &name, wall, false, StagedDir::memory())
+                .map(|(_, _, written)| written)
+                .map_err(|e| e.to_string())
         })
         .map_err(value_error)?;
     files_dict(py, written.memory)

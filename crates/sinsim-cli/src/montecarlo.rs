@@ -9,8 +9,7 @@ use sinsim::analysis::montecarlo::{monte_carlo_part, shard_range, McPartial, McS
 use sinsim::report::files::StagedDir;
 use sinsim::report::mc_partial::{read_partial, write_partial};
 pub use sinsim::report::montecarlo::{mean_std_columns, push_mean_std, NAMES};
-use sinsim::report::montecarlo::{stat_every, write_montecarlo, McWritten};
-use sinsim::Scenario;
+use sinsim::report::montecarlo::{stat_every, write_merged, write_montecarlo, McWritten};
 use std::path::PathBuf;
 
 /// The options of `sinsim montecarlo`.
@@ -183,18 +182,10 @@ fn merge(files: &[PathBuf], out: &std::path::Path, no_plots: bool) -> Result<(),
         }
     }
     let total = total.expect("clap requires a file");
-    let scenario = Scenario::from_toml_str(&total.scenario_toml, &total.origin)?;
-    let update_hz = total.rate_hz / scenario.nav.config.subsamples as f64;
-    let every = total.every;
-    let stats = total
-        .finish()
-        .map_err(|e| Failure::Input(format!("merging {} files: {e}", files.len())))?;
     let secs = started.elapsed().as_secs_f64();
-    let written = write_montecarlo(
-        &scenario,
-        &stats,
-        every,
-        update_hz,
+    let (scenario, stats, written) = write_merged(
+        total,
+        &format!("merging {} files", files.len()),
         secs,
         !no_plots,
         StagedDir::create(out)?,

@@ -5,8 +5,8 @@
 
 use super::files::{CsvWriter, MemoryOutput, StagedDir};
 use super::plot::{figure, Panel};
-use super::{Context, Result};
-use crate::analysis::montecarlo::{run_seed, Consistency, McStats, COMPONENTS};
+use super::{Context, ReportError, Result};
+use crate::analysis::montecarlo::{run_seed, Consistency, McPartial, McStats, COMPONENTS};
 use crate::scenario::Scenario;
 use std::io::Write;
 
@@ -50,6 +50,28 @@ pub fn stat_every(scenario: &Scenario, stat_rate_hz: f64) -> (u64, f64) {
         ((update_hz / stat_rate_hz).round() as u64).max(1),
         update_hz,
     )
+}
+
+/// The statistics of partials merged into `total`, once they hold every run, written into `dir` as
+/// [`write_montecarlo`] writes them; the scenario is the one the partials carry. `name` says what was
+/// merged in the message of an incomplete merge; `wall_s` is the merge's time. Returns the scenario
+/// and the statistics with what was written.
+pub fn write_merged(
+    total: McPartial,
+    name: &str,
+    wall_s: f64,
+    figures: bool,
+    dir: StagedDir,
+) -> Result<(Scenario, McStats, McWritten)> {
+    let scenario = Scenario::from_toml_str(&total.scenario_toml, &total.origin)
+        .map_err(|e| ReportError::Sim(e.into()))?;
+    let update_hz = total.rate_hz / scenario.nav.config.subsamples as f64;
+    let every = total.every;
+    let stats = total
+        .finish()
+        .map_err(|e| ReportError::Input(format!("{name}: {e}")))?;
+    let written = write_montecarlo(&scenario, &stats, every, update_hz, wall_s, figures, dir)?;
+    Ok((scenario, stats, written))
 }
 
 /// How consistent the filter was over the runs (with `[fusion]`).
