@@ -499,8 +499,14 @@ fn a_full_disk_names_the_file_and_leaves_nothing() {
     let left: Vec<_> = fs::read_dir(&mnt).unwrap().collect();
     let _ = Command::new("umount").arg(&mnt).status();
     assert_eq!(o.status.code(), Some(1), "{err}");
+    // Which file meets the full disk first depends on how the writes interleave; the message names it.
     assert!(
-        err.contains(&format!("writing {}", out.join("truth.csv").display())),
+        ["truth", "imu_ideal", "imu", "nav", "errors"]
+            .iter()
+            .any(|f| err.contains(&format!(
+                "writing {}: No space",
+                out.join(format!("{f}.csv")).display()
+            ))),
         "{err}"
     );
     assert!(err.contains("No space left on device"), "{err}");

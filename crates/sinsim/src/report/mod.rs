@@ -16,6 +16,7 @@ pub mod plot;
 pub mod resources;
 pub mod rows;
 mod run;
+mod series;
 pub mod summary;
 
 pub use align::{align_json, align_panels, write_align, AlignInputs};

@@ -4,7 +4,8 @@
 use super::figures::FigureSeries;
 use super::files::{MemoryOutput, StagedDir, TableWriter};
 use super::fusion::{FusionOutput, FusionResult};
-use super::rows::{error_row, imu_row, truth_row, ERROR_COLUMNS, IMU_COLUMNS, TRUTH_COLUMNS};
+use super::rows::{error_row, truth_row, ERROR_COLUMNS, IMU_COLUMNS, TRUTH_COLUMNS};
+use super::series::{SeriesSink, SeriesTables};
 use super::summary::{Summary, SummaryInputs};
 use super::{Context, ReportError, Result};
 use crate::motion::MotionPlan;
@@ -130,7 +131,8 @@ fn run_into(
     let mut rec = Recorder::new(&run, &o.times_s)
         .samples_every(sample_every)
         .updates_every(update_every)
-        .errors_at_rows(errors_w.is_some());
+        // The writer thread computes the errors of the rows (see `series`).
+        .errors_at_rows(false);
     let stored_updates = run.update_count() / update_every;
     // A memory output knows its rows beforehand (one more for the row at the start).
     let stored_samples = n / sample_every + 1;
@@ -156,51 +158,43 @@ fn run_into(
         .figures
         .then(|| FigureSeries::new(n / sample_every, run.update_count(), &initial));
     let turn_on = run.turn_on_biases();
-    while let Some(step) = run.next() {
-        let step = step?;
-        let r = rec.record(&step);
-        aiding.step(&mut run, &step, r.update.is_some())?;
-        if let Some((ideal, measured)) = &r.sample {
-            if let Some(w) = truth_w.as_mut() {
-                w.row(&truth_row(&step.sample.truth))?;
+    let tables = SeriesTables {
+        truth: truth_w,
+        ideal: ideal_w,
+        imu: imu_w,
+        nav: nav_w,
+        errors: errors_w,
+    };
+    let summary = std::thread::scope(|scope| -> Result<RunSummary> {
+        let mut series = SeriesSink::new(scope, tables);
+        while let Some(step) = run.next() {
+            let step = step?;
+            let r = rec.record(&step);
+            aiding.step(&mut run, &step, r.update.is_some())?;
+            if let Some((ideal, measured)) = r.sample {
+                series.sample(step.sample.truth, ideal, measured)?;
             }
-            if let Some(w) = ideal_w.as_mut() {
-                w.row(&imu_row(ideal))?;
+            if let Some(u) = r.update {
+                series.update(u, r.error)?;
             }
-            if let Some(w) = imu_w.as_mut() {
-                w.row(&imu_row(measured))?;
-            }
-        }
-        if let Some(u) = &r.update {
-            if let Some(w) = nav_w.as_mut() {
-                w.row(&truth_row(&u.nav.as_truth()))?;
-            }
-            if let (Some(w), Some(e)) = (errors_w.as_mut(), &r.error) {
-                w.row(&error_row(e))?;
-            }
-        }
-        if let Some(f) = figures.as_mut() {
-            if let Some((_, measured)) = &r.sample {
-                f.sample(&step.sample.truth, measured);
-            }
-            if let Some(u) = &step.update {
-                if f.error_due() {
-                    f.error(&r.error.unwrap_or_else(|| u.error()));
+            if let Some(f) = figures.as_mut() {
+                if let Some((_, measured)) = &r.sample {
+                    f.sample(&step.sample.truth, measured);
+                }
+                if let Some(u) = &step.update {
+                    if f.error_due() {
+                        f.error(&r.error.unwrap_or_else(|| u.error()));
+                    }
                 }
             }
+            let k = rec.samples();
+            if k.is_multiple_of(PROGRESS_EVERY) && !progress(k, n) {
+                return Err(ReportError::Cancelled);
+            }
         }
-        let k = rec.samples();
-        if k.is_multiple_of(PROGRESS_EVERY) && !progress(k, n) {
-            return Err(ReportError::Cancelled);
-        }
-    }
-    let summary = rec.finish();
-    for w in [truth_w, ideal_w, imu_w, nav_w, errors_w]
-        .into_iter()
-        .flatten()
-    {
-        w.finish()?;
-    }
+        series.close()?.finish()?;
+        Ok(rec.finish())
+    })?;
 
     let mut files: Vec<String> = OutputFile::ALL
         .iter()
