@@ -11,7 +11,7 @@
 
 use crate::earth::Local;
 use crate::frames::BodyVec;
-use crate::motion::{MotionPlan, MotionState, Phase};
+use crate::motion::{MotionPlan, MotionState, Phase, PlanTail};
 use crate::records::{ImuIncrement, Sample, TruthState};
 use std::fmt;
 
@@ -117,6 +117,75 @@ impl TruthGenerator {
             t: 0.0,
             failed: false,
         }
+    }
+
+    /// Continues with `tail` (planned by [`MotionPlan::plan_from`] on the plan this generator flies) in
+    /// place of the phases from `tail.first_phase()` on. The motion already generated must stay as it
+    /// was: the phases up to the current one the same ([`Phase::continues_as`]), the current one
+    /// possibly longer (a command still held in the window's live mode). Those keep their exact values,
+    /// so the stream goes on without a seam; the phases after come from the tail. Fails, changing
+    /// nothing, otherwise. The cost is that of the tail, not of the plan.
+    pub fn splice(&mut self, tail: &PlanTail) -> Result<(), String> {
+        let (first, new) = (tail.first_phase(), tail.phases());
+        if first > self.phases.len() {
+            return Err(format!(
+                "the new motion starts at phase {} of a plan of {} phases",
+                first + 1,
+                self.phases.len()
+            ));
+        }
+        let x = tail.end() * self.rate_hz;
+        let n_samples = (x + 1e-9 * x.max(1.0)).floor() as u64;
+        if n_samples < self.k {
+            return Err(format!(
+                "the new motion ends at t = {} s, before t = {} s, which is already generated",
+                tail.end(),
+                self.t
+            ));
+        }
+        // A sample that ends on a phase's end to rounding (the end a little before the sample time) has
+        // stepped into the next phase by a rounding error; that next phase is not flown yet.
+        while self.phase > 0 && self.phases[self.phase].t0 >= self.t - 1e-9 {
+            self.phase -= 1;
+        }
+        if self.k == 0 || first > self.phase {
+            self.phases.truncate(first);
+            self.phases.extend_from_slice(new);
+            self.n_samples = n_samples;
+            return Ok(());
+        }
+        for i in first..=self.phase {
+            let Some(p) = new.get(i - first) else {
+                return Err(format!(
+                    "the new motion ends before t = {} s, which is already generated",
+                    self.t
+                ));
+            };
+            let (old, d) = (&self.phases[i], p.duration);
+            let same_length = i == self.phase || (old.duration - d).abs() <= 1e-12 * d.max(1e-3);
+            if !(old.continues_as(p) && same_length) {
+                return Err(format!(
+                    "the new motion changes phase {} (from t = {} s), which is already generated",
+                    i + 1,
+                    self.phases[i].t0
+                ));
+            }
+        }
+        let now = &new[self.phase - first];
+        if now.end() < self.t - 1e-9 {
+            return Err(format!(
+                "the new motion ends phase {} at t = {} s, before t = {} s, which is already generated",
+                self.phase + 1,
+                now.end(),
+                self.t
+            ));
+        }
+        self.phases[self.phase].duration = now.duration;
+        self.phases.truncate(self.phase + 1);
+        self.phases
+            .extend_from_slice(&new[self.phase + 1 - first..]);
+        self.n_samples = n_samples;
+        Ok(())
     }
 
     /// Number of samples (IMU intervals) the generator will produce.

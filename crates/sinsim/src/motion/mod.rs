@@ -13,8 +13,8 @@ mod segment;
 
 pub use phase::{Blend, MotionState, Phase, PhasePart, Sway};
 pub use plan::{
-    MotionError, MotionPlan, SegmentSummary, MAX_ACCEL, MAX_BANK_DEG, MAX_EULER_RATE, MAX_HEIGHT,
-    MAX_SPEED, MIN_HEIGHT,
+    MotionError, MotionPlan, PlanTail, SegmentSummary, MAX_ACCEL, MAX_BANK_DEG, MAX_EULER_RATE,
+    MAX_HEIGHT, MAX_SPEED, MIN_HEIGHT,
 };
 pub use segment::{
     InitialState, ParamSpec, ParamValue, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd,

@@ -241,6 +241,31 @@ impl Phase {
         p
     }
 
+    /// Whether `other` is this phase with another duration, to rounding: the same segment part, its
+    /// start time, speed, angles, rates and acceleration within 1e-12 (relative) of these, no
+    /// smoothing, the same sway. A held turn's rate is its angle over its duration, and its bank follows
+    /// from the rate, so both round differently in the last bit as the turn grows.
+    pub fn continues_as(&self, other: &Phase) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-3);
+        let (e, f) = (&self.euler0, &other.euler0);
+        self.segment == other.segment
+            && self.part == other.part
+            && close(self.t0, other.t0)
+            && close(self.speed0, other.speed0)
+            && close(e.pitch, f.pitch)
+            && close(e.roll, f.roll)
+            && close(e.yaw, f.yaw)
+            && close(self.accel, other.accel)
+            && close(self.rates.pitch, other.rates.pitch)
+            && close(self.rates.roll, other.rates.roll)
+            && close(self.rates.yaw, other.rates.yaw)
+            && self.blend_in.is_none()
+            && self.blend_out.is_none()
+            && other.blend_in.is_none()
+            && other.blend_out.is_none()
+            && self.sway == other.sway
+    }
+
     /// The phase's oscillation, if it is a sway phase.
     pub fn sway_motion(&self) -> Option<&Sway> {
         self.sway.as_ref()

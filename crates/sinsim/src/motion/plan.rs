@@ -114,9 +114,42 @@ pub struct MotionPlan {
     pub phases: Vec<Phase>,
     /// One summary per scenario segment.
     pub segments: Vec<SegmentSummary>,
+    /// The planner's state at the start of each segment and at the end (one more than `segments`), so
+    /// that the plan can be extended or its last segments replaced without planning it again.
+    cursors: Vec<Cursor>,
+    /// Whether the phase boundaries are smoothed (such a plan is not extended: a new boundary would
+    /// change the motion before it).
+    smoothed: bool,
+}
+
+/// Segments planned to replace a plan's last ones, not yet in the plan ([`MotionPlan::plan_from`]).
+#[derive(Debug, Clone)]
+pub struct PlanTail {
+    from: usize,
+    first_phase: usize,
+    end: f64,
+    plan: MotionPlan,
+}
+
+impl PlanTail {
+    /// The index in the plan's `phases` of the first phase the tail replaces.
+    pub fn first_phase(&self) -> usize {
+        self.first_phase
+    }
+
+    /// The tail's phases, which take the plan's from [`PlanTail::first_phase`] on.
+    pub fn phases(&self) -> &[Phase] {
+        &self.plan.phases
+    }
+
+    /// The end of the plan with the tail [s].
+    pub fn end(&self) -> f64 {
+        self.end
+    }
 }
 
 /// The planner's running state between segments.
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Cursor {
     t: f64,
     speed: f64,
@@ -136,18 +169,80 @@ impl MotionPlan {
             height0: i.height_m,
             phases: Vec::new(),
             segments: Vec::with_capacity(segments.len()),
+            cursors: vec![Cursor {
+                t: 0.0,
+                speed: i.speed_mps,
+                euler: Euler::from_degrees(i.pitch_deg, i.roll_deg, i.yaw_deg),
+                height: i.height_m,
+                distance: 0.0,
+            }],
+            smoothed: false,
         };
-        let mut cur = Cursor {
-            t: 0.0,
-            speed: i.speed_mps,
-            euler: Euler::from_degrees(i.pitch_deg, i.roll_deg, i.yaw_deg),
-            height: i.height_m,
-            distance: 0.0,
-        };
-        for (idx, seg) in segments.iter().enumerate() {
-            plan.plan_segment(idx, seg, &mut cur)?;
-        }
+        plan.replace_from(0, segments)?;
         Ok(plan)
+    }
+
+    /// Replaces the segments from the `from`-th (0-based) on by `segments`, planned from the state the
+    /// earlier ones leave; `from` = the number of segments appends. The cost is that of the new segments
+    /// alone, so a plan that grows while it is flown (the window's live mode) costs the same per change
+    /// however long it is. On an error the plan is unchanged.
+    pub fn replace_from(&mut self, from: usize, segments: &[Segment]) -> Result<(), MotionError> {
+        let tail = self.plan_from(from, segments)?;
+        self.splice(tail);
+        Ok(())
+    }
+
+    /// Plans `segments` to replace the segments from the `from`-th on (see [`MotionPlan::replace_from`]),
+    /// without changing the plan: a caller that streams the plan checks the tail against what it has
+    /// flown, then [`MotionPlan::splice`]s it. Fails on a smoothed plan (a new boundary would change the
+    /// motion before it).
+    pub fn plan_from(&self, from: usize, segments: &[Segment]) -> Result<PlanTail, MotionError> {
+        let from = from.min(self.segments.len());
+        if let (true, Some(seg)) = (self.smoothed, segments.first()) {
+            return Err(MotionError::at(
+                from,
+                seg,
+                "cannot be added to a smoothed plan (`[motion] smoothing_s` > 0): a new boundary would \
+                 change the motion before it; plan the whole scenario again"
+                    .into(),
+            ));
+        }
+        let mut tail = MotionPlan {
+            lat0: self.lat0,
+            lon0: self.lon0,
+            height0: self.height0,
+            phases: Vec::new(),
+            segments: Vec::with_capacity(segments.len()),
+            cursors: Vec::with_capacity(segments.len()),
+            smoothed: false,
+        };
+        let mut cur = self.cursors[from];
+        for (k, seg) in segments.iter().enumerate() {
+            tail.plan_segment(from + k, seg, &mut cur)?;
+            tail.cursors.push(cur);
+        }
+        Ok(PlanTail {
+            from,
+            first_phase: self.phases.partition_point(|p| p.segment < from),
+            end: cur.t,
+            plan: tail,
+        })
+    }
+
+    /// Puts `tail` (from [`MotionPlan::plan_from`] on this plan) in place of the segments it replaces.
+    pub fn splice(&mut self, tail: PlanTail) {
+        let PlanTail {
+            from,
+            first_phase,
+            plan: mut t,
+            ..
+        } = tail;
+        self.phases.truncate(first_phase);
+        self.phases.append(&mut t.phases);
+        self.segments.truncate(from);
+        self.segments.append(&mut t.segments);
+        self.cursors.truncate(from + 1);
+        self.cursors.append(&mut t.cursors);
     }
 
     /// Plans `segments` like [`MotionPlan::new`], then spreads every jump of the Euler-angle rates and of
@@ -165,6 +260,7 @@ impl MotionPlan {
         // parser refuses them; a plan built in code treats them as instantaneous).
         if smoothing_s >= 1e-3 {
             plan.smooth(segments, smoothing_s)?;
+            plan.smoothed = true;
         }
         Ok(plan)
     }

@@ -37,7 +37,7 @@ use crate::align::AlignError;
 use crate::fusion::{FusedSigma, Fusion, FusionStats, ReceiverModel, SensorEstimates, SmoothedRow};
 use crate::gnss::Receiver;
 use crate::imu::{ErrorInjector, ImuErrorModel};
-use crate::motion::MotionPlan;
+use crate::motion::{MotionPlan, Segment};
 use crate::nav::{NavConfig, Strapdown, Vertical};
 use crate::records::{GnssFix, ImuIncrement, NavError, NavState, Sample, TruthState};
 use crate::scenario::{Scenario, ScenarioError, MAX_RATE_HZ};
@@ -172,6 +172,13 @@ pub enum SimError {
         /// What happened.
         error: TrajectoryError,
     },
+    /// A change of the motion would change what the run has already produced ([`Run::replace_segments_from`]).
+    Continue {
+        /// Where the scenario came from.
+        origin: String,
+        /// Why.
+        message: String,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -235,6 +242,9 @@ impl fmt::Display for SimError {
                 segment,
                 error,
             } => write!(f, "{origin}: segment {segment}: {error}"),
+            SimError::Continue { origin, message } => {
+                write!(f, "{origin}: the run cannot continue so: {message}")
+            }
         }
     }
 }
@@ -461,6 +471,44 @@ impl Run {
     /// The alignment the run started from, with `[alignment]`.
     pub fn alignment(&self) -> Option<&AlignedStart> {
         self.start.as_deref()
+    }
+
+    /// Replaces the motion's segments from the `from`-th (0-based) on by `segments` while the run
+    /// streams, so that it goes on with the new motion: the window's live mode appends the command being
+    /// flown and lengthens it while it is held, at a cost per change that does not grow with the run.
+    /// The motion already streamed must stay as it was (the segment being flown may only grow), the plan
+    /// must not be smoothed, and the other parts of the run (sensor errors, navigator, receiver, filter)
+    /// simply continue. On an error nothing changes.
+    pub fn replace_segments_from(
+        &mut self,
+        from: usize,
+        segments: &[Segment],
+    ) -> Result<(), SimError> {
+        let tail = self
+            .plan
+            .plan_from(from, segments)
+            .map_err(|e| SimError::Scenario(ScenarioError::from_motion(&self.origin, e)))?;
+        let samples = tail.end() * self.rate_hz();
+        if samples.is_nan() || samples > MAX_SAMPLES {
+            return Err(SimError::TooMuchWork {
+                origin: self.origin.clone(),
+                samples,
+                allowed: MAX_SAMPLES,
+            });
+        }
+        self.generator
+            .splice(&tail)
+            .map_err(|message| SimError::Continue {
+                origin: self.origin.clone(),
+                message,
+            })?;
+        self.plan.splice(tail);
+        Ok(())
+    }
+
+    /// IMU samples streamed so far.
+    pub fn samples_taken(&self) -> u64 {
+        self.taken
     }
 
     /// Number of IMU samples the run produces.
