@@ -2,10 +2,11 @@
 //! thread, which keeps a few thousand points of every plotted series and the Table 2 errors, reports its
 //! progress and stops when cancelled. The window never waits for it.
 
+use crate::collect::Collector;
 use sinsim::analysis::montecarlo::{monte_carlo, McStats};
 use sinsim::report::{write_run, ReportError, RunOptions};
 use sinsim::scenario::Scenario;
-use sinsim::sim::{ErrorTable, Recorder, Simulation};
+use sinsim::sim::{ErrorTable, Simulation};
 use sinsim::SegmentKind;
 use std::fmt;
 use std::path::PathBuf;
@@ -58,6 +59,8 @@ pub struct SimResult {
     pub duration_s: f64,
     /// With a GNSS/INS filter: its errors and 3σ.
     pub fused: Option<FusedSeries>,
+    /// The truth at the last sample taken in (where the live vehicle is).
+    pub now: Option<sinsim::TruthState>,
 }
 
 /// The filter's errors and 3σ over time, and the outages (the GNSS/INS tab).
@@ -110,12 +113,6 @@ impl JobError {
 /// Units of the progress counter of [`simulate`]: parts per million of the run.
 pub const PROGRESS_FULL: u64 = 1_000_000;
 
-fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
-    for (series, x) in s.iter_mut().zip(v) {
-        series.push([t, x]);
-    }
-}
-
 /// Runs `scenario` to the end (or until `cancel`), reporting the fraction done in `done` (in units of
 /// [`PROGRESS_FULL`]).
 pub fn simulate(
@@ -126,107 +123,18 @@ pub fn simulate(
     let mut run = Simulation::new(scenario).run().map_err(JobError::failed)?;
     let n = run.sample_count();
     let every = (n / POINTS).max(1);
-    let updates_every = (every / scenario.nav.config.subsamples as u64).max(1);
-    let t0 = run.initial_truth();
-    let origin = t0.position();
-    let en = |s: &sinsim::TruthState| {
-        let [e, n, _] = origin.enu_to(&s.position());
-        [e, n]
-    };
-    let mut r = SimResult {
-        samples: n,
-        duration_s: run.plan().duration(),
-        fused: run.has_fusion().then(|| FusedSeries {
-            outages: scenario
-                .gnss
-                .as_ref()
-                .map(|g| g.outages.clone())
-                .unwrap_or_default(),
-            ..FusedSeries::default()
-        }),
-        ..SimResult::default()
-    };
-    let segs = run.plan().segments.clone();
-    let kind_of = |i: usize| segs.get(i).map_or(SegmentKind::Static, |s| s.kind);
-    r.track.push((kind_of(0), vec![en(&t0)]));
-    r.boundaries.push(en(&t0));
-    r.boundary_times.push(0.0);
-    let mut seg = 0usize;
-    let deg = 180.0 / std::f64::consts::PI;
-    let mut rec = Recorder::new(&run, &scenario.output.times_s)
-        .samples_every(every)
-        .updates_every(updates_every)
-        .errors_at_rows(true)
-        .keep_last(true);
+    let mut c = Collector::new(&run, scenario, every, true);
     while let Some(step) = run.next() {
         let step = step.map_err(JobError::failed)?;
-        let kept = rec.record(&step);
-        if let Some(f) = r.fused.as_mut() {
-            f.fixes += u64::from(step.fix().is_some());
-            if let (Some(u), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
-                let t = u.nav.t;
-                let fe = sinsim::NavError::new(&fu.nav, &fu.truth);
-                let sg = run.fusion_sigma().expect("a run with fusion");
-                f.horizontal.push([t, fe.horizontal]);
-                f.horizontal_3s
-                    .push([t, 3.0 * sg.position[0].hypot(sg.position[1])]);
-                f.vertical.push([t, fe.position[2]]);
-                f.vertical_3s.push([t, 3.0 * sg.position[2]]);
-                f.yaw.push([t, fe.attitude[2].to_degrees()]);
-                f.yaw_3s.push([t, 3.0 * sg.attitude[2].to_degrees()]);
-                f.inertial_horizontal.push([t, e.horizontal]);
-            }
-        }
-        let s = &step.sample;
-        let t = s.truth.t;
-        let p = en(&s.truth);
-        while seg + 1 < segs.len() && t > segs[seg].t_end + 1e-9 {
-            seg += 1;
-            r.track.push((kind_of(seg), vec![p]));
-            r.boundaries.push(p);
-            r.boundary_times.push(segs[seg].t_start);
-        }
-        if kept.sample.is_some() {
-            r.track.last_mut().expect("one polyline").1.push(p);
-            r.height.push([t, s.truth.height]);
-            let a = s.truth.attitude;
-            push3(
-                &mut r.attitude,
-                t,
-                [a.pitch * deg, a.roll * deg, a.yaw * deg],
-            );
-            push3(&mut r.velocity, t, s.truth.vel.to_array());
-            // The rates of this sample (not the mean since the last kept one), so the noise shows as
-            // the sensor makes it.
-            let dt = s.imu.dt;
-            let rate = |v: [f64; 3], f: f64| v.map(|x| x / dt * f);
-            push3(&mut r.gyro_ideal, t, rate(s.imu.dtheta.to_array(), deg));
-            push3(
-                &mut r.gyro_measured,
-                t,
-                rate(step.measured.dtheta.to_array(), deg),
-            );
-            push3(&mut r.accel_ideal, t, rate(s.imu.dvel.to_array(), 1.0));
-            push3(
-                &mut r.accel_measured,
-                t,
-                rate(step.measured.dvel.to_array(), 1.0),
-            );
-            done.store(rec.samples() * PROGRESS_FULL / n, Ordering::Relaxed);
+        if c.step(&mut run, &step) {
+            done.store(c.samples() * PROGRESS_FULL / n, Ordering::Relaxed);
             if cancel.load(Ordering::Relaxed) {
                 return Err(JobError::Cancelled);
             }
         }
-        if let (Some(_), Some(e)) = (kept.update, kept.error) {
-            push3(&mut r.err_attitude, t, e.attitude.map(|x| x * deg));
-            push3(&mut r.err_velocity, t, e.velocity);
-            push3(&mut r.err_position, t, e.position);
-            r.err_horizontal.push([t, e.horizontal]);
-        }
     }
     done.store(PROGRESS_FULL, Ordering::Relaxed);
-    r.table = Some(rec.finish().table);
-    Ok(r)
+    Ok(c.finish())
 }
 
 /// Work on a worker thread: its progress (a counter out of a total), a request to stop, and the result.

@@ -4,6 +4,7 @@
 
 pub mod aiding_draft;
 pub mod app;
+pub mod collect;
 pub mod draft;
 pub mod jobs;
 pub mod live;

@@ -272,6 +272,14 @@ fn fly(h: &mut Harness<'static, SinsimApp>, seconds: f64) {
     panic!("the live clock did not advance");
 }
 
+/// Waits until the live worker has flown everything asked of it, and lets the window take its snapshot.
+fn settle_live(h: &mut Harness<'static, SinsimApp>) {
+    h.state().live.as_ref().unwrap().wait();
+    h.step();
+    h.state().live.as_ref().unwrap().wait();
+    h.step();
+}
+
 /// Live mode: a few simulated seconds of cruise, a left turn from its button, a right turn from the
 /// arrow key, cruise again; stopping puts the flight into the editor as segments, which make a valid
 /// scenario whose final heading is the sum of the turns.
@@ -292,10 +300,13 @@ fn live_mode_records_the_turns_flown_as_segments() {
     h.get_by_label("Cruise (Space)").click();
     h.step();
     fly(&mut h, 2.0);
-    // The errors are on screen while flying.
+    // The errors are on screen while flying (the worker's newest snapshot).
+    settle_live(&mut h);
     assert!(h.state().result.as_ref().unwrap().err_horizontal.len() > 10);
     h.get_by_label("Stop live").click();
-    h.run_steps(1);
+    h.run_steps(3);
+    h.get_by_label("Replace the segments").click();
+    h.run_steps(3);
     let app = h.state_mut();
     assert!(app.live.is_none());
     let segs = app.draft.segments.clone();

@@ -1,40 +1,114 @@
-//! The live bar: fly with buttons or keys, at a chosen speed-up, with the INS re-simulated alongside.
+//! The live bar: fly with buttons or keys, at a chosen speed-up, with the INS flown alongside on a
+//! worker thread (`crate::live`), and the speed, heading and height read out.
 
 use super::SinsimApp;
-use crate::jobs::simulate;
 use crate::live::{Live, COMMANDS};
 use egui::RichText;
 
+/// What *Stop live* is waiting for the user to decide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopLive {
+    /// Asking whether the flight replaces the editor's segments.
+    Asking,
+}
+
 impl SinsimApp {
-    /// Starts live mode from the editor's initial state and settings.
+    /// Starts live mode from the editor's initial state and settings, at the *Live speed* typed (the
+    /// editor's initial speed when empty). The Monte Carlo envelopes go: they were of another scenario.
     pub fn start_live(&mut self) {
+        if !self.validate() {
+            self.status = "live: the scenario is not valid; mend it first".into();
+            return;
+        }
+        let mut base = self.scenario.clone().expect("validated");
+        let speed = self.live_speed.trim();
+        if !speed.is_empty() {
+            match speed.parse::<f64>() {
+                Ok(v) if (0.0..=sinsim::motion::MAX_SPEED).contains(&v) => {
+                    base.initial.speed_mps = v;
+                }
+                _ => {
+                    self.status = format!(
+                        "Live speed \"{speed}\": allowed a speed from 0 to {} m/s, or empty for the \
+                         initial speed",
+                        sinsim::motion::MAX_SPEED
+                    );
+                    return;
+                }
+            }
+        }
         if let Some(j) = self.job.take() {
             j.cancel();
         }
         self.edited_at = None;
-        self.live = Some(Live::new());
-        self.status = "live: fly with the buttons or the keys".into();
+        self.mc = None;
+        let mut left_out = Vec::new();
+        if base.motion.smoothing_s > 0.0 {
+            left_out.push("smoothing");
+        }
+        if base.alignment.is_some() {
+            left_out.push("the alignment");
+        }
+        if base.fusion.as_ref().is_some_and(|f| f.smoother) {
+            left_out.push("the smoother");
+        }
+        self.live_initial_speed = base.initial.speed_mps;
+        self.live = Some(Live::new(&base));
+        self.stop_live = None;
+        self.status = if left_out.is_empty() {
+            "live: fly with the buttons or the keys".into()
+        } else {
+            format!(
+                "live: fly with the buttons or the keys (flown without {})",
+                left_out.join(", ")
+            )
+        };
     }
 
-    /// Ends live mode: the recorded segments replace the editor's.
+    /// Asks whether the flight replaces the editor's segments (see [`SinsimApp::confirm_stop_live`]).
     pub fn stop_live(&mut self) {
-        if let Some(l) = self.live.take() {
-            let segs = l.finish();
-            self.status = format!("live: recorded {} segments", segs.len());
-            self.draft.segments = segs;
-            self.selected = None;
-            self.edited_at = Some(f64::NEG_INFINITY);
-            self.validate();
+        if self.live.is_some() {
+            self.stop_live = Some(StopLive::Asking);
         }
+    }
+
+    /// Ends live mode. With `keep`, the recorded segments replace the editor's, the scenario gets a new
+    /// name and no file (a *Save* then asks for one, and cannot overwrite the file it came from); without,
+    /// the flight is dropped and the editor is as it was.
+    pub fn confirm_stop_live(&mut self, keep: bool) {
+        self.stop_live = None;
+        let Some(l) = self.live.take() else {
+            return;
+        };
+        let segs = l.finish();
+        if !keep || segs.is_empty() {
+            self.status = "live: flight discarded; the editor is as it was".into();
+            self.edited_at = Some(f64::NEG_INFINITY);
+            return;
+        }
+        self.status = format!(
+            "live: recorded {} segments as \"{}-live\"; Save asks for a file",
+            segs.len(),
+            self.draft.name
+        );
+        self.draft.name = format!("{}-live", self.draft.name);
+        self.draft
+            .initial
+            .insert("speed_mps".into(), format!("{}", self.live_initial_speed));
+        self.draft.segments = segs;
+        self.path.clear();
+        self.selected = None;
+        self.edited_at = Some(f64::NEG_INFINITY);
+        self.validate();
     }
 
     pub(super) fn live_bar(&mut self, ui: &mut egui::Ui) {
         let Some(live) = self.live.as_mut() else {
             return;
         };
-        let mut stop = false;
         // Keys fly the vehicle only when no text field has the focus ("w" typed into a path is a "w").
-        let keys = !ui.ctx().egui_wants_keyboard_input();
+        let keys = !ui.ctx().egui_wants_keyboard_input() && self.stop_live.is_none();
+        let mut stop = false;
         ui.horizontal(|ui| {
             ui.label(RichText::new(format!("LIVE  t = {:.1} s", live.t)).strong());
             for (label, key) in COMMANDS {
@@ -54,40 +128,88 @@ impl SinsimApp {
                 .labelled_by(l.id);
             stop = ui.button("Stop live").clicked();
         });
+        ui.horizontal(|ui| match live.now() {
+            Some(now) => {
+                let v = now.vel.to_array();
+                // Heading clockwise from north = −yaw (the yaw counts counter-clockwise).
+                // (+0.0 turns −0.0 into 0.0, and 359.96° shows as 0.0°, not 360.0°.)
+                let mut heading = (-now.attitude.yaw.to_degrees()).rem_euclid(360.0) + 0.0;
+                if heading >= 359.95 {
+                    heading = 0.0;
+                }
+                ui.label(format!(
+                    "speed {:.1} m/s   heading {heading:.1}°   height {:.1} m   climb {:+.1} m/s",
+                    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+                    now.height,
+                    v[2]
+                ));
+            }
+            None => {
+                ui.label("starting…");
+            }
+        });
         if stop {
             self.stop_live();
         }
     }
 
-    /// Advances the live vehicle by the frame's time and re-simulates the flight so far.
+    /// The confirmation of *Stop live*.
+    pub(super) fn stop_live_dialog(&mut self, ui: &mut egui::Ui) {
+        if self.stop_live.is_none() {
+            return;
+        }
+        let n = self.live.as_ref().map_or(0, |l| l.recorded.len() + 1);
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("stop-live")).show(ui.ctx(), |ui| {
+            ui.heading("End the live flight?");
+            ui.label(format!(
+                "The flight (about {n} segments) replaces the editor's {} segments, as a new scenario \
+                 \"{}-live\" without a file.",
+                self.draft.segments.len(),
+                self.draft.name
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Replace the segments").clicked() {
+                    answer = Some(Some(true));
+                }
+                if ui.button("Discard the flight").clicked() {
+                    answer = Some(Some(false));
+                }
+                if ui.button("Keep flying").clicked() {
+                    answer = Some(None);
+                }
+            });
+        });
+        match answer {
+            Some(Some(keep)) => self.confirm_stop_live(keep),
+            Some(None) => self.stop_live = None,
+            None => {}
+        }
+    }
+
+    /// Advances the live vehicle by the frame's time; the worker flies it, and its newest snapshot is
+    /// shown.
     pub(super) fn live_step(&mut self, ui: &mut egui::Ui) {
         let dt = ui.input(|i| i.stable_dt).clamp(0.0, 0.1) as f64;
+        let asking = self.stop_live.is_some();
         let Some(live) = self.live.as_mut() else {
             return;
         };
-        live.t += dt * live.speedup;
-        ui.ctx().request_repaint();
-        let draft = live.draft(&self.draft);
-        if draft.segments.is_empty() {
-            return; // the first 50 ms: nothing to fly yet
+        // While the confirmation is open the clock stands still.
+        if !asking {
+            live.frame(dt);
         }
-        match draft.scenario() {
-            Ok(s) => {
-                let stop = std::sync::atomic::AtomicBool::new(false);
-                let done = std::sync::atomic::AtomicU64::new(0);
-                match simulate(&s, &stop, &done) {
-                    Ok(r) => self.result = Some(r),
-                    Err(e) => self.status = format!("live: {e}"),
-                }
-            }
-            // A command the vehicle cannot fly any further (e.g. throttle down below standstill):
-            // record it up to now and cruise on.
-            Err(e) => {
-                self.status = format!("live: {e}; cruising");
-                let l = self.live.as_mut().expect("checked");
-                l.t -= dt * l.speedup;
-                l.command("Cruise");
-            }
+        ui.ctx().request_repaint();
+        if let Some(r) = live.take_result() {
+            self.result = Some(r);
+        }
+        if let Some(m) = live.message.take() {
+            self.status = format!("live: {m}");
+        }
+        if let Some(e) = live.error() {
+            self.status = format!("live stopped: {e}");
+            self.live = None;
+            self.stop_live = None;
         }
     }
 }

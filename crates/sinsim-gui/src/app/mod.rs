@@ -16,6 +16,7 @@ use crate::live::Live;
 use sinsim::analysis::montecarlo::McStats;
 use sinsim::scenario::Scenario;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Seconds without an edit before the scenario is re-simulated.
 pub const DEBOUNCE_S: f64 = 0.3;
@@ -46,7 +47,7 @@ pub struct SinsimApp {
     /// The last valid scenario.
     pub scenario: Option<Scenario>,
     /// The latest finished run.
-    pub result: Option<SimResult>,
+    pub result: Option<Arc<SimResult>>,
     /// The selected segment (0-based).
     pub selected: Option<usize>,
     /// The visible tab.
@@ -59,6 +60,12 @@ pub struct SinsimApp {
     pub log_errors: bool,
     /// The live session, when live mode is on.
     pub live: Option<Live>,
+    /// The initial speed for live mode [m/s] as typed; empty: the editor's.
+    pub live_speed: String,
+    /// The initial speed the live flight started at.
+    live_initial_speed: f64,
+    /// The confirmation of *Stop live*, while it is open.
+    pub stop_live: Option<live_bar::StopLive>,
     /// Directory for *Export* (the CLI's output files).
     pub export_dir: String,
     export_job: Option<ExportJob>,
@@ -92,6 +99,9 @@ impl SinsimApp {
             status: String::new(),
             log_errors: false,
             live: None,
+            live_speed: String::new(),
+            live_initial_speed: 0.0,
+            stop_live: None,
             export_dir: "out".into(),
             export_job: None,
             mc_runs: "50".into(),
@@ -241,7 +251,7 @@ impl SinsimApp {
     fn finish(&mut self, j: SimJob) {
         match j.join() {
             Ok(r) => {
-                self.result = Some(r);
+                self.result = Some(Arc::new(r));
             }
             Err(JobError::Cancelled) => {}
             Err(e) => self.status = format!("simulation failed: {e}"),
@@ -268,6 +278,10 @@ impl SinsimApp {
 
     /// Saves the draft to `self.path` as the CLI's scenario TOML.
     pub fn save(&mut self) {
+        if self.path.trim().is_empty() {
+            self.status = "not saved: type a file name in File first".into();
+            return;
+        }
         match self.draft.to_toml() {
             Err(e) => self.status = format!("not saved: {e}"),
             Ok(text) => {
@@ -320,6 +334,7 @@ impl SinsimApp {
         if self.live.is_some() {
             egui::Panel::top("live").show(ui, |ui| self.live_bar(ui));
             self.live_step(ui);
+            self.stop_live_dialog(ui);
         }
         egui::Panel::left("editor")
             .resizable(true)

@@ -79,6 +79,7 @@ impl SinsimApp {
             });
             return;
         };
+        let live = self.live.is_some();
         let half = (ui.available_height() / 2.0 - 8.0).max(120.0);
         let lines =
             |plot_ui: &mut egui_plot::PlotUi, names: [&str; 3], s: &[Series; 3], log: bool| {
@@ -122,6 +123,17 @@ impl SinsimApp {
                                 .radius(2.0)
                                 .color(Color32::from_gray(200)),
                         );
+                        // The live vehicle, where the last streamed sample has it.
+                        if live {
+                            if let Some(v) = r.track.last().and_then(|(_, s)| s.last()) {
+                                p.points(
+                                    Points::new("vehicle", PlotPoints::from(vec![*v]))
+                                        .radius(6.0)
+                                        .shape(egui_plot::MarkerShape::Diamond)
+                                        .color(Color32::from_rgb(255, 220, 60)),
+                                );
+                            }
+                        }
                     });
                 Plot::new("height")
                     .height(half)

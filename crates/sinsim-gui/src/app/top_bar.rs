@@ -51,10 +51,32 @@ impl SinsimApp {
             } else if ui.button("Run").clicked() {
                 self.start_run();
             }
-            if self.live.is_none() && ui.button("Live").clicked() {
-                self.start_live();
-            }
+            // Its own id scope: the Run button's place holds a progress bar and a Cancel button while a
+            // run goes, and the automatic ids after it would change, losing a click on *Live* made in
+            // the frame a run ends.
+            ui.push_id("live-controls", |ui| self.live_controls(ui));
             ui.label(&self.status);
         });
+    }
+
+    fn live_controls(&mut self, ui: &mut egui::Ui) {
+        {
+            if self.live.is_none() {
+                if ui.button("Live").clicked() {
+                    self.start_live();
+                }
+                let l = ui.label("at");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.live_speed)
+                        .desired_width(50.0)
+                        .hint_text("initial"),
+                )
+                .labelled_by(l.id)
+                .on_hover_text(
+                    "live mode's starting speed [m/s]; empty: the editor's initial speed",
+                );
+                ui.label("m/s");
+            }
+        }
     }
 }

@@ -231,18 +231,31 @@ impl Recorder {
         rec
     }
 
-    /// The run as a whole: the error table with the last update's error, and the extremes.
-    pub fn finish(mut self) -> RunSummary {
+    /// Keeps every `samples`-th sample and every `updates`-th update from now on: a run that grows
+    /// while it streams (the window's live mode) thins ever more, so that what it keeps stays bounded.
+    pub fn set_every(&mut self, samples: u64, updates: u64) {
+        self.sample_every = samples.max(1);
+        self.update_every = updates.max(1);
+    }
+
+    /// The run so far as [`Recorder::finish`] would give it now.
+    pub fn summary(&self) -> RunSummary {
+        let mut table = self.table.clone();
         if let Some(u) = self.last_update {
-            self.table.last = u.error();
+            table.last = u.error();
         }
         RunSummary {
-            table: self.table,
+            table,
             last_truth: self.last_truth,
             samples: self.k_sample,
             updates: self.k_update,
             max_speed: self.max_speed,
             height_range: self.height_range,
         }
+    }
+
+    /// The run as a whole: the error table with the last update's error, and the extremes.
+    pub fn finish(self) -> RunSummary {
+        self.summary()
     }
 }

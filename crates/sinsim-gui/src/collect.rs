@@ -1,0 +1,235 @@
+//! The plotted points of a run, collected step by step from the library's stream: a fixed thinning for a
+//! run of known length, or one that doubles whenever the points reach their bound, for a flight that
+//! grows while it is flown (live mode), so that the points, and the work of drawing them, stay bounded
+//! however long it flies.
+
+use crate::jobs::{FusedSeries, Series, SimResult, POINTS};
+use sinsim::scenario::Scenario;
+use sinsim::sim::{Recorder, Run, Step};
+use sinsim::{Geodetic, NavError, SegmentKind, TruthState};
+
+/// Builds a [`SimResult`] from a run's steps.
+pub struct Collector {
+    r: SimResult,
+    rec: Recorder,
+    origin: Geodetic,
+    seg: usize,
+    every: u64,
+    subsamples: u64,
+    /// Whether the thinning doubles when the points reach `2 · POINTS` (a growing flight).
+    adaptive: bool,
+}
+
+fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
+    for (series, x) in s.iter_mut().zip(v) {
+        series.push([t, x]);
+    }
+}
+
+/// Keeps every other point of `s`, and its last.
+fn halve(s: &mut Series) {
+    let last = s.last().copied();
+    let mut k = 0;
+    s.retain(|_| {
+        k += 1;
+        k % 2 == 1
+    });
+    if let (Some(l), Some(now)) = (last, s.last()) {
+        if *now != l {
+            s.push(l);
+        }
+    }
+}
+
+impl Collector {
+    /// A collector for `run` of `scenario` that keeps every `every`-th sample; `keep_last` keeps the
+    /// run's last sample too (a run of known length: its plots end where it ends). With `every` = 0
+    /// the thinning starts at 1 and doubles whenever the points reach their bound (a flight that
+    /// grows).
+    pub fn new(run: &Run, scenario: &Scenario, every: u64, keep_last: bool) -> Self {
+        let adaptive = every == 0;
+        let every = every.max(1);
+        let subsamples = scenario.nav.config.subsamples as u64;
+        let t0 = run.initial_truth();
+        let origin = t0.position();
+        let mut r = SimResult {
+            samples: run.sample_count(),
+            duration_s: run.plan().duration(),
+            fused: run.has_fusion().then(|| FusedSeries {
+                outages: scenario
+                    .gnss
+                    .as_ref()
+                    .map(|g| g.outages.clone())
+                    .unwrap_or_default(),
+                ..FusedSeries::default()
+            }),
+            ..SimResult::default()
+        };
+        let kind = run
+            .plan()
+            .segments
+            .first()
+            .map_or(SegmentKind::Static, |s| s.kind);
+        let start = Self::en_of(&origin, &t0);
+        r.track.push((kind, vec![start]));
+        r.boundaries.push(start);
+        r.boundary_times.push(0.0);
+        let rec = Recorder::new(run, &scenario.output.times_s)
+            .samples_every(every)
+            .updates_every((every / subsamples).max(1))
+            .errors_at_rows(true)
+            .keep_last(keep_last);
+        Self {
+            r,
+            rec,
+            origin,
+            seg: 0,
+            every,
+            subsamples,
+            adaptive,
+        }
+    }
+
+    fn en_of(origin: &Geodetic, s: &TruthState) -> [f64; 2] {
+        let [e, n, _] = origin.enu_to(&s.position());
+        [e, n]
+    }
+
+    /// Samples taken in so far.
+    pub fn samples(&self) -> u64 {
+        self.rec.samples()
+    }
+
+    /// Points kept now in each time series (the work of drawing a frame).
+    pub fn points(&self) -> usize {
+        self.r.height.len()
+    }
+
+    /// Takes in one step of `run`; returns whether its sample was kept.
+    pub fn step(&mut self, run: &mut Run, step: &Step) -> bool {
+        let deg = 180.0 / std::f64::consts::PI;
+        let kept = self.rec.record(step);
+        let r = &mut self.r;
+        if let Some(f) = r.fused.as_mut() {
+            f.fixes += u64::from(step.fix().is_some());
+            if let (Some(u), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
+                let t = u.nav.t;
+                let fe = NavError::new(&fu.nav, &fu.truth);
+                let sg = run.fusion_sigma().expect("a run with fusion");
+                f.horizontal.push([t, fe.horizontal]);
+                f.horizontal_3s
+                    .push([t, 3.0 * sg.position[0].hypot(sg.position[1])]);
+                f.vertical.push([t, fe.position[2]]);
+                f.vertical_3s.push([t, 3.0 * sg.position[2]]);
+                f.yaw.push([t, fe.attitude[2].to_degrees()]);
+                f.yaw_3s.push([t, 3.0 * sg.attitude[2].to_degrees()]);
+                f.inertial_horizontal.push([t, e.horizontal]);
+            }
+        }
+        let s = &step.sample;
+        let t = s.truth.t;
+        r.now = Some(s.truth);
+        let p = Self::en_of(&self.origin, &s.truth);
+        let segs = &run.plan().segments;
+        while self.seg + 1 < segs.len() && t > segs[self.seg].t_end + 1e-9 {
+            self.seg += 1;
+            r.track.push((segs[self.seg].kind, vec![p]));
+            r.boundaries.push(p);
+            r.boundary_times.push(segs[self.seg].t_start);
+        }
+        let sample_kept = kept.sample.is_some();
+        if sample_kept {
+            r.track.last_mut().expect("one polyline").1.push(p);
+            r.height.push([t, s.truth.height]);
+            let a = s.truth.attitude;
+            push3(
+                &mut r.attitude,
+                t,
+                [a.pitch * deg, a.roll * deg, a.yaw * deg],
+            );
+            push3(&mut r.velocity, t, s.truth.vel.to_array());
+            // The rates of this sample (not the mean since the last kept one), so the noise shows as
+            // the sensor makes it.
+            let dt = s.imu.dt;
+            let rate = |v: [f64; 3], f: f64| v.map(|x| x / dt * f);
+            push3(&mut r.gyro_ideal, t, rate(s.imu.dtheta.to_array(), deg));
+            push3(
+                &mut r.gyro_measured,
+                t,
+                rate(step.measured.dtheta.to_array(), deg),
+            );
+            push3(&mut r.accel_ideal, t, rate(s.imu.dvel.to_array(), 1.0));
+            push3(
+                &mut r.accel_measured,
+                t,
+                rate(step.measured.dvel.to_array(), 1.0),
+            );
+        }
+        if let (Some(_), Some(e)) = (kept.update, kept.error) {
+            push3(&mut r.err_attitude, t, e.attitude.map(|x| x * deg));
+            push3(&mut r.err_velocity, t, e.velocity);
+            push3(&mut r.err_position, t, e.position);
+            r.err_horizontal.push([t, e.horizontal]);
+        }
+        if self.adaptive && r.height.len() >= 2 * POINTS as usize {
+            self.thin();
+        }
+        sample_kept
+    }
+
+    /// Halves every series and doubles the thinning from now on.
+    fn thin(&mut self) {
+        let r = &mut self.r;
+        for (_, line) in &mut r.track {
+            halve(line);
+        }
+        halve(&mut r.height);
+        let triples = [
+            &mut r.attitude,
+            &mut r.velocity,
+            &mut r.gyro_ideal,
+            &mut r.gyro_measured,
+            &mut r.accel_ideal,
+            &mut r.accel_measured,
+            &mut r.err_attitude,
+            &mut r.err_velocity,
+            &mut r.err_position,
+        ];
+        for s in triples.into_iter().flat_map(|t| t.iter_mut()) {
+            halve(s);
+        }
+        halve(&mut r.err_horizontal);
+        if let Some(f) = r.fused.as_mut() {
+            for s in [
+                &mut f.horizontal,
+                &mut f.horizontal_3s,
+                &mut f.vertical,
+                &mut f.vertical_3s,
+                &mut f.yaw,
+                &mut f.yaw_3s,
+                &mut f.inertial_horizontal,
+            ] {
+                halve(s);
+            }
+        }
+        self.every *= 2;
+        self.rec
+            .set_every(self.every, (self.every / self.subsamples).max(1));
+    }
+
+    /// The points so far, with the error table so far (a snapshot of a flight still growing).
+    pub fn snapshot(&self, run: &Run) -> SimResult {
+        let mut r = self.r.clone();
+        r.samples = self.rec.samples();
+        r.duration_s = run.plan().duration();
+        r.table = Some(self.rec.summary().table);
+        r
+    }
+
+    /// The points of the whole run.
+    pub fn finish(self) -> SimResult {
+        let mut r = self.r;
+        r.table = Some(self.rec.finish().table);
+        r
+    }
+}
