@@ -12,12 +12,22 @@ use sinsim_gui::live::Live;
 use std::time::Instant;
 
 fn main() {
-    let base = Draft::default().scenario().expect("the default scenario is valid");
+    let base = Draft::default()
+        .scenario()
+        .expect("the default scenario is valid");
     let mut live = Live::new(&base);
     live.speedup = 20.0;
     let frame_dt = 0.1;
     let frames = (2.0 * 3600.0 / (frame_dt * live.speedup)).round() as usize;
-    let commands = ["Turn left", "Cruise", "Climb", "Cruise", "Turn right", "Dive", "Cruise"];
+    let commands = [
+        "Turn left",
+        "Cruise",
+        "Climb",
+        "Cruise",
+        "Turn right",
+        "Dive",
+        "Cruise",
+    ];
     let per_block = frames / 12;
     let mut times = Vec::with_capacity(frames);
     let start = Instant::now();

@@ -6,6 +6,7 @@ pub mod aiding_draft;
 pub mod app;
 pub mod collect;
 pub mod draft;
+pub mod history;
 pub mod jobs;
 pub mod live;
 

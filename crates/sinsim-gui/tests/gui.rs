@@ -11,32 +11,8 @@ use sinsim_gui::app::cell;
 use sinsim_gui::draft::Draft;
 use sinsim_gui::SinsimApp;
 
-fn harness(app: SinsimApp) -> Harness<'static, SinsimApp> {
-    Harness::builder()
-        .with_size([1400.0, 1000.0])
-        .build_ui_state(|ui, app: &mut SinsimApp| app.ui(ui), app)
-}
-
-/// Lets the debounce pass and the background run finish.
-fn settle(h: &mut Harness<'static, SinsimApp>) {
-    h.run_steps(3);
-    h.state_mut().wait_for_simulation();
-    h.run_steps(2);
-}
-
-/// Replaces the text of the field labelled `label` by `text`, as a user would: click, select all, type.
-fn retype(h: &mut Harness<'static, SinsimApp>, label: &str, text: &str) {
-    h.get_by_label(label).click();
-    h.run_steps(1);
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.run_steps(1);
-    if text.is_empty() {
-        h.key_press(Key::Backspace);
-    } else {
-        h.get_by_label(label).type_text(text);
-    }
-    h.run_steps(1);
-}
+mod common;
+use common::{harness, retype, row, settle};
 
 /// Every kind from the "Add segment" menu, in a flyable order: decelerate to rest (its end changed from
 /// a duration to a final speed in the editor), static, sway (at rest too, with its default amplitudes
@@ -118,7 +94,7 @@ fn editing_a_parameter_changes_the_plotted_trajectory() {
     let yaw_before = h.state().result.as_ref().unwrap().attitude[2]
         .last()
         .unwrap()[1];
-    h.get_by_label("2. turn left 90°, 30 s").click();
+    row(&h, 2).click();
     h.run_steps(2);
     retype(&mut h, "Heading change", "180");
     assert_eq!(h.state().draft.segments[1].values["angle_deg"], "180");
@@ -141,18 +117,19 @@ fn an_invalid_value_shows_its_message_and_does_not_run() {
     let mut h = harness(SinsimApp::default());
     settle(&mut h);
     let samples = h.state().result.as_ref().unwrap().samples;
-    h.get_by_label("2. turn left 90°, 30 s").click();
+    row(&h, 2).click();
     h.run_steps(2);
     retype(&mut h, "Heading change", "ninety");
     h.run_steps(3);
     assert!(!h.state().running());
     let msg = "segment 2: `angle_deg` = \"ninety\" is not a number";
-    // Shown above the editor (with the segment number) and under the segment's fields.
+    // Shown above the editor (with the segment number), under its red row in the list and under the
+    // segment's fields.
     assert_eq!(h.query_all_by_label_contains(msg).count(), 1);
     assert_eq!(
         h.query_all_by_label_contains("`angle_deg` = \"ninety\" is not a number")
             .count(),
-        2
+        3
     );
     // A value the number parser accepts but the scenario rules refuse: the library's message.
     retype(&mut h, "Heading change", "-10");
@@ -217,7 +194,7 @@ fn save_and_open_round_trip_and_the_file_runs_in_the_cli_format() {
     let path = dir.join("saved.toml");
     let mut h = harness(SinsimApp::default());
     settle(&mut h);
-    h.get_by_label("3. uniform 10 s").click();
+    row(&h, 3).click();
     h.run_steps(2);
     retype(&mut h, "Duration", "42.5");
     retype(&mut h, "File", path.to_str().unwrap());
@@ -247,8 +224,12 @@ fn save_and_open_round_trip_and_the_file_runs_in_the_cli_format() {
     // writes them: "34.0" reads back as "34", the same scenario).
     retype(&mut h, "Name", "changed");
     assert_eq!(h.state().draft.name, "changed");
+    // The change is unsaved: Open asks first.
     h.get_by_label("Open").click();
-    h.run_steps(1);
+    h.run_steps(3);
+    assert_eq!(h.state().draft.name, "changed");
+    h.get_by_label("Open anyway").click();
+    h.run_steps(3);
     assert!(
         h.state().status.starts_with("opened"),
         "{}",
@@ -459,7 +440,7 @@ fn table_2_at_chosen_times() {
 fn typing_keeps_the_focus_while_the_error_banner_comes_and_goes() {
     let mut h = harness(SinsimApp::default());
     settle(&mut h);
-    h.get_by_label("2. turn left 90°, 30 s").click();
+    row(&h, 2).click();
     h.run_steps(2);
     let type_slowly = |h: &mut Harness<'static, SinsimApp>, label: &str, text: &str| {
         h.get_by_label(label).click();

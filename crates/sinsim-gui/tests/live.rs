@@ -9,18 +9,8 @@ use sinsim_gui::jobs::POINTS;
 use sinsim_gui::live::Live;
 use sinsim_gui::SinsimApp;
 
-fn harness(app: SinsimApp, dt: f32) -> Harness<'static, SinsimApp> {
-    Harness::builder()
-        .with_size([1400.0, 1000.0])
-        .with_step_dt(dt)
-        .build_ui_state(|ui, app: &mut SinsimApp| app.ui(ui), app)
-}
-
-fn settle(h: &mut Harness<'static, SinsimApp>) {
-    h.run_steps(3);
-    h.state_mut().wait_for_simulation();
-    h.run_steps(2);
-}
+mod common;
+use common::{harness_dt as harness, settle};
 
 fn live<'a>(h: &'a Harness<'static, SinsimApp>) -> &'a Live {
     h.state().live.as_ref().expect("live mode")

@@ -2,15 +2,18 @@
 //! re-validates the scenario with the library's rules and, after a short pause in typing, re-simulates
 //! it in the background. The panels are in the submodules; the jobs they start are in `crate::jobs`.
 
+mod confirm;
 mod editor;
 mod live_bar;
 mod plots;
 mod segments;
 mod top_bar;
 
+pub use confirm::Confirm;
 pub use plots::cell;
 
 use crate::draft::{Draft, DraftError};
+use crate::history::History;
 use crate::jobs::{ExportJob, JobError, McJob, SimJob, SimResult};
 use crate::live::Live;
 use sinsim::analysis::montecarlo::McStats;
@@ -46,6 +49,8 @@ pub struct SinsimApp {
     pub error: Option<DraftError>,
     /// The last valid scenario.
     pub scenario: Option<Scenario>,
+    /// Its motion plan (segment start times, banks).
+    pub plan: Option<sinsim::motion::MotionPlan>,
     /// The latest finished run.
     pub result: Option<Arc<SimResult>>,
     /// The selected segment (0-based).
@@ -77,6 +82,18 @@ pub struct SinsimApp {
     job: Option<SimJob>,
     edited_at: Option<f64>,
     repaint: Option<egui::Context>,
+    /// The draft's undo and redo.
+    pub history: History,
+    /// The draft as last opened or saved (the editor has unsaved changes when it differs).
+    pub saved: Draft,
+    /// An action waiting for the user's confirmation.
+    pub confirm: Option<Confirm>,
+    /// The next edit is structural (a step of its own in the history).
+    structural: bool,
+    /// The frame's time [s].
+    clock: f64,
+    /// A turn's bank or rate as typed, to set its duration from.
+    pub turn_by: segments::TurnBy,
 }
 
 impl Default for SinsimApp {
@@ -89,9 +106,16 @@ impl SinsimApp {
     /// An app editing `draft`; the first simulation starts at the first frame.
     pub fn new(draft: Draft) -> Self {
         Self {
+            history: History::new(&draft),
+            saved: draft.clone(),
+            confirm: None,
+            structural: false,
+            clock: 0.0,
+            turn_by: Default::default(),
             draft,
             error: None,
             scenario: None,
+            plan: None,
             result: None,
             selected: None,
             tab: Tab::Trajectory,
@@ -125,6 +149,8 @@ impl SinsimApp {
 
     /// Marks the draft edited: validation and a new run follow after [`DEBOUNCE_S`].
     pub fn edited(&mut self, now: f64) {
+        let group = !std::mem::take(&mut self.structural);
+        self.history.record(&self.draft, now, group);
         self.edited_at = Some(now);
         self.mc = None; // the statistics were of the scenario before the edit
         self.validate();
@@ -132,9 +158,16 @@ impl SinsimApp {
 
     /// Checks the draft now; returns whether it is a valid scenario.
     pub fn validate(&mut self) -> bool {
-        match self.draft.scenario() {
-            Ok(s) => {
+        // The motion is planned here too, so that a segment the vehicle cannot fly (a bank over the
+        // limit, a static segment while moving) is refused at its row like a mistyped value.
+        match self
+            .draft
+            .scenario()
+            .and_then(|s| s.plan().map(|p| (s, p)).map_err(DraftError::Scenario))
+        {
+            Ok((s, p)) => {
                 self.scenario = Some(s);
+                self.plan = Some(p);
                 self.error = None;
                 true
             }
@@ -266,6 +299,8 @@ impl SinsimApp {
                 Err(e) => self.status = e.to_string(),
                 Ok(d) => {
                     self.draft = d;
+                    self.saved = self.draft.clone();
+                    self.history.record(&self.draft, self.clock, false);
                     self.selected = None;
                     self.result = None;
                     self.status = format!("opened {}", self.path);
@@ -287,7 +322,10 @@ impl SinsimApp {
             Ok(text) => {
                 let p = PathBuf::from(&self.path);
                 self.status = match std::fs::write(&p, text) {
-                    Ok(()) => format!("saved {}", p.display()),
+                    Ok(()) => {
+                        self.saved = self.draft.clone();
+                        format!("saved {}", p.display())
+                    }
                     Err(e) => format!("cannot write {}: {e}", p.display()),
                 };
             }
@@ -300,6 +338,10 @@ impl SinsimApp {
             self.repaint = Some(ui.ctx().clone());
         }
         let now = ui.input(|i| i.time);
+        self.clock = now;
+        if self.live.is_none() && self.confirm.is_none() {
+            self.undo_keys(ui);
+        }
         if self.export_job.as_ref().is_some_and(ExportJob::is_finished) {
             self.wait_for_export();
         }
@@ -350,6 +392,7 @@ impl SinsimApp {
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
+        self.confirm_dialog(ui);
     }
 }
 

@@ -71,6 +71,12 @@ impl SinsimApp {
             }
         });
         ui.separator();
+        if self.error.is_some() && self.result.is_some() && self.live.is_none() {
+            ui.colored_label(
+                Color32::from_rgb(220, 50, 50),
+                "stale: the plots show the last valid scenario; mend the editor's error to update them",
+            );
+        }
         let Some(r) = &self.result else {
             ui.label(if self.job.is_some() {
                 "simulating…"

@@ -4,6 +4,8 @@
 use super::{field, SinsimApp};
 use crate::draft::{params, DraftError, SegmentDraft};
 use egui::{Color32, RichText};
+
+const RED: Color32 = Color32::from_rgb(220, 50, 50);
 use sinsim::motion::ParamValue;
 use sinsim::{Named, SegmentKind};
 
@@ -30,64 +32,75 @@ impl SinsimApp {
                         let at = self.selected.map_or(self.draft.segments.len(), |i| i + 1);
                         self.draft.segments.insert(at, SegmentDraft::new(name));
                         self.selected = Some(at);
+                        self.structural = true;
                         changed = true;
                         ui.close();
                     }
                 }
             });
         });
-        // The selected segment's parameters, above the list so that they stay in view.
-        if let Some(i) = self.selected.filter(|i| *i < self.draft.segments.len()) {
-            let seg = &mut self.draft.segments[i];
-            ui.label(RichText::new(format!("Segment {}: {}", i + 1, seg.kind)).strong());
-            changed |= field(ui, "Label", "", &mut seg.label);
-            for p in params(&seg.kind) {
-                let text = seg.values.entry(p.key.to_string()).or_default();
-                if let ParamValue::Choice(choices) = p.value {
+        let bad = self.error.as_ref().and_then(DraftError::segment);
+        // Start times from the plan, when it is the plan of these segments.
+        let starts: Vec<f64> = match &self.plan {
+            Some(p) if self.error.is_none() && p.segments.len() == self.draft.segments.len() => {
+                p.segments.iter().map(|s| s.t_start).collect()
+            }
+            _ => Vec::new(),
+        };
+        let mut action: Option<(usize, SegmentAction)> = None;
+        // The list in a box of its own, and the selected segment's editor below it: opening an editor
+        // never moves the row under the cursor.
+        egui::ScrollArea::vertical()
+            .id_salt("segment-list")
+            .max_height(260.0)
+            .show(ui, |ui| {
+                for (i, s) in self.draft.segments.iter().enumerate() {
                     ui.horizontal(|ui| {
-                        ui.add_sized([150.0, 18.0], egui::Label::new(p.label));
-                        for d in choices {
-                            changed |= ui.selectable_value(text, d.to_string(), *d).changed();
+                        let start = starts
+                            .get(i)
+                            .map_or("        ".to_string(), |t| format!("{t:>7.1} s"));
+                        let mut line = format!("{}. {start}  {}", i + 1, s.summary());
+                        if !s.label.is_empty() {
+                            line.push_str(&format!("  \u{2014} {}", s.label));
+                        }
+                        let mut text = RichText::new(line).monospace();
+                        if bad == Some(i + 1) {
+                            text = text.color(RED);
+                        }
+                        if ui
+                            .selectable_label(self.selected == Some(i), text)
+                            .clicked()
+                        {
+                            self.selected = Some(i);
+                        }
+                        for (icon, what, tip) in [
+                            ("up", SegmentAction::Up, "Move up"),
+                            ("down", SegmentAction::Down, "Move down"),
+                            ("copy", SegmentAction::Duplicate, "Duplicate"),
+                            ("delete", SegmentAction::Delete, "Delete"),
+                        ] {
+                            let b = egui::Button::new(icon).small();
+                            if ui.add(b).on_hover_text(tip).clicked() {
+                                action = Some((i, what));
+                            }
                         }
                     });
-                } else {
-                    changed |= field(ui, p.label, p.unit, text);
-                }
-            }
-            if let Some(e) = self.error.as_ref().filter(|e| e.segment() == Some(i + 1)) {
-                ui.colored_label(Color32::from_rgb(220, 50, 50), e.message());
-            }
-        }
-        ui.separator();
-        let bad = self.error.as_ref().and_then(DraftError::segment);
-        let mut action: Option<(usize, SegmentAction)> = None;
-        for (i, s) in self.draft.segments.iter().enumerate() {
-            ui.horizontal(|ui| {
-                let mut text = RichText::new(format!("{}. {}", i + 1, s.summary()));
-                if bad == Some(i + 1) {
-                    text = text.color(Color32::from_rgb(220, 50, 50));
-                }
-                if ui
-                    .selectable_label(self.selected == Some(i), text)
-                    .clicked()
-                {
-                    self.selected = Some(i);
-                }
-                for (icon, what, tip) in [
-                    ("up", SegmentAction::Up, "Move up"),
-                    ("down", SegmentAction::Down, "Move down"),
-                    ("copy", SegmentAction::Duplicate, "Duplicate"),
-                    ("delete", SegmentAction::Delete, "Delete"),
-                ] {
-                    let b = egui::Button::new(icon).small();
-                    if ui.add(b).on_hover_text(tip).clicked() {
-                        action = Some((i, what));
+                    if bad == Some(i + 1) {
+                        if let Some(e) = &self.error {
+                            ui.colored_label(RED, format!("    {}", e.message()));
+                        }
                     }
                 }
             });
+        ui.separator();
+        if let Some(i) = self.selected.filter(|i| *i < self.draft.segments.len()) {
+            changed |= self.segment_editor(ui, i);
+        } else {
+            ui.weak("Select a segment to edit it.");
         }
         if let Some((i, what)) = action {
             changed = true;
+            self.structural = true;
             let segs = &mut self.draft.segments;
             match what {
                 SegmentAction::Up if i > 0 => {
@@ -103,12 +116,141 @@ impl SinsimApp {
                     self.selected = Some(i + 1);
                 }
                 SegmentAction::Delete => {
-                    segs.remove(i);
-                    self.selected = None;
+                    self.structural = false;
+                    changed = false;
+                    self.ask_delete(i);
                 }
-                _ => changed = false,
+                _ => {
+                    changed = false;
+                    self.structural = false;
+                }
             }
         }
         changed
     }
+
+    /// The parameters of segment `i`; for a turn also its bank and rate, and the duration set from a bank
+    /// or a rate. Returns whether anything changed.
+    fn segment_editor(&mut self, ui: &mut egui::Ui, i: usize) -> bool {
+        let mut changed = false;
+        let info = self
+            .plan
+            .as_ref()
+            .filter(|p| self.error.is_none() && p.segments.len() == self.draft.segments.len())
+            .map(|p| (p.segments[i].clone(), p.lat0));
+        let seg = &mut self.draft.segments[i];
+        let head = match &info {
+            Some((s, _)) => format!(
+                "Segment {}: {}, {:.1}\u{2013}{:.1} s",
+                i + 1,
+                seg.kind,
+                s.t_start,
+                s.t_end
+            ),
+            None => format!("Segment {}: {}", i + 1, seg.kind),
+        };
+        ui.label(RichText::new(head).strong());
+        changed |= field(ui, "Label", "", &mut seg.label);
+        for p in params(&seg.kind) {
+            let text = seg.values.entry(p.key.to_string()).or_default();
+            if let ParamValue::Choice(choices) = p.value {
+                ui.horizontal(|ui| {
+                    ui.add_sized([150.0, 18.0], egui::Label::new(p.label));
+                    for d in choices {
+                        changed |= ui.selectable_value(text, d.to_string(), *d).changed();
+                    }
+                });
+            } else {
+                changed |= field(ui, p.label, p.unit, text);
+            }
+        }
+        if seg.kind == "turn" {
+            changed |= turn_by(ui, seg, info.as_ref(), &mut self.turn_by);
+        }
+        if let Some(e) = self.error.as_ref().filter(|e| e.segment() == Some(i + 1)) {
+            ui.colored_label(RED, e.message());
+        }
+        changed
+    }
+}
+
+/// What the user typed to set a turn's duration from: the bank [deg] and the rate [deg/s].
+#[derive(Debug, Clone, Default)]
+pub struct TurnBy {
+    /// Bank angle as typed.
+    pub bank: String,
+    /// Turn rate as typed.
+    pub rate: String,
+}
+
+/// A turn's bank and rate as the plan makes them, and the two fields that set its duration from a bank or
+/// a rate instead (duration = heading change / rate, rate = g·tan γ / v for a bank γ).
+fn turn_by(
+    ui: &mut egui::Ui,
+    seg: &mut SegmentDraft,
+    info: Option<&(sinsim::motion::SegmentSummary, f64)>,
+    by: &mut TurnBy,
+) -> bool {
+    let num = |k: &str| seg.values.get(k).and_then(|t| t.trim().parse::<f64>().ok());
+    let (angle, duration) = (num("angle_deg"), num("duration_s"));
+    let rate = angle.zip(duration).map(|(a, d)| a / d);
+    match (info, rate) {
+        (Some((s, _)), Some(r)) => {
+            let bank = s.bank_deg.map_or("flat (roll_s = 0)".to_string(), |b| {
+                format!("{:.2}°", b.abs())
+            });
+            ui.label(format!(
+                "bank {bank}, turn rate {r:.3} °/s, at {:.1} m/s",
+                s.speed.0
+            ));
+        }
+        _ => {
+            ui.weak("bank and turn rate: once the scenario is valid");
+        }
+    }
+    let mut changed = false;
+    let mut set = |ui: &mut egui::Ui,
+                   label: &str,
+                   unit: &str,
+                   text: &mut String,
+                   to: &dyn Fn(f64) -> Option<f64>| {
+        ui.horizontal(|ui| {
+            let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
+            ui.add(
+                egui::TextEdit::singleline(text)
+                    .desired_width(60.0)
+                    .id_salt(("turn-by", label)),
+            )
+            .labelled_by(l.id);
+            ui.label(unit);
+            if ui
+                .button(format!("set duration from {}", label.to_lowercase()))
+                .clicked()
+            {
+                match text.trim().parse::<f64>().ok().and_then(to) {
+                    Some(d) if d.is_finite() && d > 0.0 => {
+                        seg.values
+                            .insert("duration_s".into(), format!("{}", (d * 1e3).round() / 1e3));
+                        changed = true;
+                    }
+                    _ => {
+                        text.clear();
+                    }
+                }
+            }
+        });
+    };
+    let a = angle.unwrap_or(f64::NAN);
+    set(ui, "Turn rate", "°/s", &mut by.rate, &|r| {
+        (r > 0.0).then(|| a / r)
+    });
+    if let Some((s, lat0)) = info {
+        let (v, h, lat0) = (s.speed.0, s.height.0, *lat0);
+        set(ui, "Bank", "°", &mut by.bank, &|b| {
+            (b > 0.0 && b < sinsim::motion::MAX_BANK_DEG && v > 0.0).then(|| {
+                a / sinsim::motion::coordinated_rate(v, b.to_radians(), lat0, h).to_degrees()
+            })
+        });
+    }
+    changed
 }

@@ -9,10 +9,34 @@ impl SinsimApp {
             ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(260.0))
                 .labelled_by(l.id);
             if ui.button("Open").clicked() {
-                self.open();
+                self.ask_open();
             }
             if ui.button("Save").clicked() {
                 self.save();
+            }
+            if self.unsaved() {
+                ui.weak("(unsaved)");
+            }
+            let editing = self.live.is_none();
+            if ui
+                .add_enabled(
+                    editing && self.history.can_undo(),
+                    egui::Button::new("Undo"),
+                )
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
+                self.undo();
+            }
+            if ui
+                .add_enabled(
+                    editing && self.history.can_redo(),
+                    egui::Button::new("Redo"),
+                )
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
+                self.redo();
             }
             ui.separator();
             let l = ui.label("Export to");

@@ -17,6 +17,6 @@ pub use plan::{
     MAX_HEIGHT, MAX_SPEED, MIN_HEIGHT,
 };
 pub use segment::{
-    InitialState, ParamSpec, ParamValue, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd,
-    TurnDirection,
+    coordinated_bank, coordinated_rate, InitialState, ParamSpec, ParamValue, Segment, SegmentKind,
+    SegmentMotion, SpeedChangeEnd, TurnDirection,
 };

@@ -5,7 +5,6 @@ use super::segment::{
     InitialState, Segment, SegmentKind, SegmentMotion, SpeedChangeEnd, TurnDirection,
 };
 use crate::attitude::{wrap_pi, Euler, EulerRates};
-use crate::earth;
 use crate::motion::MotionState;
 use std::fmt;
 
@@ -539,8 +538,7 @@ impl MotionPlan {
                         ));
                     }
                     // Coordinated turn, paper eq. 3: g·tan γ = v·ω; right turn → right wing down (γ > 0).
-                    let g = earth::gravity(self.lat0, cur.height);
-                    let bank = (cur.speed * rate / g).atan();
+                    let bank = super::coordinated_bank(cur.speed, rate, self.lat0, cur.height);
                     if bank.to_degrees() >= MAX_BANK_DEG {
                         return Err(fail(format!(
                             "needs a bank of {:.2}° (speed {} m/s, turn rate {:.4} °/s, tan γ = v·ω/g), \

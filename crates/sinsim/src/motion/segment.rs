@@ -374,3 +374,16 @@ impl SegmentKind {
             .then_some(["duration_s", "to_speed_mps"])
     }
 }
+
+/// The bank angle [rad] of a coordinated turn at `speed` [m/s] and turn rate `rate` [rad/s], with the
+/// normal gravity at latitude `lat` [rad] and height [m]: g·tan γ = v·ω (paper eq. 3). The planner banks
+/// a turn's steady part by this, with the scenario's initial latitude and the turn's starting height.
+pub fn coordinated_bank(speed: f64, rate: f64, lat: f64, height: f64) -> f64 {
+    (speed * rate / crate::earth::gravity(lat, height)).atan()
+}
+
+/// The turn rate [rad/s] a coordinated turn at `speed` [m/s] > 0 has at bank `bank` [rad]: the inverse of
+/// [`coordinated_bank`], for a turn given by its bank instead of its duration.
+pub fn coordinated_rate(speed: f64, bank: f64, lat: f64, height: f64) -> f64 {
+    crate::earth::gravity(lat, height) * bank.tan() / speed
+}

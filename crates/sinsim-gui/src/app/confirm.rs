@@ -1,0 +1,157 @@
+//! Undo/redo of the editor and the confirmations of edits that lose work: deleting a segment, and
+//! opening a file over unsaved changes.
+
+use super::SinsimApp;
+use egui::{Key, KeyboardShortcut, Modifiers};
+
+/// An action waiting for the user's confirmation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Confirm {
+    /// Delete the segment at this index (0-based).
+    Delete(usize),
+    /// Open the file in *File* over the editor's unsaved changes.
+    Open,
+}
+
+impl SinsimApp {
+    /// Whether the draft differs from the file it was opened from or last saved to.
+    pub fn unsaved(&self) -> bool {
+        self.draft != self.saved
+    }
+
+    /// Takes the last edit back (Ctrl+Z).
+    pub fn undo(&mut self) {
+        if self.live.is_some() {
+            return;
+        }
+        match self.history.undo() {
+            Some(d) => self.restore(d, "undone"),
+            None => self.status = "nothing to undo".into(),
+        }
+    }
+
+    /// Makes the last undone edit again (Ctrl+Shift+Z, Ctrl+Y).
+    pub fn redo(&mut self) {
+        if self.live.is_some() {
+            return;
+        }
+        match self.history.redo() {
+            Some(d) => self.restore(d, "redone"),
+            None => self.status = "nothing to redo".into(),
+        }
+    }
+
+    fn restore(&mut self, d: crate::draft::Draft, what: &str) {
+        self.draft = d;
+        if self
+            .selected
+            .is_some_and(|i| i >= self.draft.segments.len())
+        {
+            self.selected = None;
+        }
+        self.status = what.into();
+        self.mc = None;
+        self.edited_at = Some(f64::NEG_INFINITY);
+        self.validate();
+    }
+
+    /// Asks before deleting segment `i` (0-based).
+    pub fn ask_delete(&mut self, i: usize) {
+        if i < self.draft.segments.len() {
+            self.confirm = Some(Confirm::Delete(i));
+        }
+    }
+
+    /// Opens the file in *File*, asking first when the editor has unsaved changes.
+    pub fn ask_open(&mut self) {
+        if self.unsaved() {
+            self.confirm = Some(Confirm::Open);
+        } else {
+            self.open();
+        }
+    }
+
+    /// Carries out the action waiting for confirmation.
+    pub fn confirm_yes(&mut self) {
+        match self.confirm.take() {
+            Some(Confirm::Delete(i)) if i < self.draft.segments.len() => {
+                let s = self.draft.segments.remove(i);
+                self.selected = None;
+                self.status = format!(
+                    "deleted segment {} ({}); Ctrl+Z brings it back",
+                    i + 1,
+                    s.summary()
+                );
+                self.structural = true;
+                self.edited(self.clock);
+            }
+            Some(Confirm::Open) => self.open(),
+            _ => {}
+        }
+    }
+
+    /// Handles Ctrl+Z, Ctrl+Shift+Z and Ctrl+Y before any text field sees them, so that undo works on
+    /// the whole draft wherever the focus is.
+    pub(super) fn undo_keys(&mut self, ui: &mut egui::Ui) {
+        let redo = ui.input_mut(|i| {
+            i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y))
+        });
+        let undo = ui
+            .input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)));
+        if redo {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+    }
+
+    /// The confirmation dialog, while one is waiting.
+    pub(super) fn confirm_dialog(&mut self, ui: &mut egui::Ui) {
+        let Some(c) = self.confirm.clone() else {
+            return;
+        };
+        let (title, text, yes) = match &c {
+            Confirm::Delete(i) => (
+                "Delete the segment?",
+                format!(
+                    "Segment {}: {} goes (Ctrl+Z brings it back).",
+                    i + 1,
+                    self.draft
+                        .segments
+                        .get(*i)
+                        .map_or(String::new(), |s| s.summary())
+                ),
+                "Delete",
+            ),
+            Confirm::Open => (
+                "Open over unsaved changes?",
+                format!(
+                    "Opening {} replaces the editor's unsaved changes (Ctrl+Z brings them back).",
+                    self.path
+                ),
+                "Open anyway",
+            ),
+        };
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("confirm")).show(ui.ctx(), |ui| {
+            ui.heading(title);
+            ui.label(text);
+            ui.horizontal(|ui| {
+                if ui.button(yes).clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        match answer {
+            Some(true) => self.confirm_yes(),
+            Some(false) => self.confirm = None,
+            None => {}
+        }
+    }
+}
