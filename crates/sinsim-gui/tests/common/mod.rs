@@ -47,3 +47,12 @@ pub fn retype(h: &mut Harness<'static, SinsimApp>, label: &str, text: &str) {
     }
     h.run_steps(1);
 }
+
+/// The text of row `n` (1-based) of the segment list.
+pub fn row_text(h: &Harness<'static, SinsimApp>, n: usize) -> String {
+    use egui_kittest::kittest::NodeT;
+    row(h, n)
+        .accesskit_node()
+        .label()
+        .expect("a row has a label")
+}

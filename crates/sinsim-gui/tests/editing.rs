@@ -1,0 +1,225 @@
+//! Protected, clear editing: undo and redo, the confirmations of Delete and Open, rejections at their
+//! segment, the rows' start times, a turn's bank and rate.
+
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use sinsim_gui::SinsimApp;
+
+mod common;
+use common::{harness, retype, row, row_text, settle};
+
+/// Typing is one undo step per pause, a structural edit one of its own; Ctrl+Z takes them back in
+/// order (even with the focus in a text field), Ctrl+Shift+Z and the Redo button make them again.
+#[test]
+fn undo_and_redo_take_back_typing_and_structural_edits() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    retype(&mut h, "Name", "flight-a");
+    assert_eq!(h.state().draft.name, "flight-a");
+    // A pause of two seconds (8 frames of 1/4 s), then a segment duplicated.
+    h.run_steps(8);
+    h.get_all_by_label("copy").next().unwrap().click();
+    h.run_steps(2);
+    assert_eq!(h.state().draft.segments.len(), 4);
+    // The focus is still in Name; Ctrl+Z is the window's, not the field's.
+    h.get_by_label("Name").click();
+    h.run_steps(1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft.segments.len(), 3);
+    assert_eq!(h.state().draft.name, "flight-a");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft.name, "gui-scenario");
+    assert!(!h.state().history.can_undo());
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft.name, "flight-a");
+    h.get_by_label("Redo").click();
+    h.run_steps(1);
+    assert_eq!(h.state().draft.segments.len(), 4);
+    assert!(!h.state().history.can_redo());
+    // The undone draft is simulated again like any edit.
+    settle(&mut h);
+    assert!(h.state().error.is_none());
+    assert_eq!(h.state().scenario.as_ref().unwrap().segments.len(), 4);
+}
+
+/// *Delete* asks; *Cancel* keeps the segment, *Delete* removes it, and Ctrl+Z brings it back.
+#[test]
+fn delete_asks_and_undo_brings_the_segment_back() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let before = h.state().draft.segments.clone();
+    h.get_all_by_label("delete").nth(1).unwrap().click();
+    h.run_steps(3);
+    h.get_by_label_contains("Segment 2: turn left 90°, 30 s goes");
+    h.get_by_label("Cancel").click();
+    h.run_steps(10);
+    assert_eq!(h.state().draft.segments, before);
+    h.get_all_by_label("delete").nth(1).unwrap().click();
+    h.run_steps(3);
+    h.get_by_label("Delete").click();
+    h.run_steps(10);
+    let kinds: Vec<_> = h
+        .state()
+        .draft
+        .segments
+        .iter()
+        .map(|s| s.kind.clone())
+        .collect();
+    assert_eq!(kinds, ["uniform", "uniform"]);
+    assert!(h.state().status.contains("deleted segment 2"));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft.segments, before);
+}
+
+/// *Open* without unsaved changes opens at once; the editor then counts as saved until an edit.
+#[test]
+fn open_without_unsaved_changes_does_not_ask() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/car.toml");
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    assert!(!h.state().unsaved());
+    retype(&mut h, "File", path);
+    h.get_by_label("Open").click();
+    h.run_steps(3);
+    assert!(h.state().confirm.is_none());
+    assert!(
+        h.state().status.starts_with("opened"),
+        "{}",
+        h.state().status
+    );
+    assert!(!h.state().unsaved());
+    assert!(h.query_by_label("(unsaved)").is_none());
+    retype(&mut h, "Seed", "7");
+    assert!(h.state().unsaved());
+    h.run_steps(1);
+    h.get_by_label("(unsaved)");
+}
+
+/// A turn too tight for its speed is refused by the planner with the bank it would need; the refusal is
+/// at its red row and under its fields, the plots say they are stale, and nothing runs. The bank is
+/// tan γ = v·ω/g (paper eq. 3): 50 m/s at 90° in 1 s is 90 °/s, γ = 82.9° (the limit is 80°).
+#[test]
+fn a_turn_over_the_bank_limit_is_refused_at_its_row() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    row(&h, 2).click();
+    h.run_steps(2);
+    retype(&mut h, "Steady turn", "1");
+    h.run_steps(3);
+    assert!(!h.state().running());
+    let e = h.state().error.clone().expect("refused");
+    assert_eq!(e.segment(), Some(2));
+    let g = sinsim::earth::gravity(34f64.to_radians(), 100.0);
+    let bank = (50.0 * 90f64.to_radians() / g).atan().to_degrees();
+    let needs = format!("needs a bank of {bank:.2}°");
+    assert!(e.message().contains(&needs), "{}", e.message());
+    // The banner, the row and the fields.
+    assert_eq!(h.query_all_by_label_contains(&needs).count(), 3);
+    h.get_by_label_contains("stale: the plots show the last valid scenario");
+    // Mended: the message and the stale mark go.
+    retype(&mut h, "Steady turn", "30");
+    settle(&mut h);
+    assert!(h.state().error.is_none());
+    assert!(h.query_by_label_contains("stale:").is_none());
+    assert!(h.query_by_label_contains("needs a bank").is_none());
+}
+
+/// A static segment while the vehicle moves is refused at its row, not only in the status line.
+#[test]
+fn a_static_segment_while_moving_is_refused_at_its_row() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    row(&h, 3).click();
+    h.run_steps(1);
+    h.get_by_label("Add segment").click();
+    h.run_steps(2);
+    h.get_by_label("Static").click();
+    h.run_steps(2);
+    assert_eq!(h.state().draft.segments[3].kind, "static");
+    let e = h.state().error.clone().expect("refused");
+    assert_eq!(e.segment(), Some(4));
+    let row_text = row_text(&h, 4);
+    assert!(row_text.contains("static"), "{row_text}");
+    assert_eq!(h.query_all_by_label_contains(&e.message()).count(), 3);
+}
+
+/// The rows show where each segment starts (the default: 10 s cruise, 30 s turn with 2 s roll-in and
+/// roll-out, 10 s cruise: starts at 0, 10 and 44 s) and its label.
+#[test]
+fn rows_show_start_times_and_labels() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let starts: Vec<f64> = (1..=3)
+        .map(|n| {
+            let l = row_text(&h, n);
+            let t = l.split_whitespace().nth(1).unwrap();
+            t.parse().unwrap()
+        })
+        .collect();
+    let roll = h.state().draft.segments[1].values["roll_s"]
+        .parse::<f64>()
+        .unwrap();
+    assert_eq!(starts, [0.0, 10.0, 40.0 + 2.0 * roll]);
+    row(&h, 2).click();
+    h.run_steps(1);
+    retype(&mut h, "Label", "first turn");
+    h.run_steps(1);
+    assert!(row_text(&h, 2).ends_with("\u{2014} first turn"));
+}
+
+/// A turn's readout gives its bank and rate: 90° in 30 s is 3 °/s, and at 50 m/s the bank is
+/// atan(v·ω/g) (paper eq. 3) with the normal gravity at 34° and 100 m.
+#[test]
+fn a_turn_shows_its_bank_and_rate() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    row(&h, 2).click();
+    h.run_steps(2);
+    let g = sinsim::earth::gravity(34f64.to_radians(), 100.0);
+    let bank = (50.0 * 3f64.to_radians() / g).atan().to_degrees();
+    h.get_by_label_contains(&format!(
+        "bank {bank:.2}°, turn rate 3.000 °/s, at 50.0 m/s"
+    ));
+}
+
+/// The duration set from a turn rate (90° at 4.5 °/s: 20 s) and from a bank (20°: ω = g·tan γ / v,
+/// duration = 90° / ω, rounded to the millisecond), after which the planner's bank is the one asked
+/// for to the rounding.
+#[test]
+fn a_turns_duration_is_set_from_a_rate_or_a_bank() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    row(&h, 2).click();
+    h.run_steps(2);
+    retype(&mut h, "Turn rate", "4.5");
+    h.get_by_label("set duration from turn rate").click();
+    h.run_steps(2);
+    assert_eq!(h.state().draft.segments[1].values["duration_s"], "20");
+    settle(&mut h);
+    retype(&mut h, "Bank", "20");
+    h.get_by_label("set duration from bank").click();
+    h.run_steps(2);
+    let g = sinsim::earth::gravity(34f64.to_radians(), 100.0);
+    let rate = (g * 20f64.to_radians().tan() / 50.0).to_degrees();
+    let want = ((90.0 / rate) * 1e3).round() / 1e3;
+    let got: f64 = h.state().draft.segments[1].values["duration_s"]
+        .parse()
+        .unwrap();
+    assert_eq!(got, want);
+    settle(&mut h);
+    let plan = h.state().plan.clone().unwrap();
+    let b = plan.segments[1].bank_deg.unwrap().abs();
+    assert!((b - 20.0).abs() < 2e-3, "bank {b}");
+    // A bank at or over the limit is refused: the duration stays.
+    retype(&mut h, "Bank", "80");
+    h.get_by_label("set duration from bank").click();
+    h.run_steps(2);
+    let again: f64 = h.state().draft.segments[1].values["duration_s"]
+        .parse()
+        .unwrap();
+    assert_eq!(again, want);
+}
