@@ -26,26 +26,6 @@ pub const INITIAL: [(&str, &str, &str); 7] = [
     ("yaw_deg", "Yaw (ccw from north)", "°"),
 ];
 
-/// Per-axis sensor fields shown in the editor: triad table, key, label, unit.
-pub const SENSOR: [(&str, &str, &str, &str); 6] = [
-    ("gyro", "bias_dph", "Gyro bias", "°/h"),
-    ("gyro", "arw_dpsh", "Angle random walk", "°/√h"),
-    (
-        "gyro",
-        "bias_instability_dph",
-        "Gyro bias instability",
-        "°/h",
-    ),
-    ("accel", "bias_ug", "Accelerometer bias", "µg"),
-    ("accel", "vrw_ug_psqrthz", "Velocity random walk", "µg/√Hz"),
-    (
-        "accel",
-        "bias_instability_ug",
-        "Accel. bias instability",
-        "µg",
-    ),
-];
-
 /// One segment as typed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SegmentDraft {
@@ -120,8 +100,8 @@ pub struct Draft {
     pub rate_hz: String,
     /// `[imu] preset`.
     pub preset: String,
-    /// Per-axis sensor fields by (triad, key): three texts, all empty = from the preset.
-    pub sensor: BTreeMap<(String, String), [String; 3]>,
+    /// Every `[imu.gyro]` / `[imu.accel]` term; empty terms take the preset's values.
+    pub sensor: crate::sensor_draft::SensorDraft,
     /// `[nav] subsamples`.
     pub subsamples: String,
     /// `[nav] vertical`: "free" or "damped".
@@ -184,7 +164,11 @@ impl std::fmt::Display for DraftError {
     }
 }
 
-fn number(text: &str, key: &str, segment: Option<usize>) -> Result<Option<Value>, DraftError> {
+pub(crate) fn number(
+    text: &str,
+    key: &str,
+    segment: Option<usize>,
+) -> Result<Option<Value>, DraftError> {
     let t = text.trim();
     if t.is_empty() {
         return Ok(None);
@@ -202,7 +186,7 @@ fn number(text: &str, key: &str, segment: Option<usize>) -> Result<Option<Value>
     }
 }
 
-fn text_of(v: &Value) -> String {
+pub(crate) fn text_of(v: &Value) -> String {
     match v {
         Value::String(s) => s.clone(),
         Value::Integer(i) => i.to_string(),
@@ -215,7 +199,7 @@ fn text_of(v: &Value) -> String {
     }
 }
 
-fn sub_table<'a>(t: &'a mut Table, key: &str) -> &'a mut Table {
+pub(crate) fn sub_table<'a>(t: &'a mut Table, key: &str) -> &'a mut Table {
     let v = t
         .entry(key.to_string())
         .or_insert_with(|| Value::Table(Table::new()));
@@ -245,10 +229,7 @@ impl Default for Draft {
                 .collect(),
             rate_hz: "100".into(),
             preset: "tactical".into(),
-            sensor: SENSOR
-                .iter()
-                .map(|(t, k, _, _)| ((t.to_string(), k.to_string()), Default::default()))
-                .collect(),
+            sensor: Default::default(),
             subsamples: "2".into(),
             vertical: "damped".into(),
             times: String::new(),
@@ -289,39 +270,7 @@ impl Draft {
                 imu.insert("rate_hz".into(), v);
             }
             imu.insert("preset".into(), Value::String(self.preset.clone()));
-            for (triad, key, _, _) in SENSOR {
-                let t = sub_table(imu, triad);
-                t.remove(key);
-                let texts = &self.sensor[&(triad.to_string(), key.to_string())];
-                if texts.iter().all(|s| s.trim().is_empty()) {
-                    continue;
-                }
-                let mut arr = Vec::new();
-                for s in texts {
-                    match number(s, key, None)? {
-                        Some(v) => arr.push(v),
-                        None => {
-                            return Err(DraftError::Field(FieldError {
-                                segment: None,
-                                key: key.to_string(),
-                                message: format!(
-                                    "[imu.{triad}] `{key}`: give all three axes (x, y, z) or none"
-                                ),
-                            }))
-                        }
-                    }
-                }
-                t.insert(key.into(), Value::Array(arr));
-            }
-            for triad in ["gyro", "accel"] {
-                if imu
-                    .get(triad)
-                    .and_then(Value::as_table)
-                    .is_some_and(Table::is_empty)
-                {
-                    imu.remove(triad);
-                }
-            }
+            self.sensor.write(imu)?;
         }
         {
             let nav = sub_table(&mut root, "nav");
@@ -435,18 +384,7 @@ impl Draft {
             let imu = sub_table(&mut root, "imu");
             d.rate_hz = take(imu, "rate_hz").unwrap_or_else(|| "200".into());
             d.preset = take(imu, "preset").unwrap_or_else(|| "ideal".into());
-            for (triad, key, _, _) in SENSOR {
-                let t = sub_table(imu, triad);
-                let texts = match t.remove(key) {
-                    Some(Value::Array(a)) if a.len() == 3 => [0, 1, 2].map(|i| text_of(&a[i])),
-                    Some(v) => {
-                        let s = text_of(&v);
-                        [s.clone(), s.clone(), s]
-                    }
-                    None => Default::default(),
-                };
-                d.sensor.insert((triad.to_string(), key.to_string()), texts);
-            }
+            d.sensor = crate::sensor_draft::SensorDraft::read(imu);
         }
         {
             let nav = sub_table(&mut root, "nav");

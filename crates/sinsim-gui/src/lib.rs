@@ -9,5 +9,6 @@ pub mod draft;
 pub mod history;
 pub mod jobs;
 pub mod live;
+pub mod sensor_draft;
 
 pub use app::SinsimApp;

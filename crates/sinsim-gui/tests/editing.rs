@@ -223,3 +223,57 @@ fn a_turns_duration_is_set_from_a_rate_or_a_bank() {
         .unwrap();
     assert_eq!(again, want);
 }
+
+/// Every sensor term is editable, in any of its units: the gyro scale factors typed as 300, −200,
+/// 150 ppm are 3e-4, −2e-4, 1.5e-4 in the model the library makes (1 ppm = 1e-6), the preset's other
+/// terms stay, a bias given in °/s is written under `bias_dps`, and a term half given is refused.
+#[test]
+fn every_sensor_term_is_editable_in_any_of_its_units() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("IMU errors").click();
+    h.run_steps(2);
+    let fields = |h: &egui_kittest::Harness<'static, SinsimApp>, label: &str| {
+        h.get_all_by_label(label).count()
+    };
+    // Three fields for a per-axis term, six for the misalignment, nine for the g-sensitivity.
+    assert_eq!(fields(&h, "Gyro scale-factor error"), 3);
+    assert_eq!(fields(&h, "Gyro misalignment"), 6);
+    assert_eq!(fields(&h, "Gyro g-sensitivity"), 9);
+    for (i, v) in ["300", "-200", "150"].iter().enumerate() {
+        h.get_all_by_label("Gyro scale-factor error")
+            .nth(i)
+            .unwrap()
+            .click();
+        h.run_steps(1);
+        h.get_all_by_label("Gyro scale-factor error")
+            .nth(i)
+            .unwrap()
+            .type_text(v);
+        h.run_steps(1);
+    }
+    settle(&mut h);
+    let s = h.state().scenario.clone().unwrap();
+    let scale = s.imu.errors.gyro.scale;
+    for (got, want) in scale.iter().zip([300e-6, -200e-6, 150e-6]) {
+        assert!((got - want).abs() < 1e-18, "{scale:?}");
+    }
+    // The preset's other terms stay (the tactical gyro's turn-on bias σ: 4 °/h).
+    let turn_on = s.imu.errors.gyro.turn_on_sigma[0];
+    assert!((turn_on - 4f64.to_radians() / 3600.0).abs() < 1e-18);
+    // The constant gyro bias in °/s instead of °/h: the key written is bias_dps.
+    let d = &mut h.state_mut().draft.sensor.gyro[0];
+    assert_eq!(d.key, "bias_dph");
+    d.key = "bias_dps".into();
+    d.texts = vec!["0.01".into(); 3];
+    h.state_mut().edited(100.0);
+    let text = h.state().draft.to_toml().unwrap();
+    assert!(text.contains("bias_dps = [0.01, 0.01, 0.01]"), "{text}");
+    let b = h.state().scenario.as_ref().unwrap().imu.errors.gyro.bias[2];
+    assert!((b - 0.01f64.to_radians()).abs() < 1e-18);
+    // A term half given is refused with what it needs.
+    h.state_mut().draft.sensor.gyro[0].texts[1].clear();
+    h.state_mut().edited(101.0);
+    let e = h.state().error.clone().unwrap();
+    assert!(e.message().contains("give all 3 values or none"), "{e}");
+}

@@ -1,9 +1,11 @@
 //! The scenario editor: name, seed, initial state, IMU errors, navigation settings, every field as typed.
 
 use super::{field, SinsimApp};
-use crate::draft::{INITIAL, SENSOR};
+use crate::draft::INITIAL;
+use crate::sensor_draft::{label, preset_hints, TRIADS};
 use egui::Color32;
 use sinsim::gnss::GnssPreset;
+use sinsim::imu::spec;
 use sinsim::imu::Preset;
 use sinsim::nav::VerticalKind;
 use sinsim::Named;
@@ -15,7 +17,16 @@ impl SinsimApp {
         // The banner's line is always there, so the fields below do not move when it comes and goes.
         match &self.error {
             Some(e) => {
-                ui.colored_label(Color32::from_rgb(220, 50, 50), format!("Not valid: {e}"));
+                // One line, cut at the panel's edge (the whole message on hover and at its field or
+                // row): a message that wrapped would move every field below it mid-typing.
+                let text = format!("Not valid: {e}");
+                ui.add(
+                    egui::Label::new(
+                        egui::RichText::new(&text).color(Color32::from_rgb(220, 50, 50)),
+                    )
+                    .truncate(),
+                )
+                .on_hover_text(text);
             }
             None => {
                 ui.weak("Valid scenario");
@@ -52,29 +63,11 @@ impl SinsimApp {
                             }
                         });
                 });
-                ui.label("Per axis x, y, z (empty: the preset's value)");
-                for (triad, key, label, unit) in SENSOR {
-                    let texts = self
-                        .draft
-                        .sensor
-                        .entry((triad.to_string(), key.to_string()))
-                        .or_default();
-                    ui.horizontal(|ui| {
-                        let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
-                        for (axis, t) in ["x", "y", "z"].iter().zip(texts.iter_mut()) {
-                            let r = ui
-                                .add(
-                                    egui::TextEdit::singleline(t)
-                                        .desired_width(50.0)
-                                        .id_salt(("sensor", triad, key, *axis)),
-                                )
-                                .labelled_by(l.id)
-                                .on_hover_text(format!("{label} {axis} [{unit}]"));
-                            changed |= r.changed();
-                        }
-                        ui.label(unit);
-                    });
-                }
+                ui.weak(
+                    "Body axes: x right, y forward, z up. Grey values are the preset's; type to \
+                     override a term (all its values), empty it to take the preset's again.",
+                );
+                changed |= self.sensor_terms(ui);
             });
         egui::CollapsingHeader::new("Navigation")
             .default_open(false)
@@ -145,5 +138,91 @@ impl SinsimApp {
             });
         changed |= self.segment_list(ui);
         changed
+    }
+
+    /// Every error term of both triads: a row per term with its unit (any of the term's keys) and its
+    /// values, the preset's shown in the empty fields.
+    fn sensor_terms(&mut self, ui: &mut egui::Ui) -> bool {
+        let mut changed = false;
+        for (name, sensor) in TRIADS {
+            let title = if name == "gyro" {
+                "Gyro"
+            } else {
+                "Accelerometer"
+            };
+            egui::CollapsingHeader::new(title)
+                .id_salt(("sensor-triad", name))
+                .default_open(true)
+                .show(ui, |ui| {
+                    let terms = spec::terms(sensor);
+                    let preset = self.draft.preset.clone();
+                    for (k, (term, d)) in terms
+                        .iter()
+                        .zip(self.draft.sensor.triad_mut(sensor))
+                        .enumerate()
+                    {
+                        let text = label(sensor, term);
+                        let hints = preset_hints(&preset, sensor, &d.key, term.len);
+                        let axes = axis_names(term.len);
+                        ui.horizontal(|ui| {
+                            let l = ui.add_sized([150.0, 18.0], egui::Label::new(&text).truncate());
+                            l.clone().on_hover_text(&text);
+                            let unit = term
+                                .keys
+                                .iter()
+                                .find(|(key, _)| *key == d.key)
+                                .map_or("", |(_, u)| u);
+                            if term.keys.len() > 1 {
+                                egui::ComboBox::from_id_salt(("unit", name, k))
+                                    .width(70.0)
+                                    .selected_text(unit)
+                                    .show_ui(ui, |ui| {
+                                        for (key, u) in &term.keys {
+                                            changed |= ui
+                                                .selectable_value(&mut d.key, key.to_string(), *u)
+                                                .on_hover_text(*key)
+                                                .changed();
+                                        }
+                                    });
+                            } else {
+                                ui.add_sized([70.0, 18.0], egui::Label::new(unit));
+                            }
+                            ui.vertical(|ui| {
+                                for (row, chunk) in d.texts.chunks_mut(3).enumerate() {
+                                    ui.horizontal(|ui| {
+                                        for (j, t) in chunk.iter_mut().enumerate() {
+                                            let i = row * 3 + j;
+                                            changed |= ui
+                                                .add(
+                                                    egui::TextEdit::singleline(t)
+                                                        .desired_width(56.0)
+                                                        .hint_text(&hints[i])
+                                                        .id_salt(("sensor", name, k, i)),
+                                                )
+                                                .labelled_by(l.id)
+                                                .on_hover_text(format!(
+                                                    "{text} {} [{unit}] ({})",
+                                                    axes[i], d.key
+                                                ))
+                                                .changed();
+                                        }
+                                    });
+                                }
+                            });
+                        });
+                    }
+                });
+        }
+        changed
+    }
+}
+
+/// The names of a term's values: per axis, the six misalignments ("xy" is the part of the y input the
+/// x axis senses), or the 3 × 3 g-sensitivity row by row.
+fn axis_names(len: usize) -> Vec<&'static str> {
+    match len {
+        6 => vec!["xy", "xz", "yx", "yz", "zx", "zy"],
+        9 => vec!["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"],
+        _ => vec!["x", "y", "z"],
     }
 }

@@ -73,17 +73,20 @@ impl SinsimApp {
                         {
                             self.selected = Some(i);
                         }
-                        for (icon, what, tip) in [
-                            ("up", SegmentAction::Up, "Move up"),
-                            ("down", SegmentAction::Down, "Move down"),
-                            ("copy", SegmentAction::Duplicate, "Duplicate"),
-                            ("delete", SegmentAction::Delete, "Delete"),
-                        ] {
-                            let b = egui::Button::new(icon).small();
-                            if ui.add(b).on_hover_text(tip).clicked() {
-                                action = Some((i, what));
+                        // The buttons at the right edge, so that they line up whatever the rows say.
+                        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                            for (icon, what, tip) in [
+                                ("delete", SegmentAction::Delete, "Delete"),
+                                ("copy", SegmentAction::Duplicate, "Duplicate"),
+                                ("down", SegmentAction::Down, "Move down"),
+                                ("up", SegmentAction::Up, "Move up"),
+                            ] {
+                                let b = egui::Button::new(icon).small();
+                                if ui.add(b).on_hover_text(tip).clicked() {
+                                    action = Some((i, what));
+                                }
                             }
-                        }
+                        });
                     });
                     if bad == Some(i + 1) {
                         if let Some(e) = &self.error {

@@ -114,57 +114,74 @@ impl Quantity {
     }
 }
 
-/// One accepted key: name, quantity and the factor from the key's unit to SI.
-struct Key(&'static str, Quantity, f64);
+/// One accepted key: name, quantity, the factor from the key's unit to SI, and the unit as shown.
+struct Key(&'static str, Quantity, f64, &'static str);
 
 const GYRO_KEYS: &[Key] = &[
-    Key("bias_dph", Quantity::Bias, DEG_PER_HOUR),
-    Key("bias_dps", Quantity::Bias, DEG_PER_S),
-    Key("turn_on_bias_dph", Quantity::TurnOn, DEG_PER_HOUR),
-    Key("turn_on_bias_dps", Quantity::TurnOn, DEG_PER_S),
-    Key("scale_ppm", Quantity::Scale, PPM),
-    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM),
-    Key("misalign_arcsec", Quantity::Misalign, ARCSEC),
-    Key("misalign_urad", Quantity::Misalign, 1e-6),
-    Key("arw_dpsh", Quantity::White, DEG_PER_SQRT_HOUR),
-    Key("arw_dphpsqrthz", Quantity::White, DEG_PER_HOUR_PER_SQRT_HZ),
-    Key("bias_instability_dph", Quantity::GmSigma, DEG_PER_HOUR),
-    Key("correlation_s", Quantity::GmTau, 1.0),
+    Key("bias_dph", Quantity::Bias, DEG_PER_HOUR, "°/h"),
+    Key("bias_dps", Quantity::Bias, DEG_PER_S, "°/s"),
+    Key("turn_on_bias_dph", Quantity::TurnOn, DEG_PER_HOUR, "°/h"),
+    Key("turn_on_bias_dps", Quantity::TurnOn, DEG_PER_S, "°/s"),
+    Key("scale_ppm", Quantity::Scale, PPM, "ppm"),
+    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM, "ppm"),
+    Key("misalign_arcsec", Quantity::Misalign, ARCSEC, "arcsec"),
+    Key("misalign_urad", Quantity::Misalign, 1e-6, "µrad"),
+    Key("arw_dpsh", Quantity::White, DEG_PER_SQRT_HOUR, "°/√h"),
+    Key(
+        "arw_dphpsqrthz",
+        Quantity::White,
+        DEG_PER_HOUR_PER_SQRT_HZ,
+        "°/h/√Hz",
+    ),
+    Key(
+        "bias_instability_dph",
+        Quantity::GmSigma,
+        DEG_PER_HOUR,
+        "°/h",
+    ),
+    Key("correlation_s", Quantity::GmTau, 1.0, "s"),
     Key(
         "rrw_dphpsh",
         Quantity::RandomWalk,
         DEG_PER_HOUR_PER_SQRT_HOUR,
+        "°/h/√h",
     ),
-    Key("lsb_rad", Quantity::Lsb, 1.0),
-    Key("lsb_arcsec", Quantity::Lsb, ARCSEC),
-    Key("range_dps", Quantity::Range, DEG_PER_S),
+    Key("lsb_rad", Quantity::Lsb, 1.0, "rad"),
+    Key("lsb_arcsec", Quantity::Lsb, ARCSEC, "arcsec"),
+    Key("range_dps", Quantity::Range, DEG_PER_S, "°/s"),
     Key(
         "g_sensitivity_dphpg",
         Quantity::GSensitivity,
         DEG_PER_HOUR / G0,
+        "°/h/g",
     ),
 ];
 
 const ACCEL_KEYS: &[Key] = &[
-    Key("bias_mg", Quantity::Bias, MILLI_G),
-    Key("bias_ug", Quantity::Bias, MICRO_G),
-    Key("bias_mps2", Quantity::Bias, 1.0),
-    Key("turn_on_bias_mg", Quantity::TurnOn, MILLI_G),
-    Key("turn_on_bias_ug", Quantity::TurnOn, MICRO_G),
-    Key("scale_ppm", Quantity::Scale, PPM),
-    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM),
-    Key("misalign_arcsec", Quantity::Misalign, ARCSEC),
-    Key("misalign_urad", Quantity::Misalign, 1e-6),
-    Key("vrw_mg_psqrthz", Quantity::White, MILLI_G),
-    Key("vrw_ug_psqrthz", Quantity::White, MICRO_G),
-    Key("vrw_mps_psqrth", Quantity::White, MPS_PER_SQRT_HOUR),
-    Key("bias_instability_mg", Quantity::GmSigma, MILLI_G),
-    Key("bias_instability_ug", Quantity::GmSigma, MICRO_G),
-    Key("correlation_s", Quantity::GmTau, 1.0),
-    Key("rrw_ug_psqrts", Quantity::RandomWalk, MICRO_G),
-    Key("rrw_mps2_psqrts", Quantity::RandomWalk, 1.0),
-    Key("lsb_mps", Quantity::Lsb, 1.0),
-    Key("range_g", Quantity::Range, G0),
+    Key("bias_mg", Quantity::Bias, MILLI_G, "mg"),
+    Key("bias_ug", Quantity::Bias, MICRO_G, "µg"),
+    Key("bias_mps2", Quantity::Bias, 1.0, "m/s²"),
+    Key("turn_on_bias_mg", Quantity::TurnOn, MILLI_G, "mg"),
+    Key("turn_on_bias_ug", Quantity::TurnOn, MICRO_G, "µg"),
+    Key("scale_ppm", Quantity::Scale, PPM, "ppm"),
+    Key("turn_on_scale_ppm", Quantity::TurnOnScale, PPM, "ppm"),
+    Key("misalign_arcsec", Quantity::Misalign, ARCSEC, "arcsec"),
+    Key("misalign_urad", Quantity::Misalign, 1e-6, "µrad"),
+    Key("vrw_mg_psqrthz", Quantity::White, MILLI_G, "mg/√Hz"),
+    Key("vrw_ug_psqrthz", Quantity::White, MICRO_G, "µg/√Hz"),
+    Key(
+        "vrw_mps_psqrth",
+        Quantity::White,
+        MPS_PER_SQRT_HOUR,
+        "m/s/√h",
+    ),
+    Key("bias_instability_mg", Quantity::GmSigma, MILLI_G, "mg"),
+    Key("bias_instability_ug", Quantity::GmSigma, MICRO_G, "µg"),
+    Key("correlation_s", Quantity::GmTau, 1.0, "s"),
+    Key("rrw_ug_psqrts", Quantity::RandomWalk, MICRO_G, "µg/√s"),
+    Key("rrw_mps2_psqrts", Quantity::RandomWalk, 1.0, "m/s²/√s"),
+    Key("lsb_mps", Quantity::Lsb, 1.0, "m/s"),
+    Key("range_g", Quantity::Range, G0, "g"),
 ];
 
 /// Which triad a table describes.
@@ -342,6 +359,64 @@ pub fn apply(model: &mut ImuErrorModel, sensor: Sensor, table: &KeyTable) -> Res
     Ok(())
 }
 
+/// One error term of a triad as a form edits it: what it is, how many values it takes, and the keys that
+/// set it (the first is the usual one) with their units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// What the term is ("the constant bias").
+    pub what: &'static str,
+    /// Values a full entry takes: 3 (per axis), 6 (misalignment) or 9 (g-sensitivity, row by row).
+    pub len: usize,
+    /// The keys (name, unit) that set the term.
+    pub keys: Vec<(&'static str, &'static str)>,
+}
+
+/// Every error term `sensor` has, in the order of the keys: what a form needs to offer all of them.
+pub fn terms(sensor: Sensor) -> Vec<Term> {
+    let mut out: Vec<(Quantity, Term)> = Vec::new();
+    for k in sensor.keys() {
+        match out.iter_mut().find(|(q, _)| *q == k.1) {
+            Some((_, t)) => t.keys.push((k.0, k.3)),
+            None => out.push((
+                k.1,
+                Term {
+                    what: k.1.what(),
+                    len: *k.1.lengths().last().expect("a quantity has a length"),
+                    keys: vec![(k.0, k.3)],
+                },
+            )),
+        }
+    }
+    out.into_iter().map(|(_, t)| t).collect()
+}
+
+/// The value of the term that `key` sets, in `key`'s unit, as `model` has it (a preset's, for a form to
+/// show beside an empty field); `None` for a key `sensor` does not have.
+pub fn value_in(model: &ImuErrorModel, sensor: Sensor, key: &str) -> Option<Vec<f64>> {
+    let k = sensor.keys().iter().find(|k| k.0 == key)?;
+    let t: &TriadErrors = match sensor {
+        Sensor::Gyro => &model.gyro,
+        Sensor::Accel => &model.accel,
+    };
+    let si: Vec<f64> = match k.1 {
+        Quantity::Bias => t.bias.to_vec(),
+        Quantity::TurnOn => t.turn_on_sigma.to_vec(),
+        Quantity::Scale => t.scale.to_vec(),
+        Quantity::TurnOnScale => t.turn_on_scale_sigma.to_vec(),
+        Quantity::Misalign => t.misalign.to_vec(),
+        Quantity::White => t.white.to_vec(),
+        Quantity::GmSigma => t.gm_sigma.to_vec(),
+        Quantity::GmTau => t.gm_tau.to_vec(),
+        Quantity::RandomWalk => t.random_walk.to_vec(),
+        Quantity::Lsb => t.lsb.to_vec(),
+        Quantity::Range => t.range.to_vec(),
+        Quantity::GSensitivity => model.g_sensitivity.transpose().iter().copied().collect(),
+    };
+    // To 12 significant digits: the unit conversions leave binary noise (500.00000000000006 ppm).
+    let round = |x: f64| format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+    Some(si.iter().map(|x| round(x / k.2)).collect())
+}
+
 /// The terms of `model` that `sensor` has, as the keys that would set them (each quantity under its
 /// first key, in that key's unit): what a run uses, preset and overrides together, written so that it can
 /// be pasted into a `[imu.gyro]` or `[imu.accel]` table, to 12 significant digits. Terms that are off
@@ -358,30 +433,17 @@ pub fn effective(model: &ImuErrorModel, sensor: Sensor) -> Vec<(&'static str, Ve
             continue;
         }
         seen.push(k.1);
-        let si: Vec<f64> = match k.1 {
-            Quantity::Bias => t.bias.to_vec(),
-            Quantity::TurnOn => t.turn_on_sigma.to_vec(),
-            Quantity::Scale => t.scale.to_vec(),
-            Quantity::TurnOnScale => t.turn_on_scale_sigma.to_vec(),
-            Quantity::Misalign => t.misalign.to_vec(),
-            Quantity::White => t.white.to_vec(),
-            Quantity::GmSigma => t.gm_sigma.to_vec(),
+        match k.1 {
             // The correlation time matters only with a bias instability.
             Quantity::GmTau if t.gm_sigma.iter().all(|x| *x == 0.0) => continue,
-            Quantity::GmTau => t.gm_tau.to_vec(),
-            Quantity::RandomWalk => t.random_walk.to_vec(),
-            Quantity::Lsb => t.lsb.to_vec(),
             Quantity::Range if t.range.iter().all(|x| x.is_infinite()) => continue,
-            Quantity::Range => t.range.to_vec(),
-            // Row by row, as the key reads nine values.
-            Quantity::GSensitivity => model.g_sensitivity.transpose().iter().copied().collect(),
-        };
-        if si.iter().all(|x| *x == 0.0) {
+            _ => {}
+        }
+        let v = value_in(model, sensor, k.0).expect("the sensor's own key");
+        if v.iter().all(|x| *x == 0.0) {
             continue;
         }
-        // To 12 significant digits: the unit conversions leave binary noise (500.00000000000006 ppm).
-        let round = |x: f64| format!("{x:.11e}").parse::<f64>().unwrap_or(x);
-        out.push((k.0, si.iter().map(|x| round(x / k.2)).collect()));
+        out.push((k.0, v));
     }
     out
 }
@@ -390,6 +452,40 @@ pub fn effective(model: &ImuErrorModel, sensor: Sensor) -> Vec<(&'static str, Ve
 mod tests {
     use super::*;
     use crate::imu::presets::Preset;
+
+    /// Every key is offered once, under its term; each term's value reads back in each of its keys'
+    /// units: the paper's Table 1 gyro bias 0.85, −0.5, 0.75 °/h is, in °/s,
+    /// 0.85/3600, …; the tactical accelerometer's turn-on σ 0.75 mg is 750 µg.
+    #[test]
+    fn terms_cover_every_key_and_values_read_in_each_unit() {
+        for sensor in [Sensor::Gyro, Sensor::Accel] {
+            let mut keys: Vec<&str> = terms(sensor)
+                .iter()
+                .flat_map(|t| t.keys.iter().map(|k| k.0))
+                .collect();
+            keys.sort_unstable();
+            let mut all = sensor.key_names();
+            all.sort_unstable();
+            assert_eq!(keys, all);
+        }
+        let g = terms(Sensor::Gyro);
+        let mis = g.iter().find(|t| t.keys[0].0 == "misalign_arcsec").unwrap();
+        assert_eq!((mis.len, mis.keys[1]), (6, ("misalign_urad", "µrad")));
+        let paper = Preset::Paper.model();
+        assert_eq!(
+            value_in(&paper, Sensor::Gyro, "bias_dph").unwrap(),
+            [0.85, -0.5, 0.75]
+        );
+        let dps = value_in(&paper, Sensor::Gyro, "bias_dps").unwrap();
+        assert!((dps[0] - 0.85 / 3600.0).abs() < 1e-15, "{dps:?}");
+        let tac = Preset::Tactical.model();
+        assert_eq!(
+            value_in(&tac, Sensor::Accel, "turn_on_bias_ug").unwrap(),
+            [750.0; 3]
+        );
+        assert_eq!(value_in(&tac, Sensor::Accel, "range_g").unwrap(), [10.0; 3]);
+        assert!(value_in(&tac, Sensor::Accel, "arw_dpsh").is_none());
+    }
 
     /// The effective terms of a preset read back through `apply` give the same model.
     #[test]
