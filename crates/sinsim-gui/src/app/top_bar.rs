@@ -42,45 +42,54 @@ impl SinsimApp {
             let l = ui.label("Export to");
             ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0))
                 .labelled_by(l.id);
-            match &self.export_job {
-                None => {
-                    if ui.button("Export").clicked() {
-                        self.export();
-                    }
-                }
-                Some(j) => {
-                    ui.add(
-                        egui::ProgressBar::new(j.progress())
-                            .desired_width(100.0)
-                            .show_percentage(),
-                    );
-                    if ui.button("Stop export").clicked() {
-                        j.cancel();
-                    }
-                }
-            }
+            // Fixed widths for what changes while a job runs, so that nothing after it moves.
+            fixed(ui, 200.0, |ui| self.export_controls(ui));
             ui.separator();
-            if let Some(j) = &self.job {
-                ui.add(
-                    egui::ProgressBar::new(j.progress())
-                        .desired_width(160.0)
-                        .show_percentage(),
-                );
-                if ui.button("Cancel").clicked() {
-                    if let Some(j) = self.job.take() {
-                        j.cancel();
-                    }
-                    self.status = "run cancelled".into();
-                }
-            } else if ui.button("Run").clicked() {
-                self.start_run();
-            }
+            fixed(ui, 240.0, |ui| self.run_controls(ui));
             // Its own id scope: the Run button's place holds a progress bar and a Cancel button while a
             // run goes, and the automatic ids after it would change, losing a click on *Live* made in
             // the frame a run ends.
             ui.push_id("live-controls", |ui| self.live_controls(ui));
             ui.label(&self.status);
         });
+    }
+
+    fn export_controls(&mut self, ui: &mut egui::Ui) {
+        match &self.export_job {
+            None => {
+                if ui.button("Export").clicked() {
+                    self.export();
+                }
+            }
+            Some(j) => {
+                ui.add(
+                    egui::ProgressBar::new(j.progress())
+                        .desired_width(100.0)
+                        .show_percentage(),
+                );
+                if ui.button("Stop export").clicked() {
+                    j.cancel();
+                }
+            }
+        }
+    }
+
+    fn run_controls(&mut self, ui: &mut egui::Ui) {
+        if let Some(j) = &self.job {
+            ui.add(
+                egui::ProgressBar::new(j.progress())
+                    .desired_width(160.0)
+                    .show_percentage(),
+            );
+            if ui.button("Cancel").clicked() {
+                if let Some(j) = self.job.take() {
+                    j.cancel();
+                }
+                self.status = "run cancelled".into();
+            }
+        } else if ui.button("Run").clicked() {
+            self.start_run();
+        }
     }
 
     fn live_controls(&mut self, ui: &mut egui::Ui) {
@@ -103,4 +112,16 @@ impl SinsimApp {
             }
         }
     }
+}
+
+/// Lays out `add` in a strip `width` wide whatever it holds (a button, or a progress bar and a button).
+fn fixed(ui: &mut egui::Ui, width: f32, add: impl FnOnce(&mut egui::Ui)) {
+    let used = ui
+        .push_id(("fixed", width.to_bits()), |ui| {
+            ui.horizontal(add);
+        })
+        .response
+        .rect
+        .width();
+    ui.add_space((width - used).max(0.0));
 }
