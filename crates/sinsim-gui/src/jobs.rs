@@ -12,6 +12,7 @@ use std::fmt;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
+#[cfg(not(target_arch = "wasm32"))]
 use std::thread::JoinHandle;
 
 /// Points kept per series (the plots need no more).
@@ -113,6 +114,62 @@ impl JobError {
 /// Units of the progress counter of [`simulate`]: parts per million of the run.
 pub const PROGRESS_FULL: u64 = 1_000_000;
 
+/// Samples a simulation takes per step of its job: about 20 ms of work in a browser, where the steps
+/// run between frames.
+pub const CHUNK: u64 = 20_000;
+
+/// What a job does in steps: each call does a share of the work and returns the result once done.
+pub type Stepper<T> = Box<dyn FnMut(&AtomicBool, &AtomicU64) -> Option<Result<T, JobError>> + Send>;
+
+/// `scenario`'s run as a [`Stepper`] of [`CHUNK`] samples a step, reporting the fraction done (in
+/// units of [`PROGRESS_FULL`]) and stopping when cancelled.
+pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
+    let mut state: Option<(sinsim::sim::Run, Collector, u64)> = None;
+    let mut failed = false;
+    Box::new(move |cancel: &AtomicBool, done: &AtomicU64| {
+        if failed {
+            return Some(Err(JobError::Failed("the run already failed".into())));
+        }
+        if state.is_none() {
+            match Simulation::new(&scenario).run() {
+                Ok(run) => {
+                    let n = run.sample_count();
+                    let every = (n / POINTS).max(1);
+                    let c = Collector::new(&run, &scenario, every, true);
+                    state = Some((run, c, n));
+                }
+                Err(e) => {
+                    failed = true;
+                    return Some(Err(JobError::failed(e)));
+                }
+            }
+        }
+        let (run, c, n) = state.as_mut().expect("just made");
+        let stop = c.samples() + CHUNK;
+        while c.samples() < stop {
+            let Some(step) = run.next() else {
+                done.store(PROGRESS_FULL, Ordering::Relaxed);
+                let (_, c, _) = state.take().expect("running");
+                return Some(Ok(c.finish()));
+            };
+            let step = match step {
+                Ok(s) => s,
+                Err(e) => {
+                    failed = true;
+                    return Some(Err(JobError::failed(e)));
+                }
+            };
+            if c.step(run, &step) {
+                done.store(c.samples() * PROGRESS_FULL / *n, Ordering::Relaxed);
+                if cancel.load(Ordering::Relaxed) {
+                    return Some(Err(JobError::Cancelled));
+                }
+            }
+        }
+        None
+    })
+}
+
 /// Runs `scenario` to the end (or until `cancel`), reporting the fraction done in `done` (in units of
 /// [`PROGRESS_FULL`]).
 pub fn simulate(
@@ -120,51 +177,84 @@ pub fn simulate(
     cancel: &AtomicBool,
     done: &AtomicU64,
 ) -> Result<SimResult, JobError> {
-    let mut run = Simulation::new(scenario).run().map_err(JobError::failed)?;
-    let n = run.sample_count();
-    let every = (n / POINTS).max(1);
-    let mut c = Collector::new(&run, scenario, every, true);
-    while let Some(step) = run.next() {
-        let step = step.map_err(JobError::failed)?;
-        if c.step(&mut run, &step) {
-            done.store(c.samples() * PROGRESS_FULL / n, Ordering::Relaxed);
-            if cancel.load(Ordering::Relaxed) {
-                return Err(JobError::Cancelled);
-            }
+    let mut step = simulation(scenario.clone());
+    loop {
+        if let Some(r) = step(cancel, done) {
+            return r;
         }
     }
-    done.store(PROGRESS_FULL, Ordering::Relaxed);
-    Ok(c.finish())
 }
 
-/// Work on a worker thread: its progress (a counter out of a total), a request to stop, and the result.
+/// Work in the background: its progress (a counter out of a total), a request to stop, and the result.
+/// On a worker thread natively; in a browser, where a page has one thread, its steps run between frames
+/// (each time the window asks whether it has finished), so that the page stays responsive.
 pub struct Job<T> {
+    #[cfg(not(target_arch = "wasm32"))]
     handle: Option<JoinHandle<Result<T, JobError>>>,
+    #[cfg(target_arch = "wasm32")]
+    steps: std::cell::RefCell<InPage<T>>,
     done: Arc<AtomicU64>,
     cancel: Arc<AtomicBool>,
     total: u64,
     what: &'static str,
 }
 
+/// A job in a page: the steps still to run, or the result.
+#[cfg(target_arch = "wasm32")]
+enum InPage<T> {
+    Running(Stepper<T>),
+    Done(Result<T, JobError>),
+    Taken,
+}
+
 impl<T: Send + 'static> Job<T> {
-    /// Runs `work(cancel, done)` on a new thread (it counts `done` up to `total` and stops when `cancel`
-    /// is set); `repaint` is called when it finishes. `what` names the work in messages.
+    /// Runs `work(cancel, done)` in the background (it counts `done` up to `total` and stops when
+    /// `cancel` is set); `repaint` is called when it finishes. `what` names the work in messages.
     fn spawn(
         what: &'static str,
         total: u64,
         work: impl FnOnce(&AtomicBool, &AtomicU64) -> Result<T, JobError> + Send + 'static,
         repaint: impl Fn() + Send + 'static,
     ) -> Self {
+        let mut work = Some(work);
+        Self::stepped(
+            what,
+            total,
+            Box::new(move |c: &AtomicBool, d: &AtomicU64| work.take().map(|w| w(c, d))),
+            repaint,
+        )
+    }
+
+    /// Runs `step` until it returns the result: on a worker thread, or (in a browser) one step per
+    /// frame.
+    fn stepped(
+        what: &'static str,
+        total: u64,
+        mut step: Stepper<T>,
+        repaint: impl Fn() + Send + 'static,
+    ) -> Self {
         let cancel = Arc::new(AtomicBool::new(false));
         let done = Arc::new(AtomicU64::new(0));
-        let (c, d) = (cancel.clone(), done.clone());
-        let handle = std::thread::spawn(move || {
-            let r = work(&c, &d);
-            repaint();
-            r
-        });
+        #[cfg(not(target_arch = "wasm32"))]
+        let handle = {
+            let (c, d) = (cancel.clone(), done.clone());
+            std::thread::spawn(move || {
+                let r = loop {
+                    if let Some(r) = step(&c, &d) {
+                        break r;
+                    }
+                };
+                repaint();
+                r
+            })
+        };
+        #[cfg(target_arch = "wasm32")]
+        let _ = (&mut step, repaint);
         Self {
+            #[cfg(not(target_arch = "wasm32"))]
             handle: Some(handle),
+            #[cfg(target_arch = "wasm32")]
+            steps: std::cell::RefCell::new(InPage::Running(step)),
             done,
             cancel,
             total: total.max(1),
@@ -182,12 +272,26 @@ impl<T: Send + 'static> Job<T> {
         self.cancel.store(true, Ordering::Relaxed);
     }
 
-    /// Whether the worker has finished.
+    /// Whether the work has finished (in a browser, this runs its next step).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn is_finished(&self) -> bool {
         self.handle.as_ref().is_none_or(JoinHandle::is_finished)
     }
 
-    /// Waits for the worker and returns its result; a panic in it becomes an error naming the work.
+    /// Whether the work has finished (in a browser, this runs its next step).
+    #[cfg(target_arch = "wasm32")]
+    pub fn is_finished(&self) -> bool {
+        let mut s = self.steps.borrow_mut();
+        if let InPage::Running(step) = &mut *s {
+            if let Some(r) = step(&self.cancel, &self.done) {
+                *s = InPage::Done(r);
+            }
+        }
+        !matches!(*s, InPage::Running(_))
+    }
+
+    /// Waits for the work and returns its result; a panic in it becomes an error naming the work.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn join(mut self) -> Result<T, JobError> {
         match self.handle.take().map(JoinHandle::join) {
             Some(Ok(r)) => r,
@@ -196,6 +300,19 @@ impl<T: Send + 'static> Job<T> {
                 self.what
             ))),
             None => Err(JobError::Failed(format!(
+                "the {} was already collected",
+                self.what
+            ))),
+        }
+    }
+
+    /// Runs the work to its end and returns its result.
+    #[cfg(target_arch = "wasm32")]
+    pub fn join(self) -> Result<T, JobError> {
+        while !self.is_finished() {}
+        match self.steps.replace(InPage::Taken) {
+            InPage::Done(r) => r,
+            _ => Err(JobError::Failed(format!(
                 "the {} was already collected",
                 self.what
             ))),
@@ -220,12 +337,7 @@ pub type ExportJob = Job<String>;
 impl SimJob {
     /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
     pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
-        Job::spawn(
-            "simulation",
-            PROGRESS_FULL,
-            move |cancel, done| simulate(&scenario, cancel, done),
-            repaint,
-        )
+        Job::stepped("simulation", PROGRESS_FULL, simulation(scenario), repaint)
     }
 }
 

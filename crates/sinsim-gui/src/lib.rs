@@ -6,9 +6,12 @@ pub mod aiding_draft;
 pub mod app;
 pub mod collect;
 pub mod draft;
+pub mod examples;
 pub mod history;
 pub mod jobs;
 pub mod live;
 pub mod sensor_draft;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
 pub use app::SinsimApp;

@@ -10,7 +10,7 @@ use sinsim_gui::live::Live;
 use sinsim_gui::SinsimApp;
 
 mod common;
-use common::{harness_dt as harness, settle};
+use common::{harness_dt as harness, retype, settle};
 
 fn live<'a>(h: &'a Harness<'static, SinsimApp>) -> &'a Live {
     h.state().live.as_ref().expect("live mode")
@@ -175,11 +175,7 @@ fn live_starts_at_the_chosen_speed_and_clears_the_monte_carlo() {
     h.run_steps(10);
     assert_eq!(h.state().draft.initial["speed_mps"], "80");
     // A speed out of range is refused with the range, and live mode does not start.
-    h.get_by_label("at").click();
-    h.run_steps(1);
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
-    h.get_by_label("at").type_text("-3");
-    h.run_steps(1);
+    retype(&mut h, "at", "-3");
     h.get_by_label("Live").click();
     h.run_steps(1);
     assert!(h.state().live.is_none(), "{:?}", h.state().live_speed);

@@ -11,6 +11,8 @@ pub enum Confirm {
     Delete(usize),
     /// Open the file in *File* over the editor's unsaved changes.
     Open,
+    /// Open a built-in example over the editor's unsaved changes.
+    Example(&'static str),
 }
 
 impl SinsimApp {
@@ -71,6 +73,15 @@ impl SinsimApp {
         }
     }
 
+    /// Opens the built-in example `name`, asking first when the editor has unsaved changes.
+    pub fn ask_example(&mut self, name: &'static str) {
+        if self.unsaved() {
+            self.confirm = Some(Confirm::Example(name));
+        } else {
+            self.open_example(name);
+        }
+    }
+
     /// Carries out the action waiting for confirmation.
     pub fn confirm_yes(&mut self) {
         match self.confirm.take() {
@@ -86,6 +97,7 @@ impl SinsimApp {
                 self.edited(self.clock);
             }
             Some(Confirm::Open) => self.open(),
+            Some(Confirm::Example(name)) => self.open_example(name),
             _ => {}
         }
     }
@@ -131,6 +143,14 @@ impl SinsimApp {
                 format!(
                     "Opening {} replaces the editor's unsaved changes (Ctrl+Z brings them back).",
                     self.path
+                ),
+                "Open anyway",
+            ),
+            Confirm::Example(name) => (
+                "Open over unsaved changes?",
+                format!(
+                    "Opening the example {name} replaces the editor's unsaved changes (Ctrl+Z brings \
+                     them back)."
                 ),
                 "Open anyway",
             ),

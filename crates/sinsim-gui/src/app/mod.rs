@@ -198,6 +198,12 @@ impl SinsimApp {
 
     /// Starts a Monte Carlo of the current scenario with `self.mc_runs` runs.
     pub fn start_monte_carlo(&mut self) {
+        if cfg!(target_arch = "wasm32") {
+            self.status = "the Monte Carlo runs on all cores: in the native window or `sinsim \
+                           montecarlo`, not in a browser page"
+                .into();
+            return;
+        }
         let runs = match self.mc_runs.trim().parse::<u64>() {
             Ok(n) if n >= 2 => n,
             _ => {
@@ -225,6 +231,13 @@ impl SinsimApp {
     /// into `self.export_dir`, with the scenario saved beside them as `scenario.toml`. The library's report
     /// layer writes them on a worker thread, so the files are exactly the CLI's.
     pub fn export(&mut self) {
+        if cfg!(target_arch = "wasm32") {
+            self.status =
+                "Export writes a directory of files: run the scenario with the sinsim command \
+                           or the native window (Save downloads the scenario)"
+                    .into();
+            return;
+        }
         let text = match self.draft.to_toml() {
             Ok(t) => t,
             Err(e) => {
@@ -293,25 +306,58 @@ impl SinsimApp {
 
     /// Opens the file at `self.path`.
     pub fn open(&mut self) {
+        if cfg!(target_arch = "wasm32") {
+            self.status = "a browser page has no files to open: choose one of the Examples".into();
+            return;
+        }
         match std::fs::read_to_string(&self.path) {
             Err(e) => self.status = format!("cannot read {}: {e}", self.path),
-            Ok(text) => match Draft::from_toml(&text, &self.path) {
-                Err(e) => self.status = e.to_string(),
-                Ok(d) => {
-                    self.draft = d;
-                    self.saved = self.draft.clone();
-                    self.history.record(&self.draft, self.clock, false);
-                    self.selected = None;
-                    self.result = None;
-                    self.status = format!("opened {}", self.path);
-                    self.edited_at = Some(f64::NEG_INFINITY);
-                    self.validate();
+            Ok(text) => {
+                let path = self.path.clone();
+                if self.load(&text, &path) {
+                    self.status = format!("opened {path}");
                 }
-            },
+            }
         }
     }
 
-    /// Saves the draft to `self.path` as the CLI's scenario TOML.
+    /// Opens the built-in example `name` (see [`crate::examples`]); it has no file, so *Save* asks for
+    /// one and cannot overwrite the repository's.
+    pub fn open_example(&mut self, name: &str) {
+        let Some(text) = crate::examples::example(name) else {
+            self.status = format!("no example called {name}");
+            return;
+        };
+        if self.load(text, &format!("examples/{name}.toml")) {
+            self.path.clear();
+            self.status = format!("opened the example {name}; Save asks for a file name");
+        }
+    }
+
+    /// Puts the scenario `text` into the editor (a step of the undo history); false, with the library's
+    /// message in the status line, when it is not a scenario.
+    fn load(&mut self, text: &str, origin: &str) -> bool {
+        match Draft::from_toml(text, origin) {
+            Err(e) => {
+                self.status = e.to_string();
+                false
+            }
+            Ok(d) => {
+                self.draft = d;
+                self.saved = self.draft.clone();
+                self.history.record(&self.draft, self.clock, false);
+                self.selected = None;
+                self.result = None;
+                self.mc = None;
+                self.edited_at = Some(f64::NEG_INFINITY);
+                self.validate();
+                true
+            }
+        }
+    }
+
+    /// Saves the draft to `self.path` as the CLI's scenario TOML (in a browser: as a download of that
+    /// name).
     pub fn save(&mut self) {
         if self.path.trim().is_empty() {
             self.status = "not saved: type a file name in File first".into();
@@ -321,7 +367,15 @@ impl SinsimApp {
             Err(e) => self.status = format!("not saved: {e}"),
             Ok(text) => {
                 let p = PathBuf::from(&self.path);
-                self.status = match std::fs::write(&p, text) {
+                #[cfg(not(target_arch = "wasm32"))]
+                let written = std::fs::write(&p, text).map_err(|e| e.to_string());
+                #[cfg(target_arch = "wasm32")]
+                let written = crate::web::download(
+                    &p.file_name()
+                        .map_or("scenario.toml".into(), |f| f.to_string_lossy()),
+                    &text,
+                );
+                self.status = match written {
                     Ok(()) => {
                         self.saved = self.draft.clone();
                         format!("saved {}", p.display())
@@ -369,10 +423,20 @@ impl SinsimApp {
             }
         }
         if self.job.is_some() {
-            ui.ctx()
-                .request_repaint_after(std::time::Duration::from_millis(50));
+            // In a browser the run takes a step each frame: the next frame at once.
+            if cfg!(target_arch = "wasm32") {
+                ui.ctx().request_repaint();
+            } else {
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(50));
+            }
         }
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        // The status on a line of its own, where a long message has the window's width.
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.add(egui::Label::new(&self.status).truncate())
+                .on_hover_text(&self.status);
+        });
         if self.live.is_some() {
             egui::Panel::top("live").show(ui, |ui| self.live_bar(ui));
             self.live_step(ui);
@@ -380,7 +444,8 @@ impl SinsimApp {
         }
         egui::Panel::left("editor")
             .resizable(true)
-            .default_size(380.0)
+            .default_size(440.0)
+            .min_size(400.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     // In live mode the segments come from the flight: the editor is read-only.

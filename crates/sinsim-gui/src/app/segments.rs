@@ -67,13 +67,8 @@ impl SinsimApp {
                         if bad == Some(i + 1) {
                             text = text.color(RED);
                         }
-                        if ui
-                            .selectable_label(self.selected == Some(i), text)
-                            .clicked()
-                        {
-                            self.selected = Some(i);
-                        }
-                        // The buttons at the right edge, so that they line up whatever the rows say.
+                        // The buttons at the right edge, so that they line up whatever the rows say,
+                        // and the row's text cut to the room left.
                         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                             for (icon, what, tip) in [
                                 ("delete", SegmentAction::Delete, "Delete"),
@@ -86,6 +81,17 @@ impl SinsimApp {
                                     action = Some((i, what));
                                 }
                             }
+                            ui.with_layout(
+                                egui::Layout::left_to_right(egui::Align::Center),
+                                |ui| {
+                                    let row =
+                                        egui::Button::selectable(self.selected == Some(i), text)
+                                            .wrap_mode(egui::TextWrapMode::Truncate);
+                                    if ui.add(row).clicked() {
+                                        self.selected = Some(i);
+                                    }
+                                },
+                            );
                         });
                     });
                     if bad == Some(i + 1) {

@@ -6,11 +6,19 @@ impl SinsimApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             let l = ui.label("File");
-            ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(260.0))
+            ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(200.0))
                 .labelled_by(l.id);
             if ui.button("Open").clicked() {
                 self.ask_open();
             }
+            ui.menu_button("Examples", |ui| {
+                for (name, _) in crate::examples::EXAMPLES {
+                    if ui.button(name).clicked() {
+                        self.ask_example(name);
+                        ui.close();
+                    }
+                }
+            });
             if ui.button("Save").clicked() {
                 self.save();
             }
@@ -40,17 +48,16 @@ impl SinsimApp {
             }
             ui.separator();
             let l = ui.label("Export to");
-            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0))
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(90.0))
                 .labelled_by(l.id);
             // Fixed widths for what changes while a job runs, so that nothing after it moves.
             fixed(ui, 200.0, |ui| self.export_controls(ui));
             ui.separator();
-            fixed(ui, 240.0, |ui| self.run_controls(ui));
+            fixed(ui, 230.0, |ui| self.run_controls(ui));
             // Its own id scope: the Run button's place holds a progress bar and a Cancel button while a
             // run goes, and the automatic ids after it would change, losing a click on *Live* made in
             // the frame a run ends.
             ui.push_id("live-controls", |ui| self.live_controls(ui));
-            ui.label(&self.status);
         });
     }
 

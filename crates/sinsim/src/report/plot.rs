@@ -3,13 +3,12 @@
 use super::{ReportError, Result};
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
-
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Registers the embedded font as "sans-serif" (once per process).
+#[cfg(not(target_arch = "wasm32"))]
 fn register_font() {
-    static ONCE: Once = Once::new();
+    static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+    static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is embedded and valid; a failure here would be a build problem.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -62,8 +61,7 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// Draws the panels side by side into a PNG of `width`×`height` pixels.
 pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) -> Result<()> {
-    register_font();
-    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    let root = png_area(path, (width, height))?;
     root.fill(&WHITE)
         .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
     let areas = root.split_evenly((1, panels.len()));
@@ -299,13 +297,7 @@ pub fn figure(
     rows: usize,
     size: (u32, u32),
 ) -> Result<()> {
-    register_font();
-    draw_all(
-        BitMapBackend::new(png, size).into_drawing_area(),
-        title,
-        panels,
-        rows,
-    )?;
+    draw_all(png_area(png, size)?, title, panels, rows)?;
     draw_all(
         SVGBackend::new(svg, size).into_drawing_area(),
         title,
@@ -313,4 +305,27 @@ pub fn figure(
         rows,
     )?;
     Ok(())
+}
+
+/// A PNG file to draw on, with the bundled font registered.
+#[cfg(not(target_arch = "wasm32"))]
+fn png_area(
+    path: &Path,
+    size: (u32, u32),
+) -> Result<DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>> {
+    register_font();
+    Ok(BitMapBackend::new(path, size).into_drawing_area())
+}
+
+/// In a browser there is no file to draw a PNG into (the page draws its own plots): the report's
+/// figures are refused with the reason.
+#[cfg(target_arch = "wasm32")]
+fn png_area(
+    path: &Path,
+    _size: (u32, u32),
+) -> Result<DrawingArea<SVGBackend<'_>, plotters::coord::Shift>> {
+    Err(ReportError::Write(format!(
+        "{}: PNG figures are not drawn in a browser",
+        path.display()
+    )))
 }
