@@ -114,9 +114,9 @@ impl JobError {
 /// Units of the progress counter of [`simulate`]: parts per million of the run.
 pub const PROGRESS_FULL: u64 = 1_000_000;
 
-/// Samples a simulation takes per step of its job: about 20 ms of work in a browser, where the steps
-/// run between frames.
-pub const CHUNK: u64 = 20_000;
+/// Samples a simulation takes per step of its job: a few milliseconds of work in a browser, where the
+/// steps run between frames.
+pub const CHUNK: u64 = 5_000;
 
 /// What a job does in steps: each call does a share of the work and returns the result once done.
 pub type Stepper<T> = Box<dyn FnMut(&AtomicBool, &AtomicU64) -> Option<Result<T, JobError>> + Send>;
@@ -281,10 +281,15 @@ impl<T: Send + 'static> Job<T> {
     /// Whether the work has finished (in a browser, this runs its next step).
     #[cfg(target_arch = "wasm32")]
     pub fn is_finished(&self) -> bool {
+        // Steps for up to 25 ms of the frame: the page stays responsive, and the run goes as fast as
+        // it can between frames.
+        let start = js_sys::Date::now();
         let mut s = self.steps.borrow_mut();
-        if let InPage::Running(step) = &mut *s {
+        while let InPage::Running(step) = &mut *s {
             if let Some(r) = step(&self.cancel, &self.done) {
                 *s = InPage::Done(r);
+            } else if js_sys::Date::now() - start > 25.0 {
+                break;
             }
         }
         !matches!(*s, InPage::Running(_))
