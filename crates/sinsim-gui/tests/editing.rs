@@ -18,7 +18,9 @@ fn undo_and_redo_take_back_typing_and_structural_edits() {
     assert_eq!(h.state().draft.name, "flight-a");
     // A pause of two seconds (8 frames of 1/4 s), then a segment duplicated.
     h.run_steps(8);
-    h.get_all_by_label("copy").next().unwrap().click();
+    row(&h, 1).click();
+    h.run_steps(2);
+    h.get_by_label("copy").click();
     h.run_steps(2);
     assert_eq!(h.state().draft.segments.len(), 4);
     // The focus is still in Name; Ctrl+Z is the window's, not the field's.
@@ -51,13 +53,17 @@ fn delete_asks_and_undo_brings_the_segment_back() {
     let mut h = harness(SinsimApp::default());
     settle(&mut h);
     let before = h.state().draft.segments.clone();
-    h.get_all_by_label("delete").nth(1).unwrap().click();
+    row(&h, 2).click();
+    h.run_steps(2);
+    h.get_by_label("delete").click();
     h.run_steps(3);
     h.get_by_label_contains("Segment 2: turn left 90°, 30 s goes");
     h.get_by_label("Cancel").click();
     h.run_steps(10);
     assert_eq!(h.state().draft.segments, before);
-    h.get_all_by_label("delete").nth(1).unwrap().click();
+    row(&h, 2).click();
+    h.run_steps(2);
+    h.get_by_label("delete").click();
     h.run_steps(3);
     h.get_by_label("Delete").click();
     h.run_steps(10);

@@ -67,18 +67,20 @@ impl SinsimApp {
                         if bad == Some(i + 1) {
                             text = text.color(RED);
                         }
-                        // The buttons at the right edge, so that they line up whatever the rows say,
-                        // and the row's text cut to the room left.
+                        // The selected row has the buttons, at the right edge; every row's text is cut
+                        // to the room left.
                         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                            for (icon, what, tip) in [
-                                ("delete", SegmentAction::Delete, "Delete"),
-                                ("copy", SegmentAction::Duplicate, "Duplicate"),
-                                ("down", SegmentAction::Down, "Move down"),
-                                ("up", SegmentAction::Up, "Move up"),
-                            ] {
-                                let b = egui::Button::new(icon).small();
-                                if ui.add(b).on_hover_text(tip).clicked() {
-                                    action = Some((i, what));
+                            if self.selected == Some(i) {
+                                for (icon, what, tip) in [
+                                    ("delete", SegmentAction::Delete, "Delete"),
+                                    ("copy", SegmentAction::Duplicate, "Duplicate"),
+                                    ("down", SegmentAction::Down, "Move down"),
+                                    ("up", SegmentAction::Up, "Move up"),
+                                ] {
+                                    let b = egui::Button::new(icon).small();
+                                    if ui.add(b).on_hover_text(tip).clicked() {
+                                        action = Some((i, what));
+                                    }
                                 }
                             }
                             ui.with_layout(
