@@ -283,3 +283,52 @@ fn every_sensor_term_is_editable_in_any_of_its_units() {
     let e = h.state().error.clone().unwrap();
     assert!(e.message().contains("give all 3 values or none"), "{e}");
 }
+
+/// *Copy as CSV* in the Table 2 view puts the table on the clipboard: a header of the times and a row
+/// per quantity (the height row too), every number reading back as the very f64 of the run's table.
+#[test]
+fn table_2_copies_as_csv_to_full_precision() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("Table 2").click();
+    h.run_steps(2);
+    h.get_by_label("Copy as CSV").click();
+    h.run_steps(1);
+    let copied: Vec<String> = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .filter_map(|c| match c {
+            egui::OutputCommand::CopyText(t) => Some(t.clone()),
+            _ => None,
+        })
+        .collect();
+    let table = h.state().result.as_ref().unwrap().table.clone().unwrap();
+    assert_eq!(copied, [sinsim_gui::app::table_csv(&table)]);
+    let text = &copied[0];
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + sinsim_gui::app::table_rows().len());
+    assert!(
+        lines[0].ends_with(&format!(",end {} s", table.last.t)),
+        "{}",
+        lines[0]
+    );
+    let height = lines
+        .iter()
+        .find(|l| l.starts_with("\"height [m]\""))
+        .unwrap();
+    let values: Vec<f64> = height
+        .split(',')
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let want: Vec<f64> = table
+        .at
+        .iter()
+        .chain([&table.last])
+        .map(|e| e.position[2])
+        .collect();
+    assert_eq!(values, want);
+    assert!(h.state().status.starts_with("copied Table 2 as CSV"));
+}

@@ -7,7 +7,7 @@ use egui_kittest::Harness;
 use sinsim::scenario::Scenario;
 use sinsim::sim::{ErrorTable, Simulation, TABLE_ROWS};
 use sinsim::{Named, SegmentKind};
-use sinsim_gui::app::cell;
+use sinsim_gui::app::{cell, table_rows};
 use sinsim_gui::draft::Draft;
 use sinsim_gui::SinsimApp;
 
@@ -170,7 +170,9 @@ fn table_2_view_shows_the_numbers_of_sinsim_run() {
     }
     table.last = last.unwrap().error();
     assert!(table.at.len() >= 5);
-    for (label, f) in TABLE_ROWS {
+    // The rows `sinsim run` prints, and the height error.
+    assert_eq!(table_rows().len(), TABLE_ROWS.len() + 1);
+    for (label, f) in table_rows() {
         assert!(h.query_by_label(label).is_some(), "{label}");
         for e in table.at.iter().chain([&table.last]) {
             let c = cell(f(e));

@@ -7,10 +7,11 @@ mod editor;
 mod live_bar;
 mod plots;
 mod segments;
+mod table;
 mod top_bar;
 
 pub use confirm::Confirm;
-pub use plots::cell;
+pub use table::{cell, csv as table_csv, rows as table_rows};
 
 use crate::draft::{Draft, DraftError};
 use crate::history::History;

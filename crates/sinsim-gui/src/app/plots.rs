@@ -5,7 +5,6 @@ use super::{SinsimApp, Tab};
 use crate::jobs::Series;
 use egui::Color32;
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
-use sinsim::sim::TABLE_ROWS;
 use sinsim::{Named, SegmentKind};
 
 const TABS: [(Tab, &str); 6] = [
@@ -263,34 +262,6 @@ impl SinsimApp {
             Tab::Table => self.table(ui),
         }
     }
-
-    /// The Table 2 view: one column per output time and the end, the rows of `sinsim run`.
-    fn table(&self, ui: &mut egui::Ui) {
-        let Some(t) = self.result.as_ref().and_then(|r| r.table.as_ref()) else {
-            return;
-        };
-        ui.label("Navigation error (nav − truth) at the output times and at the end");
-        egui::Grid::new("table2").striped(true).show(ui, |ui| {
-            ui.label("time");
-            for e in &t.at {
-                ui.label(format!("{} s", e.t));
-            }
-            ui.label(format!("end {} s", t.last.t));
-            ui.end_row();
-            for (label, f) in TABLE_ROWS {
-                ui.label(label);
-                for e in t.at.iter().chain(std::iter::once(&t.last)) {
-                    ui.label(cell(f(e)));
-                }
-                ui.end_row();
-            }
-        });
-    }
-}
-
-/// A Table 2 cell, formatted as `sinsim run` prints it.
-pub fn cell(x: f64) -> String {
-    format!("{x:.3e}")
 }
 
 /// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), outages
