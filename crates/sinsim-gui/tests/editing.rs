@@ -332,3 +332,71 @@ fn table_2_copies_as_csv_to_full_precision() {
     assert_eq!(values, want);
     assert!(h.state().status.starts_with("copied Table 2 as CSV"));
 }
+
+/// The IMU tab's error view plots measured − ideal. For the paper's preset (Table 1: accelerometer
+/// bias 1, 0.8, 1.2 mg and white noise 0.1 mg/√Hz, nothing else) the mean of the plotted errors is the
+/// bias: each point is one sample's rate, whose noise at 200 Hz is 0.1 mg/√Hz · √200 Hz = 1.41 mg, so
+/// the mean of N points is checked to 5 · 1.41 mg / √N (0.11 mg for 4000 points).
+#[test]
+fn the_imu_error_view_shows_the_table_1_biases() {
+    let text = include_str!("../../../examples/paper.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "paper.toml").unwrap(),
+    ));
+    settle(&mut h);
+    h.get_by_label("IMU").click();
+    h.run_steps(1);
+    h.get_by_label("errors (measured − ideal)").click();
+    h.run_steps(2);
+    assert!(h.state().imu_errors);
+    let r = h.state().result.clone().unwrap();
+    let e = sinsim_gui::app::imu_error(
+        &r.accel_measured,
+        &r.accel_ideal,
+        1.0 / sinsim::imu::units::MILLI_G,
+    );
+    for (k, bias) in [1.0, 0.8, 1.2].into_iter().enumerate() {
+        let n = e[k].len() as f64;
+        assert!(n > 1000.0, "{n} points");
+        let mean = e[k].iter().map(|p| p[1]).sum::<f64>() / n;
+        let tol = 5.0 * 0.1 * 200f64.sqrt() / n.sqrt();
+        assert!(
+            (mean - bias).abs() < tol,
+            "axis {k}: {mean} mg, Table 1: {bias} mg (± {tol})"
+        );
+    }
+}
+
+/// The selected segment is marked on every plot over time from its start to its end: segment 9 of the
+/// paper scenario is a turn of 17 s steady with 3 s roll-in and roll-out, 23 s from the start its row
+/// shows.
+#[test]
+fn the_selected_segment_is_marked_from_its_start_to_its_end() {
+    let text = include_str!("../../../examples/paper.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "paper.toml").unwrap(),
+    ));
+    settle(&mut h);
+    assert_eq!(h.state().selected_span(), None);
+    row(&h, 9).click();
+    h.run_steps(2);
+    let start: f64 = row_text(&h, 9)
+        .split_whitespace()
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let seg = &h.state().draft.segments[8];
+    assert_eq!(seg.kind, "turn");
+    let steady: f64 = seg.values["duration_s"].parse().unwrap();
+    let roll: f64 = seg.values["roll_s"].parse().unwrap();
+    let (a, b) = h.state().selected_span().unwrap();
+    assert!((a - start).abs() < 0.05, "{a} vs the row's {start}");
+    assert!((b - a - (steady + 2.0 * roll)).abs() < 1e-9, "{a}..{b}");
+    // On every tab over time the plots draw with the mark (no panic, the span kept).
+    for tab in ["Attitude & velocity", "IMU", "Errors"] {
+        h.get_by_label(tab).click();
+        h.run_steps(1);
+    }
+    assert_eq!(h.state().selected_span(), Some((a, b)));
+}

@@ -11,6 +11,7 @@ mod table;
 mod top_bar;
 
 pub use confirm::Confirm;
+pub use plots::imu_error;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 
 use crate::draft::{Draft, DraftError};
@@ -64,6 +65,8 @@ pub struct SinsimApp {
     pub status: String,
     /// Log-scale error plots.
     pub log_errors: bool,
+    /// The IMU tab shows the sensor errors (measured − ideal) instead of the outputs.
+    pub imu_errors: bool,
     /// The live session, when live mode is on.
     pub live: Option<Live>,
     /// The initial speed for live mode [m/s] as typed; empty: the editor's.
@@ -123,6 +126,7 @@ impl SinsimApp {
             path: "scenario.toml".into(),
             status: String::new(),
             log_errors: false,
+            imu_errors: false,
             live: None,
             live_speed: String::new(),
             live_initial_speed: 0.0,

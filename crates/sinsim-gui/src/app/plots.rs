@@ -5,6 +5,7 @@ use super::{SinsimApp, Tab};
 use crate::jobs::Series;
 use egui::Color32;
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+use sinsim::imu::units::MILLI_G;
 use sinsim::{Named, SegmentKind};
 
 const TABS: [(Tab, &str); 6] = [
@@ -31,6 +32,42 @@ fn kind_colour(kind: SegmentKind) -> Color32 {
     }
 }
 
+/// The error the sensor model added, measured − ideal per axis (both series are taken at the same
+/// samples), times `scale` (3600 for °/s → °/h).
+pub fn imu_error(measured: &[Series; 3], ideal: &[Series; 3], scale: f64) -> [Series; 3] {
+    std::array::from_fn(|k| {
+        measured[k]
+            .iter()
+            .zip(&ideal[k])
+            .map(|(m, i)| [m[0], (m[1] - i[1]) * scale])
+            .collect()
+    })
+}
+
+/// A plot over time: its time axis and cursor linked with every other plot over time, so that zooming
+/// or panning one moves them all and the cursor shows the same instant in each.
+fn timed(id: &str) -> Plot<'_> {
+    let group = egui::Id::unique("sinsim-time-axis");
+    Plot::new(id)
+        .link_axis(group, [true, false])
+        .link_cursor(group, [true, false])
+}
+
+/// The smallest magnitude a log-scale plot shows for these series: a millionth of their largest (so
+/// that a value crossing zero, or an envelope of a mean near zero, does not stretch the axis down to
+/// 1e-12), and never below the smallest positive f64.
+pub fn log_floor<'a>(series: impl IntoIterator<Item = &'a Series>) -> f64 {
+    let top = series
+        .into_iter()
+        .flat_map(|s| s.iter().map(|p| p[1].abs()))
+        .filter(|y| y.is_finite())
+        .fold(0.0, f64::max);
+    (top * 1e-6).max(f64::MIN_POSITIVE)
+}
+
+/// Highlight colour of the selected segment on every plot.
+const SELECTED: Color32 = Color32::from_rgb(255, 200, 40);
+
 const AXES: [Color32; 3] = [
     Color32::from_rgb(220, 60, 60),
     Color32::from_rgb(40, 160, 70),
@@ -38,10 +75,27 @@ const AXES: [Color32; 3] = [
 ];
 
 impl SinsimApp {
+    /// The selected segment's start and end [s] in the plan of the editor's segments (none while the
+    /// plan is of other segments).
+    pub fn selected_span(&self) -> Option<(f64, f64)> {
+        self.selected.and_then(|i| {
+            self.plan
+                .as_ref()
+                .filter(|p| p.segments.len() == self.draft.segments.len())
+                .and_then(|p| p.segments.get(i))
+                .map(|s| (s.t_start, s.t_end))
+        })
+    }
+
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             for (tab, name) in TABS {
                 ui.selectable_value(&mut self.tab, tab, name);
+            }
+            if self.tab == Tab::Imu {
+                ui.separator();
+                ui.selectable_value(&mut self.imu_errors, false, "outputs");
+                ui.selectable_value(&mut self.imu_errors, true, "errors (measured − ideal)");
             }
             if self.tab == Tab::Errors {
                 ui.separator();
@@ -86,8 +140,17 @@ impl SinsimApp {
         };
         let live = self.live.is_some();
         let half = (ui.available_height() / 2.0 - 8.0).max(120.0);
+        // The selected segment's start and end [s], marked on every plot over time.
+        let span = self.selected_span();
+        let mark = |p: &mut egui_plot::PlotUi| {
+            if let Some((a, b)) = span {
+                p.vline(VLine::new("selected segment", a).color(SELECTED).width(1.5));
+                p.vline(VLine::new("", b).color(SELECTED).width(1.5));
+            }
+        };
         let lines =
             |plot_ui: &mut egui_plot::PlotUi, names: [&str; 3], s: &[Series; 3], log: bool| {
+                let floor = log_floor(s.iter());
                 for ((name, series), colour) in names.iter().zip(s).zip(AXES) {
                     let pts: PlotPoints = series
                         .iter()
@@ -95,7 +158,7 @@ impl SinsimApp {
                             [
                                 p[0],
                                 if log {
-                                    p[1].abs().max(1e-12).log10()
+                                    p[1].abs().max(floor).log10()
                                 } else {
                                     p[1]
                                 },
@@ -123,6 +186,14 @@ impl SinsimApp {
                                     .width(2.0),
                             );
                         }
+                        // The selected segment over its own colour.
+                        if let Some((_, line)) = self.selected.and_then(|i| r.track.get(i)) {
+                            p.line(
+                                Line::new("selected segment", PlotPoints::from(line.clone()))
+                                    .color(SELECTED)
+                                    .width(5.0),
+                            );
+                        }
                         p.points(
                             Points::new("segment starts", PlotPoints::from(r.boundaries.clone()))
                                 .radius(2.0)
@@ -140,7 +211,7 @@ impl SinsimApp {
                             }
                         }
                     });
-                Plot::new("height")
+                timed("height")
                     .height(half)
                     .x_axis_label("time [s]")
                     .y_axis_label("height [m]")
@@ -149,59 +220,96 @@ impl SinsimApp {
                         for t in &r.boundary_times {
                             p.vline(VLine::new("", *t).color(Color32::from_gray(70)));
                         }
+                        mark(p);
                     });
             }
             Tab::Motion => {
-                Plot::new("attitude")
+                timed("attitude")
                     .height(half)
                     .legend(Legend::default())
                     .y_axis_label("attitude [°]")
                     .show(ui, |p| {
-                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, false)
+                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, false);
+                        mark(p);
                     });
-                Plot::new("velocity")
+                timed("velocity")
                     .height(half)
                     .legend(Legend::default())
                     .x_axis_label("time [s]")
                     .y_axis_label("velocity [m/s]")
                     .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.velocity, false)
+                        lines(p, ["east", "north", "up"], &r.velocity, false);
+                        mark(p);
+                    });
+            }
+            Tab::Imu if self.imu_errors => {
+                // The sensor errors themselves: what the error model added to the ideal outputs.
+                timed("gyro_error")
+                    .height(half)
+                    .legend(Legend::default())
+                    .y_axis_label("gyro error [°/h]")
+                    .show(ui, |p| {
+                        let e = imu_error(&r.gyro_measured, &r.gyro_ideal, 3600.0);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, false);
+                        mark(p);
+                    });
+                timed("accel_error")
+                    .height(half)
+                    .legend(Legend::default())
+                    .x_axis_label("time [s]")
+                    .y_axis_label("accelerometer error [mg]")
+                    .show(ui, |p| {
+                        let e = imu_error(&r.accel_measured, &r.accel_ideal, 1.0 / MILLI_G);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, false);
+                        mark(p);
                     });
             }
             Tab::Imu => {
-                Plot::new("gyro")
-                    .height(half)
-                    .legend(Legend::default())
-                    .y_axis_label("angular rate [°/s]")
-                    .show(ui, |p| {
+                // Measured solid, ideal dashed and lighter: the two are told apart where they overlap.
+                let both =
+                    |p: &mut egui_plot::PlotUi, measured: &[Series; 3], ideal: &[Series; 3]| {
                         lines(
                             p,
-                            ["x (errors)", "y (errors)", "z (errors)"],
-                            &r.gyro_measured,
+                            ["x measured", "y measured", "z measured"],
+                            measured,
                             false,
                         );
-                        lines(p, ["x ideal", "y ideal", "z ideal"], &r.gyro_ideal, false);
+                        for ((name, series), colour) in ["x ideal", "y ideal", "z ideal"]
+                            .iter()
+                            .zip(ideal)
+                            .zip(AXES)
+                        {
+                            p.line(
+                                Line::new(*name, PlotPoints::from(series.clone()))
+                                    .color(colour.gamma_multiply(0.6))
+                                    .width(2.0)
+                                    .style(LineStyle::dashed_dense()),
+                            );
+                        }
+                    };
+                timed("gyro")
+                    .height(half)
+                    .legend(Legend::default())
+                    .y_axis_label("angular rate [°/s] (x right, y forward, z up)")
+                    .show(ui, |p| {
+                        both(p, &r.gyro_measured, &r.gyro_ideal);
+                        mark(p);
                     });
-                Plot::new("accel")
+                timed("accel")
                     .height(half)
                     .legend(Legend::default())
                     .x_axis_label("time [s]")
                     .y_axis_label("specific force [m/s²]")
                     .show(ui, |p| {
-                        lines(
-                            p,
-                            ["x (errors)", "y (errors)", "z (errors)"],
-                            &r.accel_measured,
-                            false,
-                        );
-                        lines(p, ["x ideal", "y ideal", "z ideal"], &r.accel_ideal, false);
+                        both(p, &r.accel_measured, &r.accel_ideal);
+                        mark(p);
                     });
             }
             Tab::Errors => {
                 let log = self.log_errors;
                 let mc = self.mc.as_ref();
                 // Mean ± σ of the Monte Carlo for components c0..c0+3, scaled, dashed in the axis colours.
-                let envelopes = |p: &mut egui_plot::PlotUi, c0: usize, scale: f64| {
+                let envelopes = |p: &mut egui_plot::PlotUi, c0: usize, scale: f64, floor: f64| {
                     let Some(m) = mc else { return };
                     for (k, colour) in AXES.iter().enumerate() {
                         for sign in [1.0, -1.0] {
@@ -211,7 +319,7 @@ impl SinsimApp {
                                 .zip(m.mean.iter().zip(&m.std))
                                 .map(|(t, (mean, sd))| {
                                     let y = (mean[c0 + k] + sign * sd[c0 + k]) * scale;
-                                    [*t, if log { y.abs().max(1e-12).log10() } else { y }]
+                                    [*t, if log { y.abs().max(floor).log10() } else { y }]
                                 })
                                 .collect();
                             p.line(
@@ -245,7 +353,7 @@ impl SinsimApp {
                     ("err_pos", "m", enu, &r.err_position, 6, 1.0),
                 ];
                 for (i, (id, u, names, series, c0, scale)) in panels.into_iter().enumerate() {
-                    let mut plot = Plot::new(id)
+                    let mut plot = timed(id)
                         .height(third)
                         .legend(Legend::default())
                         .y_axis_label(unit(u));
@@ -254,7 +362,8 @@ impl SinsimApp {
                     }
                     plot.show(ui, |p| {
                         lines(p, names, series, log);
-                        envelopes(p, c0, scale);
+                        envelopes(p, c0, scale, log_floor(series.iter()));
+                        mark(p);
                     });
                 }
             }
@@ -297,7 +406,7 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
     ];
     for (i, (id, unit, err, sigma, two_sided)) in panels.into_iter().enumerate() {
         let top = sigma.iter().map(|p| p[1].abs()).fold(1e-9, f64::max) * 1.1;
-        let mut plot = Plot::new(id)
+        let mut plot = timed(id)
             .height(third)
             .legend(Legend::default())
             .y_axis_label(unit.to_string());
@@ -331,5 +440,30 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
                 );
             }
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A log-scale floor a millionth below the largest value: an error of metres crossing zero goes
+    /// down to 1e-6 m on the axis, not to 1e-12.
+    #[test]
+    fn the_log_floor_follows_the_data() {
+        let s: Series = vec![[0.0, 0.0], [1.0, -250.0], [2.0, 3.0], [3.0, f64::NAN]];
+        assert_eq!(log_floor([&s]), 250.0 * 1e-6);
+        let zeros: Series = vec![[0.0, 0.0]];
+        assert_eq!(log_floor([&zeros]), f64::MIN_POSITIVE);
+    }
+
+    /// The IMU error is measured − ideal at each sample, scaled.
+    #[test]
+    fn imu_error_is_measured_minus_ideal() {
+        let m: [Series; 3] = std::array::from_fn(|k| vec![[0.0, 1.0 + k as f64], [0.1, 2.0]]);
+        let i: [Series; 3] = std::array::from_fn(|_| vec![[0.0, 0.5], [0.1, 2.5]]);
+        let e = imu_error(&m, &i, 3600.0);
+        assert_eq!(e[0], vec![[0.0, 1800.0], [0.1, -1800.0]]);
+        assert_eq!(e[2][0], [0.0, 2.5 * 3600.0]);
     }
 }
