@@ -400,3 +400,71 @@ fn the_selected_segment_is_marked_from_its_start_to_its_end() {
     }
     assert_eq!(h.state().selected_span(), Some((a, b)));
 }
+
+/// *Examples* opens the built-in scenarios without a file (so *Save* asks for a name), asks before
+/// replacing unsaved changes, and Ctrl+Z brings the replaced draft back.
+#[test]
+fn examples_open_from_the_menu_and_ask_over_unsaved_changes() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("Examples").click();
+    h.run_steps(2);
+    h.get_by_label("car").click();
+    h.run_steps(2);
+    let car =
+        sinsim_gui::draft::Draft::from_toml(include_str!("../../../examples/car.toml"), "car")
+            .unwrap();
+    assert_eq!(h.state().draft, car);
+    assert_eq!(h.state().path, "");
+    assert!(!h.state().unsaved());
+    settle(&mut h);
+    assert!(h.state().error.is_none());
+    h.state_mut().save();
+    assert!(
+        h.state().status.contains("type a file name"),
+        "{}",
+        h.state().status
+    );
+    // An edit, then another example: asked first.
+    retype(&mut h, "Name", "my-car");
+    h.get_by_label("Examples").click();
+    h.run_steps(2);
+    h.get_by_label("ship").click();
+    h.run_steps(3);
+    assert_eq!(h.state().draft.name, "my-car");
+    h.get_by_label("Open anyway").click();
+    h.run_steps(10);
+    let ship =
+        sinsim_gui::draft::Draft::from_toml(include_str!("../../../examples/ship.toml"), "ship")
+            .unwrap();
+    assert_eq!(h.state().draft, ship);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft.name, "my-car");
+}
+
+/// Saving to a file clears the "(unsaved)" mark, and the file is the draft's scenario.
+#[test]
+fn saving_clears_the_unsaved_mark() {
+    let dir = std::env::temp_dir().join(format!("sinsim-gui-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mine.toml");
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    retype(&mut h, "Seed", "42");
+    h.run_steps(1);
+    h.get_by_label("(unsaved)");
+    retype(&mut h, "File", path.to_str().unwrap());
+    h.get_by_label("Save").click();
+    h.run_steps(2);
+    assert!(
+        h.state().status.starts_with("saved"),
+        "{}",
+        h.state().status
+    );
+    assert!(h.query_by_label("(unsaved)").is_none());
+    let text = std::fs::read_to_string(&path).unwrap();
+    let s = sinsim::scenario::Scenario::from_toml_str(&text, "mine.toml").unwrap();
+    assert_eq!(s.seed, 42);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
