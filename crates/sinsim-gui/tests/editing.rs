@@ -468,3 +468,72 @@ fn saving_clears_the_unsaved_mark() {
     assert_eq!(s.seed, 42);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The egui file dialog: *Browse… → Open a file…* lists the folders and scenario files, walks into a
+/// folder, and opens the file clicked; *Save as…* writes the name typed (".toml" added); *Export
+/// into…* chooses the directory the export writes into.
+#[test]
+fn the_file_dialog_opens_saves_and_chooses_the_export_directory() {
+    let root = std::env::temp_dir().join(format!("sinsim-gui-dialog-{}", std::process::id()));
+    std::fs::create_dir_all(root.join("flights")).unwrap();
+    std::fs::write(root.join("notes.txt"), "not a scenario").unwrap();
+    std::fs::write(
+        root.join("flights/car.toml"),
+        include_str!("../../../examples/car.toml"),
+    )
+    .unwrap();
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.state_mut().path = root.join("none.toml").to_string_lossy().into_owned();
+    h.get_by_label("Browse…").click();
+    h.run_steps(2);
+    h.get_by_label("Open a file…").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("notes.txt").is_none());
+    h.get_by_label("flights/").click();
+    h.run_steps(2);
+    h.get_by_label("car.toml").click();
+    h.run_steps(2);
+    h.get_by_label("Open the file").click();
+    h.run_steps(10);
+    assert!(h.state().file_dialog.is_none());
+    assert_eq!(h.state().draft.name, "car-block");
+    assert!(
+        h.state().path.ends_with("flights/car.toml"),
+        "{}",
+        h.state().path
+    );
+    // Save as "copy" in the same folder: written as copy.toml.
+    h.get_by_label("Browse…").click();
+    h.run_steps(2);
+    h.get_by_label("Save as…").click();
+    h.run_steps(3);
+    retype(&mut h, "File name", "copy");
+    h.get_by_label("Save the file").click();
+    h.run_steps(10);
+    let saved = std::fs::read_to_string(root.join("flights/copy.toml")).unwrap();
+    let s = sinsim::scenario::Scenario::from_toml_str(&saved, "copy.toml").unwrap();
+    assert_eq!(s.name, "car-block");
+    // Export into the folder "flights": the export writes there.
+    h.state_mut().export_dir = root.to_string_lossy().into_owned();
+    h.get_by_label("Browse…").click();
+    h.run_steps(2);
+    h.get_by_label("Export into…").click();
+    h.run_steps(3);
+    h.get_by_label("flights/").click();
+    h.run_steps(2);
+    h.get_by_label("Export here").click();
+    h.run_steps(3);
+    h.state_mut().wait_for_export();
+    assert!(
+        h.state().export_dir.ends_with("flights"),
+        "{}",
+        h.state().export_dir
+    );
+    assert!(
+        root.join("flights/summary.json").is_file(),
+        "{}",
+        h.state().status
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}

@@ -4,6 +4,7 @@
 
 mod confirm;
 mod editor;
+mod file_dialog;
 mod live_bar;
 mod plots;
 mod segments;
@@ -11,6 +12,7 @@ mod table;
 mod top_bar;
 
 pub use confirm::Confirm;
+pub use file_dialog::{FileDialog, Purpose};
 pub use plots::imu_error;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 
@@ -98,6 +100,8 @@ pub struct SinsimApp {
     clock: f64,
     /// A turn's bank or rate as typed, to set its duration from.
     pub turn_by: segments::TurnBy,
+    /// The file dialog, while it is open.
+    pub file_dialog: Option<FileDialog>,
 }
 
 impl Default for SinsimApp {
@@ -116,6 +120,7 @@ impl SinsimApp {
             structural: false,
             clock: 0.0,
             turn_by: Default::default(),
+            file_dialog: None,
             draft,
             error: None,
             scenario: None,
@@ -398,7 +403,7 @@ impl SinsimApp {
         }
         let now = ui.input(|i| i.time);
         self.clock = now;
-        if self.live.is_none() && self.confirm.is_none() {
+        if self.live.is_none() && self.confirm.is_none() && self.file_dialog.is_none() {
             self.undo_keys(ui);
         }
         if self.export_job.as_ref().is_some_and(ExportJob::is_finished) {
@@ -462,6 +467,7 @@ impl SinsimApp {
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
+        self.file_dialog_window(ui);
         self.confirm_dialog(ui);
     }
 }

@@ -22,6 +22,21 @@ impl SinsimApp {
             if ui.button("Save").clicked() {
                 self.save();
             }
+            // A browser page has no directories to browse.
+            if !cfg!(target_arch = "wasm32") {
+                ui.menu_button("Browse…", |ui| {
+                    for (label, purpose) in [
+                        ("Open a file…", super::Purpose::Open),
+                        ("Save as…", super::Purpose::Save),
+                        ("Export into…", super::Purpose::Export),
+                    ] {
+                        if ui.button(label).clicked() {
+                            self.browse(purpose);
+                            ui.close();
+                        }
+                    }
+                });
+            }
             if self.unsaved() {
                 ui.weak("(unsaved)");
             }
