@@ -537,3 +537,24 @@ fn the_file_dialog_opens_saves_and_chooses_the_export_directory() {
     );
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+/// The top bar keeps one line in a 1400 px window whatever it holds (unsaved mark, a run's progress
+/// bar): a bar that wrapped or overflowed would move the fields under the cursor or hide *Live*.
+#[test]
+fn the_top_bar_keeps_one_line() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let y = h.get_by_label("File").rect().center().y;
+    retype(&mut h, "Seed", "5");
+    h.state_mut().start_run();
+    h.run_steps(1);
+    for label in ["(unsaved)", "Live", "at"] {
+        let r = h.get_by_label(label).rect();
+        assert!(r.right() <= 1400.0, "{label} ends at {}", r.right());
+        assert!(
+            (r.center().y - y).abs() < 4.0,
+            "{label} at y = {}",
+            r.center().y
+        );
+    }
+}

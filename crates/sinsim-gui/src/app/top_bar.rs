@@ -4,9 +4,10 @@ use super::SinsimApp;
 
 impl SinsimApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
+        // Wrapped: in a narrow window the controls go on to a second line instead of off the edge.
+        ui.horizontal_wrapped(|ui| {
             let l = ui.label("File");
-            ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(200.0))
+            ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(150.0))
                 .labelled_by(l.id);
             if ui.button("Open").clicked() {
                 self.ask_open();
@@ -37,9 +38,12 @@ impl SinsimApp {
                     }
                 });
             }
-            if self.unsaved() {
-                ui.weak("(unsaved)");
-            }
+            let unsaved = self.unsaved();
+            fixed(ui, 64.0, |ui| {
+                if unsaved {
+                    ui.weak("(unsaved)");
+                }
+            });
             let editing = self.live.is_none();
             if ui
                 .add_enabled(
@@ -66,9 +70,9 @@ impl SinsimApp {
             ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(90.0))
                 .labelled_by(l.id);
             // Fixed widths for what changes while a job runs, so that nothing after it moves.
-            fixed(ui, 200.0, |ui| self.export_controls(ui));
+            fixed(ui, 180.0, |ui| self.export_controls(ui));
             ui.separator();
-            fixed(ui, 230.0, |ui| self.run_controls(ui));
+            fixed(ui, 200.0, |ui| self.run_controls(ui));
             // Its own id scope: the Run button's place holds a progress bar and a Cancel button while a
             // run goes, and the automatic ids after it would change, losing a click on *Live* made in
             // the frame a run ends.
@@ -86,7 +90,7 @@ impl SinsimApp {
             Some(j) => {
                 ui.add(
                     egui::ProgressBar::new(j.progress())
-                        .desired_width(100.0)
+                        .desired_width(80.0)
                         .show_percentage(),
                 );
                 if ui.button("Stop export").clicked() {
@@ -100,7 +104,7 @@ impl SinsimApp {
         if let Some(j) = &self.job {
             ui.add(
                 egui::ProgressBar::new(j.progress())
-                    .desired_width(160.0)
+                    .desired_width(130.0)
                     .show_percentage(),
             );
             if ui.button("Cancel").clicked() {
