@@ -558,3 +558,44 @@ fn the_top_bar_keeps_one_line() {
         );
     }
 }
+
+/// A Monte Carlo of a scenario with the GNSS/INS filter adds its NEES to the GNSS/INS tab: the mean over
+/// N runs of a 3-degree-of-freedom NEES lies, for an honest covariance, in the χ²(3N)/N band of 95 %
+/// (Bar-Shalom et al. §5.4.2); the band shown is computed here from statrs' χ² quantiles, and the shares
+/// inside from the run's statistics.
+#[test]
+fn a_monte_carlo_of_the_filter_shows_its_nees_in_the_chi_square_band() {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    let text = include_str!("../../../examples/car-gnss.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
+    ));
+    settle(&mut h);
+    let runs = 8u64;
+    h.state_mut().mc_runs = runs.to_string();
+    h.state_mut().start_monte_carlo();
+    h.state_mut().wait_for_monte_carlo();
+    h.get_by_label("GNSS/INS").click();
+    h.run_steps(2);
+    let chi = ChiSquared::new(3.0 * runs as f64).unwrap();
+    let (lo, hi) = (
+        chi.inverse_cdf(0.025) / runs as f64,
+        chi.inverse_cdf(0.975) / runs as f64,
+    );
+    let m = h.state().mc.clone().unwrap();
+    let c = m.fusion.as_ref().expect("the filter's consistency");
+    let share = |k: usize| {
+        let n = c.nees.iter().filter(|v| v[k] >= lo && v[k] <= hi).count();
+        100.0 * n as f64 / c.nees.len() as f64
+    };
+    let text = format!(
+        "NEES of {runs} runs, 95 % band {lo:.2}–{hi:.2}: inside {:.0} % (position), {:.0} % \
+         (velocity), {:.0} % (attitude)",
+        share(0),
+        share(1),
+        share(2)
+    );
+    h.get_by_label(&text);
+    // An honest filter: most of the time inside the band.
+    assert!(share(0) > 70.0, "{text}");
+}

@@ -367,15 +367,86 @@ impl SinsimApp {
                     });
                 }
             }
-            Tab::Fusion => fusion_plots(ui, r.fused.as_ref()),
+            Tab::Fusion => {
+                let nees = self
+                    .mc
+                    .as_ref()
+                    .and_then(|m| m.fusion.as_ref().map(|c| (m, c)));
+                fusion_plots(ui, r.fused.as_ref(), nees.is_some());
+                if let Some((m, c)) = nees {
+                    nees_plot(ui, m, c);
+                }
+            }
             Tab::Table => self.table(ui),
         }
     }
 }
 
+/// The share of the mean NEES values inside the band `(lo, hi)`.
+pub fn inside(values: impl Iterator<Item = f64>, (lo, hi): (f64, f64)) -> f64 {
+    let (mut n, mut k) = (0usize, 0usize);
+    for v in values {
+        n += 1;
+        k += usize::from(v >= lo && v <= hi);
+    }
+    if n == 0 {
+        0.0
+    } else {
+        k as f64 / n as f64
+    }
+}
+
+/// The Monte Carlo's NEES (position, velocity, attitude, 3 degrees of freedom each) averaged over the
+/// runs, with the 95 % band an honest covariance keeps it in (χ²(3N)/N quantiles).
+fn nees_plot(
+    ui: &mut egui::Ui,
+    m: &sinsim::analysis::montecarlo::McStats,
+    c: &sinsim::analysis::montecarlo::Consistency,
+) {
+    let band = sinsim::analysis::montecarlo::Consistency::band(m.runs, 3, 0.95);
+    let share = |k: usize| 100.0 * inside(c.nees.iter().map(|v| v[k]), band);
+    ui.label(format!(
+        "NEES of {} runs, 95 % band {:.2}–{:.2}: inside {:.0} % (position), {:.0} % (velocity), {:.0} % \
+         (attitude)",
+        m.runs,
+        band.0,
+        band.1,
+        share(0),
+        share(1),
+        share(2)
+    ));
+    timed("nees")
+        .height((ui.available_height() - 8.0).max(90.0))
+        .legend(Legend::default())
+        .x_axis_label("time [s]")
+        .y_axis_label("mean NEES")
+        .show(ui, |p| {
+            for (k, (name, colour)) in ["position", "velocity", "attitude"]
+                .iter()
+                .zip(AXES)
+                .enumerate()
+            {
+                let pts: PlotPoints = m
+                    .times
+                    .iter()
+                    .zip(&c.nees)
+                    .map(|(t, v)| [*t, v[k]])
+                    .collect();
+                p.line(Line::new(*name, pts).color(colour));
+            }
+            for (name, y) in [("95 % band", band.0), ("", band.1)] {
+                p.hline(
+                    egui_plot::HLine::new(name, y)
+                        .color(Color32::from_gray(160))
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+        });
+}
+
 /// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), outages
 /// shaded, and the pure inertial solution's final error in words (on the plot it would dwarf the filter's).
-fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
+fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_for_nees: bool) {
     let Some(f) = f else {
         ui.label(
             "No GNSS/INS filter in this scenario: tick \"GNSS receiver\" and \"GNSS/INS filter\" in \
@@ -391,7 +462,8 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
         last(&f.horizontal),
         last(&f.inertial_horizontal)
     ));
-    let third = (ui.available_height() / 3.0 - 8.0).max(100.0);
+    let n = if room_for_nees { 4.0 } else { 3.0 };
+    let third = (ui.available_height() / n - 8.0).max(90.0);
     let grey = Color32::from_gray(200).gamma_multiply(0.35);
     let panels: [(&str, &str, &Series, &Series, bool); 3] = [
         (
@@ -410,7 +482,7 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>) {
             .height(third)
             .legend(Legend::default())
             .y_axis_label(unit.to_string());
-        if i == 2 {
+        if i == 2 && !room_for_nees {
             plot = plot.x_axis_label("time [s]");
         }
         plot.show(ui, |p| {
