@@ -3,7 +3,7 @@
 //! grows while it is flown (live mode), so that the points, and the work of drawing them, stay bounded
 //! however long it flies.
 
-use crate::jobs::{FusedSeries, Series, SimResult, POINTS};
+use crate::jobs::{AlignSeries, FusedSeries, Series, SimResult, POINTS};
 use sinsim::scenario::Scenario;
 use sinsim::sim::{Recorder, Run, Step};
 use sinsim::{Geodetic, NavError, SegmentKind, TruthState};
@@ -63,6 +63,7 @@ impl Collector {
                     .unwrap_or_default(),
                 ..FusedSeries::default()
             }),
+            alignment: run.alignment().map(AlignSeries::of),
             ..SimResult::default()
         };
         let kind = run

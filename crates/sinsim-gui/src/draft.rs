@@ -112,6 +112,8 @@ pub struct Draft {
     pub segments: Vec<SegmentDraft>,
     /// `[gnss]` and `[fusion]`.
     pub aiding: crate::aiding_draft::AidingDraft,
+    /// `[alignment]`.
+    pub align: crate::align_draft::AlignDraft,
     /// Everything of a loaded file the editor does not show (`description`, `[output]`,
     /// `[nav.initial_error]`, other sensor keys, …), written back unchanged.
     pub rest: Table,
@@ -239,6 +241,7 @@ impl Default for Draft {
                 SegmentDraft::new("uniform"),
             ],
             aiding: Default::default(),
+            align: Default::default(),
             rest: Table::new(),
         }
     }
@@ -250,6 +253,7 @@ impl Draft {
         let mut root = self.rest.clone();
         root.remove("segment");
         self.aiding.write(&mut root)?;
+        self.align.write(&mut root)?;
         root.insert("name".into(), Value::String(self.name.clone()));
         if let Some(v) = number(&self.seed, "seed", None)? {
             root.insert("seed".into(), v);
@@ -395,6 +399,7 @@ impl Draft {
             d.times = take(out, "times_s").unwrap_or_default();
         }
         d.aiding = crate::aiding_draft::AidingDraft::read(&mut root);
+        d.align = crate::align_draft::AlignDraft::read(&mut root);
         if let Some(Value::Array(segs)) = root.remove("segment") {
             for s in segs {
                 let Value::Table(mut t) = s else { continue };

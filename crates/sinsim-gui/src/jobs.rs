@@ -62,6 +62,52 @@ pub struct SimResult {
     pub fused: Option<FusedSeries>,
     /// The truth at the last sample taken in (where the live vehicle is).
     pub now: Option<sinsim::TruthState>,
+    /// With `[alignment]`: how the alignment converged.
+    pub alignment: Option<AlignSeries>,
+}
+
+/// The alignment before navigation: its σ over the window, and its error where navigation starts.
+#[derive(Debug, Clone, Default)]
+pub struct AlignSeries {
+    /// The method that aligned (`auto` resolved).
+    pub method: String,
+    /// 3σ of pitch, roll and yaw [°] over the window.
+    pub sigma3: [Series; 3],
+    /// The attitude error (pitch, roll, yaw) [°] where navigation starts, and when.
+    pub error: [f64; 3],
+    /// The time navigation starts [s].
+    pub t: f64,
+    /// Whether the gyros could sense the Earth's rotation for a heading.
+    pub heading_observable: bool,
+    /// The static limits (level, heading) [°] from the sensor biases and noise after the window, 1σ.
+    pub limits: Option<[f64; 2]>,
+}
+
+impl AlignSeries {
+    /// The series of the run's alignment.
+    pub fn of(a: &sinsim::sim::AlignedStart) -> Self {
+        let deg = 180.0 / std::f64::consts::PI;
+        let al = &a.alignment;
+        let sigma3 = std::array::from_fn(|k| {
+            al.history
+                .iter()
+                .map(|e| [e.t, 3.0 * e.sigma[k] * deg])
+                .collect()
+        });
+        Self {
+            method: sinsim::Named::name(al.method).to_string(),
+            sigma3,
+            error: a.error.attitude.map(|x| x * deg),
+            t: a.error.t,
+            heading_observable: al.heading_observable,
+            limits: al.limits.as_ref().map(|l| {
+                [
+                    l.level_bias.hypot(l.level_noise) * deg,
+                    l.heading_bias.hypot(l.heading_noise) * deg,
+                ]
+            }),
+        }
+    }
 }
 
 /// The filter's errors and 3σ over time, and the outages (the GNSS/INS tab).

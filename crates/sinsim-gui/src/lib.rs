@@ -3,6 +3,7 @@
 //! from `sinsim`.
 
 pub mod aiding_draft;
+pub mod align_draft;
 pub mod app;
 pub mod collect;
 pub mod draft;

@@ -599,3 +599,51 @@ fn a_monte_carlo_of_the_filter_shows_its_nees_in_the_chi_square_band() {
     // An honest filter: most of the time inside the band.
     assert!(share(0) > 70.0, "{text}");
 }
+
+/// The Alignment tab of `examples/ship-align.toml` (5 min on a swaying deck, navigation-grade IMU):
+/// the heading σ the alignment reaches cannot beat the white-noise limit of gyrocompassing,
+/// ARW / (ω_ie · cos L · √T) (Titterton & Weston §10.2; ARW 0.002 °/√h, L = 36.07°, T = 300 s:
+/// 0.033°), and the error where navigation starts lies within its 3σ.
+#[test]
+fn the_alignment_tab_shows_the_convergence_within_the_physical_limit() {
+    let text = include_str!("../../../examples/ship-align.toml");
+    let d = sinsim_gui::draft::Draft::from_toml(text, "ship-align.toml").unwrap();
+    assert!(d.align.on);
+    let mut h = harness(SinsimApp::new(d));
+    settle(&mut h);
+    h.get_by_label("Alignment").click();
+    h.run_steps(2);
+    let a = h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .alignment
+        .clone()
+        .unwrap();
+    assert_eq!(a.method, "kalman");
+    assert!(a.sigma3[2].len() > 100, "{} estimates", a.sigma3[2].len());
+    let yaw3 = a.sigma3[2].last().unwrap()[1];
+    let omega_ie = 7.292115e-5;
+    let arw = 0.002f64.to_radians() / 60.0; // rad/√s
+    let limit = (arw / (omega_ie * 36.07f64.to_radians().cos() * 300f64.sqrt())).to_degrees();
+    assert!(
+        yaw3 / 3.0 > 0.5 * limit,
+        "yaw σ {} ° against the limit {limit} °",
+        yaw3 / 3.0
+    );
+    for k in 0..3 {
+        let s3 = a.sigma3[k].last().unwrap()[1];
+        assert!(
+            a.error[k].abs() < s3,
+            "axis {k}: error {}° against 3σ {s3}°",
+            a.error[k]
+        );
+    }
+    h.get_by_label_contains("kalman alignment; error where navigation starts");
+    // The editor's section holds the file's values.
+    h.get_by_label("Initial alignment").click();
+    h.run_steps(2);
+    h.get_by_label("Align before navigating");
+    assert_eq!(h.state().draft.align.duration_s, "300.0");
+}

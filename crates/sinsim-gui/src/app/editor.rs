@@ -136,6 +136,29 @@ impl SinsimApp {
                     }
                 }
             });
+        egui::CollapsingHeader::new("Initial alignment")
+            .default_open(false)
+            .show(ui, |ui| {
+                let a = &mut self.draft.align;
+                changed |= ui
+                    .checkbox(&mut a.on, "Align before navigating")
+                    .on_hover_text(
+                        "the run finds the initial attitude from the first seconds of its own \
+                         erroneous IMU data (the vehicle at rest or swaying), then navigates from it",
+                    )
+                    .changed();
+                if a.on {
+                    ui.horizontal(|ui| {
+                        ui.add_sized([150.0, 18.0], egui::Label::new("Method"));
+                        for m in sinsim::align::AlignMethod::names() {
+                            changed |= ui.selectable_value(&mut a.method, m.to_string(), m).changed();
+                        }
+                    });
+                    changed |= field(ui, "Alignment window", "s", &mut a.duration_s);
+                    changed |= field(ui, "Base motion", "m", &mut a.base_motion_m);
+                    ui.weak("base motion: the Kalman alignment's measurement σ (empty: 0.05 m)");
+                }
+            });
         changed |= self.segment_list(ui);
         changed
     }

@@ -41,6 +41,8 @@ pub enum Tab {
     Errors,
     /// The GNSS/INS filter's errors and 3σ.
     Fusion,
+    /// How the alignment before navigation converged.
+    Align,
     /// Errors at the output times.
     Table,
 }

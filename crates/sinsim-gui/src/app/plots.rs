@@ -8,12 +8,13 @@ use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 use sinsim::imu::units::MILLI_G;
 use sinsim::{Named, SegmentKind};
 
-const TABS: [(Tab, &str); 6] = [
+const TABS: [(Tab, &str); 7] = [
     (Tab::Trajectory, "Trajectory"),
     (Tab::Motion, "Attitude & velocity"),
     (Tab::Imu, "IMU"),
     (Tab::Errors, "Errors"),
     (Tab::Fusion, "GNSS/INS"),
+    (Tab::Align, "Alignment"),
     (Tab::Table, "Table 2"),
 ];
 
@@ -377,8 +378,81 @@ impl SinsimApp {
                     nees_plot(ui, m, c);
                 }
             }
+            Tab::Align => align_plots(ui, r.alignment.as_ref()),
             Tab::Table => self.table(ui),
         }
+    }
+}
+
+/// The Alignment tab: the 3σ of pitch and roll (level) and of yaw (heading) over the window as the
+/// alignment converged, the error where navigation starts as a point on each, and the static limits.
+fn align_plots(ui: &mut egui::Ui, a: Option<&crate::jobs::AlignSeries>) {
+    let Some(a) = a else {
+        ui.label(
+            "No alignment in this scenario: tick \"Align before navigating\" in the editor's \
+             Initial alignment section (the vehicle at rest or swaying for the window).",
+        );
+        return;
+    };
+    let last = |k: usize| a.sigma3[k].last().map_or(f64::NAN, |p| p[1]);
+    let mut text = format!(
+        "{} alignment; error where navigation starts ({:.1} s): pitch {:.5}°, roll {:.5}°, yaw {:.4}° \
+         (3σ {:.5}°, {:.5}°, {:.4}°)",
+        a.method,
+        a.t,
+        a.error[0],
+        a.error[1],
+        a.error[2],
+        last(0),
+        last(1),
+        last(2)
+    );
+    if let Some([level, heading]) = a.limits {
+        text.push_str(&format!(
+            "; static limits (1σ): level {level:.5}°, heading {heading:.4}°"
+        ));
+    }
+    if !a.heading_observable {
+        text.push_str("; the gyros cannot sense the Earth's rotation: no heading");
+    }
+    ui.label(text);
+    let half = (ui.available_height() / 2.0 - 8.0).max(100.0);
+    for (id, unit, axes) in [
+        ("align_level", "level 3σ and error [°]", &[0usize, 1][..]),
+        ("align_heading", "heading 3σ and error [°]", &[2usize][..]),
+    ] {
+        let mut plot = Plot::new(id)
+            .height(half)
+            .legend(Legend::default())
+            .y_axis_label(unit);
+        if id == "align_heading" {
+            plot = plot.x_axis_label("time [s]");
+        }
+        plot.show(ui, |p| {
+            for &k in axes {
+                let name = ["pitch", "roll", "yaw"][k];
+                p.line(
+                    Line::new(format!("{name} 3σ"), PlotPoints::from(a.sigma3[k].clone()))
+                        .color(AXES[k]),
+                );
+                p.points(
+                    Points::new(
+                        format!("{name} error at the start"),
+                        PlotPoints::from(vec![[a.t, a.error[k].abs()]]),
+                    )
+                    .radius(5.0)
+                    .color(AXES[k]),
+                );
+            }
+            if let Some(l) = a.limits {
+                let v = if axes.len() == 2 { l[0] } else { l[1] };
+                p.hline(
+                    egui_plot::HLine::new("static limit (3σ)", 3.0 * v)
+                        .color(Color32::from_gray(160))
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+        });
     }
 }
 
