@@ -140,14 +140,17 @@ impl SinsimApp {
     }
 }
 
-/// Lays out `add` in a strip `width` wide whatever it holds (a button, or a progress bar and a button).
+/// Lays out `add` in a strip exactly `width` wide and one control high, whatever it holds (a button,
+/// or a progress bar and a button), so that nothing after it moves and the row keeps its height.
 fn fixed(ui: &mut egui::Ui, width: f32, add: impl FnOnce(&mut egui::Ui)) {
-    let used = ui
-        .push_id(("fixed", width.to_bits()), |ui| {
-            ui.horizontal(add);
-        })
-        .response
-        .rect
-        .width();
-    ui.add_space((width - used).max(0.0));
+    let size = egui::vec2(width, ui.spacing().interact_size.y);
+    ui.allocate_ui_with_layout(
+        size,
+        egui::Layout::left_to_right(egui::Align::Center),
+        |ui| {
+            ui.set_min_size(size);
+            ui.set_max_width(width);
+            add(ui);
+        },
+    );
 }
