@@ -18,6 +18,10 @@ pub struct AidingDraft {
     pub lever_arm: [String; 3],
     /// `[gnss] outages` as "start-end, start-end" seconds.
     pub outages: String,
+    /// `[gnss] position_sigma_m` E, N, U (all empty: the preset's).
+    pub position_sigma: [String; 3],
+    /// `[gnss] velocity_sigma_mps` E, N, U (all empty: the preset's, or no velocity fixes).
+    pub velocity_sigma: [String; 3],
     /// Whether the scenario has the filter.
     pub fusion: bool,
     /// `[fusion] smoother`.
@@ -34,6 +38,8 @@ impl Default for AidingDraft {
             rate_hz: "1".into(),
             lever_arm: ["0".into(), "0".into(), "0".into()],
             outages: String::new(),
+            position_sigma: Default::default(),
+            velocity_sigma: Default::default(),
             fusion: false,
             smoother: false,
             scales: false,
@@ -119,6 +125,28 @@ impl AidingDraft {
                 ),
             );
         }
+        for (key, texts) in [
+            ("position_sigma_m", &self.position_sigma),
+            ("velocity_sigma_mps", &self.velocity_sigma),
+        ] {
+            g.remove(key);
+            if texts.iter().all(|t| t.trim().is_empty()) {
+                continue;
+            }
+            if texts.iter().any(|t| t.trim().is_empty()) {
+                return Err(field_error(
+                    key,
+                    format!(
+                        "[gnss] `{key}`: give all three (E, N, U) or none (none: the preset's)"
+                    ),
+                ));
+            }
+            let mut v = Vec::new();
+            for t in texts {
+                v.push(Value::Float(number(t, key)?));
+            }
+            g.insert(key.into(), Value::Array(v));
+        }
         if self.fusion {
             let f = table(root, "fusion");
             f.insert("smoother".into(), Value::Boolean(self.smoother));
@@ -147,6 +175,20 @@ impl AidingDraft {
             if let Some(Value::Array(a)) = g.remove("lever_arm_m") {
                 for (i, v) in a.iter().take(3).enumerate() {
                     d.lever_arm[i] = num_text(v);
+                }
+            }
+            for (key, texts) in [
+                ("position_sigma_m", &mut d.position_sigma),
+                ("velocity_sigma_mps", &mut d.velocity_sigma),
+            ] {
+                match g.remove(key) {
+                    Some(Value::Array(a)) if a.len() == 3 => {
+                        for (t, v) in texts.iter_mut().zip(&a) {
+                            *t = num_text(v);
+                        }
+                    }
+                    Some(v) => *texts = std::array::from_fn(|_| num_text(&v)),
+                    None => {}
                 }
             }
             if let Some(Value::Array(o)) = g.remove("outages") {

@@ -647,3 +647,55 @@ fn the_alignment_tab_shows_the_convergence_within_the_physical_limit() {
     h.get_by_label("Align before navigating");
     assert_eq!(h.state().draft.align.duration_s, "300.0");
 }
+
+/// The receiver's position σ typed per axis reaches the scenario (`[gnss] position_sigma_m`), and the
+/// fixes the run makes scatter by it: with 2, 2, 5 m of white noise and no preset (so no correlated
+/// part), a vehicle at rest for 600 s at 1 Hz, the sample σ of the fixes' east error is 2 m within its
+/// sampling error (σ/√(2n) ≈ 0.06 m, checked to 4 of it); a half-given σ is refused.
+#[test]
+fn the_receivers_sigma_reaches_its_fixes() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    {
+        let a = &mut h.state_mut().draft.aiding;
+        a.gnss = true;
+        a.preset = String::new();
+        a.position_sigma = ["2".into(), "2".into(), "5".into()];
+    }
+    // Ten minutes at rest, so that the truth at a fix's sample is where the antenna was.
+    {
+        let d = &mut h.state_mut().draft;
+        d.initial.insert("speed_mps".into(), "0".into());
+        let mut rest = sinsim_gui::draft::SegmentDraft::new("static");
+        rest.values.insert("duration_s".into(), "600".into());
+        d.segments = vec![rest];
+    }
+    h.state_mut().edited(10.0);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    let s = h.state().scenario.clone().unwrap();
+    let g = s.gnss.as_ref().unwrap();
+    assert_eq!(g.position_sigma_m, [2.0, 2.0, 5.0]);
+    assert_eq!(g.markov_sigma_m, [0.0; 3]);
+    let mut east = Vec::new();
+    for st in sinsim::sim::Simulation::new(&s).run().unwrap() {
+        let st = st.unwrap();
+        if let Some(fix) = st.fix() {
+            east.push(st.sample.truth.position().enu_to(&fix.position)[0]);
+        }
+    }
+    let n = east.len() as f64;
+    assert!(n > 500.0, "{n} fixes");
+    let mean = east.iter().sum::<f64>() / n;
+    let sd = (east.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    assert!(
+        (sd - 2.0).abs() < 4.0 * 2.0 / (2.0 * n).sqrt(),
+        "σ_E = {sd} m over {n} fixes"
+    );
+    h.state_mut().draft.aiding.position_sigma[1].clear();
+    h.state_mut().edited(11.0);
+    let e = h.state().error.clone().unwrap();
+    assert!(
+        e.message().contains("give all three (E, N, U) or none"),
+        "{e}"
+    );
+}

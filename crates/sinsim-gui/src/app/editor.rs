@@ -119,6 +119,47 @@ impl SinsimApp {
                         }
                         ui.label("m");
                     });
+                    // σ per axis; the empty fields show the preset's.
+                    let preset = sinsim::gnss::GnssPreset::from_name(&a.preset)
+                        .map(|p| sinsim::gnss::GnssSettings::preset(p, 1.0));
+                    for (label, unit, texts, hint) in [
+                        (
+                            "Position σ",
+                            "m",
+                            &mut a.position_sigma,
+                            preset.as_ref().map(|p| p.position_sigma_m),
+                        ),
+                        (
+                            "Velocity σ",
+                            "m/s",
+                            &mut a.velocity_sigma,
+                            preset.as_ref().and_then(|p| p.velocity_sigma_mps),
+                        ),
+                    ] {
+                        ui.horizontal(|ui| {
+                            let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
+                            for (k, (axis, t)) in
+                                ["E", "N", "U"].iter().zip(texts.iter_mut()).enumerate()
+                            {
+                                let h = hint.map_or("none".to_string(), |v| {
+                                    sinsim::names::shown_number(v[k])
+                                });
+                                changed |= ui
+                                    .add(
+                                        egui::TextEdit::singleline(t)
+                                            .desired_width(50.0)
+                                            .hint_text(h)
+                                            .id_salt((label, *axis)),
+                                    )
+                                    .labelled_by(l.id)
+                                    .on_hover_text(format!(
+                                        "{label} {axis} [{unit}]; empty: the preset's"
+                                    ))
+                                    .changed();
+                            }
+                            ui.label(unit);
+                        });
+                    }
                     changed |= field(ui, "Outages", "s", &mut a.outages);
                     ui.weak("start-end, start-end (e.g. 120-180, 300-360)");
                     changed |= ui.checkbox(&mut a.fusion, "GNSS/INS filter").changed();
