@@ -392,14 +392,22 @@ impl Live {
     /// Records the current command as held up to now, and starts the next at its end.
     fn close(&mut self) {
         self.grow();
-        if let Some((seg, draft)) = self.open.take() {
-            self.plan
-                .replace_from(self.segments.len(), std::slice::from_ref(&seg))
-                .expect("accepted before");
-            self.segments.push(seg);
-            self.recorded.push(draft);
-            self.since = self.plan.duration();
-        }
+        self.commit_open();
+    }
+
+    /// Makes the open segment (as last accepted) a recorded one, the next starting at its end; false
+    /// when there is none.
+    fn commit_open(&mut self) -> bool {
+        let Some((seg, draft)) = self.open.take() else {
+            return false;
+        };
+        self.plan
+            .replace_from(self.segments.len(), std::slice::from_ref(&seg))
+            .expect("accepted before");
+        self.segments.push(seg);
+        self.recorded.push(draft);
+        self.since = self.plan.duration();
+        true
     }
 
     /// The current command's segment as held up to now, if the plan accepts it; otherwise the command
@@ -417,14 +425,7 @@ impl Live {
             Ok(_) => self.open = Some((seg, draft)),
             Err(e) => {
                 self.message = Some(format!("{}: {}; cruising", self.command, e.message));
-                if let Some((seg, draft)) = self.open.take() {
-                    self.plan
-                        .replace_from(self.segments.len(), std::slice::from_ref(&seg))
-                        .expect("accepted before");
-                    self.segments.push(seg);
-                    self.recorded.push(draft);
-                    self.since = self.plan.duration();
-                } else {
+                if !self.commit_open() {
                     self.since = self.t;
                 }
                 self.command = "Cruise";
