@@ -228,6 +228,10 @@ fn a_turns_duration_is_set_from_a_rate_or_a_bank() {
         .parse()
         .unwrap();
     assert_eq!(again, want);
+    // Another segment selected: the bank typed for this turn is gone.
+    row(&h, 1).click();
+    h.run_steps(2);
+    assert_eq!(h.state().turn_by.bank, "");
 }
 
 /// Every sensor term is editable, in any of its units: the gyro scale factors typed as 300, −200,

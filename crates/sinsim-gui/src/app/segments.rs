@@ -90,6 +90,10 @@ impl SinsimApp {
                                         egui::Button::selectable(self.selected == Some(i), text)
                                             .wrap_mode(egui::TextWrapMode::Truncate);
                                     if ui.add(row).clicked() {
+                                        if self.selected != Some(i) {
+                                            // A bank or rate typed for another turn is not this one's.
+                                            self.turn_by = TurnBy::default();
+                                        }
                                         self.selected = Some(i);
                                     }
                                 },
