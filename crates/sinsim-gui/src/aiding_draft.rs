@@ -2,7 +2,7 @@
 //! filter (on or off, with or without scale-factor states and the smoother). The other `[gnss]` and `[fusion]` keys of a loaded
 //! file stay in the draft's untouched rest and are written back unchanged.
 
-use crate::draft::{DraftError, FieldError};
+use crate::draft::{sub_table, DraftError, FieldError};
 use toml::{Table, Value};
 
 /// `[gnss]` and `[fusion]` as the editor shows them.
@@ -95,7 +95,7 @@ impl AidingDraft {
             root.remove("fusion");
             return Ok(());
         }
-        let g = table(root, "gnss");
+        let g = sub_table(root, "gnss");
         g.remove("preset");
         if !self.preset.trim().is_empty() {
             g.insert(
@@ -148,7 +148,7 @@ impl AidingDraft {
             g.insert(key.into(), Value::Array(v));
         }
         if self.fusion {
-            let f = table(root, "fusion");
+            let f = sub_table(root, "fusion");
             f.insert("smoother".into(), Value::Boolean(self.smoother));
             f.insert(
                 "states".into(),
@@ -218,14 +218,4 @@ impl AidingDraft {
         }
         d
     }
-}
-
-fn table<'a>(t: &'a mut Table, key: &str) -> &'a mut Table {
-    let v = t
-        .entry(key.to_string())
-        .or_insert_with(|| Value::Table(Table::new()));
-    if !v.is_table() {
-        *v = Value::Table(Table::new());
-    }
-    v.as_table_mut().expect("just made a table")
 }
