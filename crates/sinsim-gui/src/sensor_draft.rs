@@ -5,7 +5,7 @@
 
 use crate::draft::{number, sub_table, text_of, DraftError, FieldError};
 use sinsim::imu::spec::{self, Sensor, Term};
-use sinsim::imu::Preset;
+use sinsim::imu::{ImuErrorModel, Preset};
 use sinsim::Named;
 use toml::{Table, Value};
 
@@ -166,11 +166,21 @@ pub fn label(sensor: Sensor, term: &Term) -> String {
     }
 }
 
+/// The model of the preset called `preset`, whose values the editor shows in the empty fields (none for
+/// a name that is not a preset).
+pub fn preset_model(preset: &str) -> Option<ImuErrorModel> {
+    Preset::from_name(preset).map(|p| p.model())
+}
+
 /// The preset's values of the term under `key`, as the editor shows them in empty fields ("" where the
 /// preset has none, an infinite range as "none").
-pub fn preset_hints(preset: &str, sensor: Sensor, key: &str, len: usize) -> Vec<String> {
-    let model = Preset::from_name(preset).map(|p| p.model());
-    let values = model.and_then(|m| spec::value_in(&m, sensor, key));
+pub fn preset_hints(
+    model: Option<&ImuErrorModel>,
+    sensor: Sensor,
+    key: &str,
+    len: usize,
+) -> Vec<String> {
+    let values = model.and_then(|m| spec::value_in(m, sensor, key));
     (0..len)
         .map(|i| match values.as_ref().and_then(|v| v.get(i)) {
             Some(x) if x.is_infinite() => "none".into(),
@@ -235,11 +245,11 @@ mod tests {
     #[test]
     fn empty_fields_show_the_presets_values() {
         assert_eq!(
-            preset_hints("paper", Sensor::Gyro, "bias_dph", 3),
+            preset_hints(preset_model("paper").as_ref(), Sensor::Gyro, "bias_dph", 3),
             ["0.85", "-0.5", "0.75"]
         );
         assert_eq!(
-            preset_hints("ideal", Sensor::Gyro, "range_dps", 3),
+            preset_hints(preset_model("ideal").as_ref(), Sensor::Gyro, "range_dps", 3),
             ["none"; 3]
         );
     }

@@ -2,7 +2,7 @@
 
 use super::{field, SinsimApp};
 use crate::draft::INITIAL;
-use crate::sensor_draft::{label, preset_hints, TRIADS};
+use crate::sensor_draft::{label, preset_hints, preset_model, TRIADS};
 use egui::Color32;
 use sinsim::gnss::GnssPreset;
 use sinsim::imu::spec;
@@ -208,6 +208,8 @@ impl SinsimApp {
     /// values, the preset's shown in the empty fields.
     fn sensor_terms(&mut self, ui: &mut egui::Ui) -> bool {
         let mut changed = false;
+        // The preset's model once a frame, for the hints of every term of both triads.
+        let model = preset_model(&self.draft.preset);
         for (name, sensor) in TRIADS {
             let title = if name == "gyro" {
                 "Gyro"
@@ -219,14 +221,13 @@ impl SinsimApp {
                 .default_open(true)
                 .show(ui, |ui| {
                     let terms = spec::terms(sensor);
-                    let preset = self.draft.preset.clone();
                     for (k, (term, d)) in terms
                         .iter()
                         .zip(self.draft.sensor.triad_mut(sensor))
                         .enumerate()
                     {
                         let text = label(sensor, term);
-                        let hints = preset_hints(&preset, sensor, &d.key, term.len);
+                        let hints = preset_hints(model.as_ref(), sensor, &d.key, term.len);
                         let axes = axis_names(term.len);
                         ui.horizontal(|ui| {
                             let l = ui.add_sized([150.0, 18.0], egui::Label::new(&text).truncate());

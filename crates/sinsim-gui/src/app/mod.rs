@@ -168,6 +168,19 @@ impl SinsimApp {
         self.validate();
     }
 
+    /// The last valid plan when it has as many segments as the editor (after an edit that made the draft
+    /// invalid it may be of other segments).
+    pub fn matching_plan(&self) -> Option<&sinsim::motion::MotionPlan> {
+        self.plan
+            .as_ref()
+            .filter(|p| p.segments.len() == self.draft.segments.len())
+    }
+
+    /// The plan of the editor's segments as they stand: [`Self::matching_plan`] while the draft is valid.
+    pub fn valid_plan(&self) -> Option<&sinsim::motion::MotionPlan> {
+        self.matching_plan().filter(|_| self.error.is_none())
+    }
+
     /// Checks the draft now; returns whether it is a valid scenario.
     pub fn validate(&mut self) -> bool {
         // The motion is planned here too, so that a segment the vehicle cannot fly (a bank over the

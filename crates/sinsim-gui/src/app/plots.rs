@@ -79,13 +79,9 @@ impl SinsimApp {
     /// The selected segment's start and end [s] in the plan of the editor's segments (none while the
     /// plan is of other segments).
     pub fn selected_span(&self) -> Option<(f64, f64)> {
-        self.selected.and_then(|i| {
-            self.plan
-                .as_ref()
-                .filter(|p| p.segments.len() == self.draft.segments.len())
-                .and_then(|p| p.segments.get(i))
-                .map(|s| (s.t_start, s.t_end))
-        })
+        let p = self.matching_plan()?;
+        let s = p.segments.get(self.selected?)?;
+        Some((s.t_start, s.t_end))
     }
 
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
@@ -149,26 +145,24 @@ impl SinsimApp {
                 p.vline(VLine::new("", b).color(SELECTED).width(1.5));
             }
         };
-        let lines =
-            |plot_ui: &mut egui_plot::PlotUi, names: [&str; 3], s: &[Series; 3], log: bool| {
-                let floor = log_floor(s.iter());
-                for ((name, series), colour) in names.iter().zip(s).zip(AXES) {
-                    let pts: PlotPoints = series
-                        .iter()
-                        .map(|p| {
-                            [
-                                p[0],
-                                if log {
-                                    p[1].abs().max(floor).log10()
-                                } else {
-                                    p[1]
-                                },
-                            ]
-                        })
-                        .collect();
-                    plot_ui.line(Line::new(*name, pts).color(colour));
-                }
-            };
+        // `log`: the floor of a log-scale plot (see [`log_floor`]); `None` draws the values as they are.
+        let lines = |plot_ui: &mut egui_plot::PlotUi,
+                     names: [&str; 3],
+                     s: &[Series; 3],
+                     log: Option<f64>| {
+            for ((name, series), colour) in names.iter().zip(s).zip(AXES) {
+                let pts: PlotPoints = series
+                    .iter()
+                    .map(|p| {
+                        [
+                            p[0],
+                            log.map_or(p[1], |floor| p[1].abs().max(floor).log10()),
+                        ]
+                    })
+                    .collect();
+                plot_ui.line(Line::new(*name, pts).color(colour));
+            }
+        };
         match self.tab {
             Tab::Trajectory => {
                 Plot::new("map")
@@ -230,7 +224,7 @@ impl SinsimApp {
                     .legend(Legend::default())
                     .y_axis_label("attitude [°]")
                     .show(ui, |p| {
-                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, false);
+                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, None);
                         mark(p);
                     });
                 timed("velocity")
@@ -239,7 +233,7 @@ impl SinsimApp {
                     .x_axis_label("time [s]")
                     .y_axis_label("velocity [m/s]")
                     .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.velocity, false);
+                        lines(p, ["east", "north", "up"], &r.velocity, None);
                         mark(p);
                     });
             }
@@ -251,7 +245,7 @@ impl SinsimApp {
                     .y_axis_label("gyro error [°/h]")
                     .show(ui, |p| {
                         let e = imu_error(&r.gyro_measured, &r.gyro_ideal, 3600.0);
-                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, false);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None);
                         mark(p);
                     });
                 timed("accel_error")
@@ -261,7 +255,7 @@ impl SinsimApp {
                     .y_axis_label("accelerometer error [mg]")
                     .show(ui, |p| {
                         let e = imu_error(&r.accel_measured, &r.accel_ideal, 1.0 / MILLI_G);
-                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, false);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None);
                         mark(p);
                     });
             }
@@ -273,7 +267,7 @@ impl SinsimApp {
                             p,
                             ["x measured", "y measured", "z measured"],
                             measured,
-                            false,
+                            None,
                         );
                         for ((name, series), colour) in ["x ideal", "y ideal", "z ideal"]
                             .iter()
@@ -310,27 +304,28 @@ impl SinsimApp {
                 let log = self.log_errors;
                 let mc = self.mc.as_ref();
                 // Mean ± σ of the Monte Carlo for components c0..c0+3, scaled, dashed in the axis colours.
-                let envelopes = |p: &mut egui_plot::PlotUi, c0: usize, scale: f64, floor: f64| {
-                    let Some(m) = mc else { return };
-                    for (k, colour) in AXES.iter().enumerate() {
-                        for sign in [1.0, -1.0] {
-                            let pts: PlotPoints = m
-                                .times
-                                .iter()
-                                .zip(m.mean.iter().zip(&m.std))
-                                .map(|(t, (mean, sd))| {
-                                    let y = (mean[c0 + k] + sign * sd[c0 + k]) * scale;
-                                    [*t, if log { y.abs().max(floor).log10() } else { y }]
-                                })
-                                .collect();
-                            p.line(
-                                Line::new("", pts)
-                                    .color(colour.gamma_multiply(0.7))
-                                    .style(LineStyle::dashed_loose()),
-                            );
+                let envelopes =
+                    |p: &mut egui_plot::PlotUi, c0: usize, scale: f64, log: Option<f64>| {
+                        let Some(m) = mc else { return };
+                        for (k, colour) in AXES.iter().enumerate() {
+                            for sign in [1.0, -1.0] {
+                                let pts: PlotPoints = m
+                                    .times
+                                    .iter()
+                                    .zip(m.mean.iter().zip(&m.std))
+                                    .map(|(t, (mean, sd))| {
+                                        let y = (mean[c0 + k] + sign * sd[c0 + k]) * scale;
+                                        [*t, log.map_or(y, |floor| y.abs().max(floor).log10())]
+                                    })
+                                    .collect();
+                                p.line(
+                                    Line::new("", pts)
+                                        .color(colour.gamma_multiply(0.7))
+                                        .style(LineStyle::dashed_loose()),
+                                );
+                            }
                         }
-                    }
-                };
+                    };
                 let third = (ui.available_height() / 3.0 - 8.0).max(100.0);
                 let unit = |u: &str| {
                     if log {
@@ -362,8 +357,10 @@ impl SinsimApp {
                         plot = plot.x_axis_label("time [s]");
                     }
                     plot.show(ui, |p| {
-                        lines(p, names, series, log);
-                        envelopes(p, c0, scale, log_floor(series.iter()));
+                        // One floor for the run and its envelopes, computed only for a log scale.
+                        let floor = log.then(|| log_floor(series.iter()));
+                        lines(p, names, series, floor);
+                        envelopes(p, c0, scale, floor);
                         mark(p);
                     });
                 }

@@ -41,12 +41,9 @@ impl SinsimApp {
         });
         let bad = self.error.as_ref().and_then(DraftError::segment);
         // Start times from the plan, when it is the plan of these segments.
-        let starts: Vec<f64> = match &self.plan {
-            Some(p) if self.error.is_none() && p.segments.len() == self.draft.segments.len() => {
-                p.segments.iter().map(|s| s.t_start).collect()
-            }
-            _ => Vec::new(),
-        };
+        let starts: Vec<f64> = self
+            .valid_plan()
+            .map_or_else(Vec::new, |p| p.segments.iter().map(|s| s.t_start).collect());
         let mut action: Option<(usize, SegmentAction)> = None;
         // The list in a box of its own, and the selected segment's editor below it: opening an editor
         // never moves the row under the cursor.
@@ -148,11 +145,7 @@ impl SinsimApp {
     /// or a rate. Returns whether anything changed.
     fn segment_editor(&mut self, ui: &mut egui::Ui, i: usize) -> bool {
         let mut changed = false;
-        let info = self
-            .plan
-            .as_ref()
-            .filter(|p| self.error.is_none() && p.segments.len() == self.draft.segments.len())
-            .map(|p| (p.segments[i].clone(), p.lat0));
+        let info = self.valid_plan().map(|p| (p.segments[i].clone(), p.lat0));
         let seg = &mut self.draft.segments[i];
         let head = match &info {
             Some((s, _)) => format!(
