@@ -94,6 +94,13 @@ pub struct TruthGenerator {
     failed: bool,
 }
 
+/// The samples at `rate_hz` in `duration` seconds, tolerating the rounding of durations that are
+/// meant to be whole multiples of the sample interval.
+fn samples_in(duration: f64, rate_hz: f64) -> u64 {
+    let x = duration * rate_hz;
+    (x + 1e-9 * x.max(1.0)).floor() as u64
+}
+
 impl TruthGenerator {
     /// A generator for `plan` at `rate_hz` samples per second.
     pub fn new(plan: &MotionPlan, rate_hz: f64) -> Self {
@@ -101,10 +108,7 @@ impl TruthGenerator {
             rate_hz > 0.0 && rate_hz.is_finite(),
             "rate must be positive"
         );
-        let duration = plan.duration();
-        let x = duration * rate_hz;
-        // Tolerate rounding of durations that are meant to be whole multiples of the sample interval.
-        let n_samples = (x + 1e-9 * x.max(1.0)).floor() as u64;
+        let n_samples = samples_in(plan.duration(), rate_hz);
         let pos = [plan.lat0, plan.lon0, plan.height0];
         Self {
             phases: plan.phases.clone(),
@@ -134,8 +138,7 @@ impl TruthGenerator {
                 self.phases.len()
             ));
         }
-        let x = tail.end() * self.rate_hz;
-        let n_samples = (x + 1e-9 * x.max(1.0)).floor() as u64;
+        let n_samples = samples_in(tail.end(), self.rate_hz);
         if n_samples < self.k {
             return Err(format!(
                 "the new motion ends at t = {} s, before t = {} s, which is already generated",
