@@ -49,6 +49,19 @@ use std::fmt;
 /// 24-hour example at 1 kHz takes 8.6e7).
 pub const MAX_SAMPLES: f64 = 1e10;
 
+/// Refuses a run of `duration_s` at `rate_hz` that would take more than [`MAX_SAMPLES`] samples.
+fn within_work(origin: &str, duration_s: f64, rate_hz: f64) -> Result<(), SimError> {
+    let samples = duration_s * rate_hz;
+    if samples.is_nan() || samples > MAX_SAMPLES {
+        return Err(SimError::TooMuchWork {
+            origin: origin.to_string(),
+            samples,
+            allowed: MAX_SAMPLES,
+        });
+    }
+    Ok(())
+}
+
 /// The most IMU samples a Monte Carlo may take over all its runs.
 pub const MAX_MONTE_CARLO_SAMPLES: f64 = 1e11;
 
@@ -338,14 +351,7 @@ impl<'a> Simulation<'a> {
             });
         }
         let plan = s.plan()?;
-        let samples = plan.duration() * r;
-        if samples.is_nan() || samples > MAX_SAMPLES {
-            return Err(SimError::TooMuchWork {
-                origin: s.origin.clone(),
-                samples,
-                allowed: MAX_SAMPLES,
-            });
-        }
+        within_work(&s.origin, plan.duration(), r)?;
         let generator = TruthGenerator::new(&plan, r);
         if generator.sample_count() == 0 {
             return Err(SimError::TooShort {
@@ -488,14 +494,7 @@ impl Run {
             .plan
             .plan_from(from, segments)
             .map_err(|e| SimError::Scenario(ScenarioError::from_motion(&self.origin, e)))?;
-        let samples = tail.end() * self.rate_hz();
-        if samples.is_nan() || samples > MAX_SAMPLES {
-            return Err(SimError::TooMuchWork {
-                origin: self.origin.clone(),
-                samples,
-                allowed: MAX_SAMPLES,
-            });
-        }
+        within_work(&self.origin, tail.end(), self.rate_hz())?;
         self.generator
             .splice(&tail)
             .map_err(|message| SimError::Continue {
