@@ -3,7 +3,7 @@
 //! grows while it is flown (live mode), so that the points, and the work of drawing them, stay bounded
 //! however long it flies.
 
-use crate::jobs::{AlignSeries, FusedSeries, Series, SimResult, POINTS};
+use crate::jobs::{AlignSeries, ErrorCurves, FusedSeries, Series, SimResult, POINTS};
 use sinsim::scenario::Scenario;
 use sinsim::sim::{Recorder, Run, Step};
 use sinsim::{Geodetic, NavError, SegmentKind, TruthState};
@@ -18,6 +18,9 @@ pub struct Collector {
     subsamples: u64,
     /// Whether the thinning doubles when the points reach `2 · POINTS` (a growing flight).
     adaptive: bool,
+    /// Whether the run's smoother is fed the plotted updates (a run of known length with a smoother;
+    /// a live flight never ends, so it has none).
+    smooth: bool,
 }
 
 fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
@@ -88,6 +91,7 @@ impl Collector {
             every,
             subsamples,
             adaptive,
+            smooth: !adaptive && run.has_smoother(),
         }
     }
 
@@ -113,18 +117,15 @@ impl Collector {
         let r = &mut self.r;
         if let Some(f) = r.fused.as_mut() {
             f.fixes += u64::from(step.fix().is_some());
-            if let (Some(u), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
-                let t = u.nav.t;
+            if let (Some(_), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
                 let fe = NavError::new(&fu.nav, &fu.truth);
                 let sg = run.fusion_sigma().expect("a run with fusion");
-                f.horizontal.push([t, fe.horizontal]);
-                f.horizontal_3s
-                    .push([t, 3.0 * sg.position[0].hypot(sg.position[1])]);
-                f.vertical.push([t, fe.position[2]]);
-                f.vertical_3s.push([t, 3.0 * sg.position[2]]);
-                f.yaw.push([t, fe.attitude[2].to_degrees()]);
-                f.yaw_3s.push([t, 3.0 * sg.attitude[2].to_degrees()]);
-                f.inertial_horizontal.push([t, e.horizontal]);
+                f.filter.push(&fe, &sg);
+                f.inertial_horizontal.push([fe.t, e.horizontal]);
+                // The smoother keeps an epoch at each plotted update and smooths it at the end.
+                if self.smooth {
+                    run.fusion_mark_output(fu.truth);
+                }
             }
         }
         let s = &step.sample;
@@ -201,17 +202,10 @@ impl Collector {
         }
         halve(&mut r.err_horizontal);
         if let Some(f) = r.fused.as_mut() {
-            for s in [
-                &mut f.horizontal,
-                &mut f.horizontal_3s,
-                &mut f.vertical,
-                &mut f.vertical_3s,
-                &mut f.yaw,
-                &mut f.yaw_3s,
-                &mut f.inertial_horizontal,
-            ] {
+            for s in f.filter.series_mut() {
                 halve(s);
             }
+            halve(&mut f.inertial_horizontal);
         }
         self.every *= 2;
         self.rec
@@ -227,10 +221,21 @@ impl Collector {
         r
     }
 
-    /// The points of the whole run.
-    pub fn finish(self) -> SimResult {
+    /// The points of the whole run, with the smoother's (its backward pass runs here) when the run
+    /// has one.
+    pub fn finish(self, run: &mut Run) -> SimResult {
         let mut r = self.r;
         r.table = Some(self.rec.finish().table);
+        if self.smooth {
+            if let Some(f) = r.fused.as_mut() {
+                let mut c = ErrorCurves::default();
+                for row in run.fusion_smooth() {
+                    let e = NavError::new(&row.nav, &row.truth);
+                    c.push(&e, &sinsim::fusion::sigma_of(&row.p, &row.nav));
+                }
+                f.smoothed = Some(c);
+            }
+        }
         r
     }
 }

@@ -110,9 +110,10 @@ impl AlignSeries {
     }
 }
 
-/// The filter's errors and 3σ over time, and the outages (the GNSS/INS tab).
+/// A solution's horizontal, vertical and yaw errors with their 3σ over time (the filter's or the
+/// smoother's).
 #[derive(Debug, Clone, Default)]
-pub struct FusedSeries {
+pub struct ErrorCurves {
     /// Horizontal position error [m].
     pub horizontal: Series,
     /// Its 3σ, 3·√(σ_E² + σ_N²) [m].
@@ -125,6 +126,42 @@ pub struct FusedSeries {
     pub yaw: Series,
     /// Its 3σ [°].
     pub yaw_3s: Series,
+}
+
+impl ErrorCurves {
+    /// Adds the error `e` of a solution whose 1σ is `sigma`, at the solution's time.
+    pub fn push(&mut self, e: &sinsim::NavError, sigma: &sinsim::fusion::FusedSigma) {
+        let t = e.t;
+        self.horizontal.push([t, e.horizontal]);
+        self.horizontal_3s
+            .push([t, 3.0 * sigma.position[0].hypot(sigma.position[1])]);
+        self.vertical.push([t, e.position[2]]);
+        self.vertical_3s.push([t, 3.0 * sigma.position[2]]);
+        self.yaw.push([t, e.attitude[2].to_degrees()]);
+        self.yaw_3s.push([t, 3.0 * sigma.attitude[2].to_degrees()]);
+    }
+
+    /// Every series, to thin them together.
+    pub fn series_mut(&mut self) -> [&mut Series; 6] {
+        [
+            &mut self.horizontal,
+            &mut self.horizontal_3s,
+            &mut self.vertical,
+            &mut self.vertical_3s,
+            &mut self.yaw,
+            &mut self.yaw_3s,
+        ]
+    }
+}
+
+/// The filter's (and the smoother's) errors and 3σ over time, and the outages (the GNSS/INS tab).
+#[derive(Debug, Clone, Default)]
+pub struct FusedSeries {
+    /// The filter's errors: forward, each from the fixes up to its time.
+    pub filter: ErrorCurves,
+    /// The RTS smoother's errors (with `[fusion] smoother = true`, once the run has ended): each from
+    /// every fix of the run, before and after it.
+    pub smoothed: Option<ErrorCurves>,
     /// The pure inertial solution's horizontal error, for comparison [m].
     pub inertial_horizontal: Series,
     /// GNSS outages [s].
@@ -195,8 +232,8 @@ pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
         while c.samples() < stop {
             let Some(step) = run.next() else {
                 done.store(PROGRESS_FULL, Ordering::Relaxed);
-                let (_, c, _) = state.take().expect("running");
-                return Some(Ok(c.finish()));
+                let (mut run, c, _) = state.take().expect("running");
+                return Some(Ok(c.finish(&mut run)));
             };
             let step = match step {
                 Ok(s) => s,

@@ -3,6 +3,7 @@
 
 use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
+use sinsim_gui::jobs::Series;
 use sinsim_gui::SinsimApp;
 
 mod common;
@@ -702,4 +703,78 @@ fn the_receivers_sigma_reaches_its_fixes() {
         e.message().contains("give all three (E, N, U) or none"),
         "{e}"
     );
+}
+
+/// The GNSS/INS tab of `examples/car-gnss.toml` (RTK at 1 Hz, three 60 s outages, the RTS smoother)
+/// shows the smoother's errors beside the filter's. What an RTS smoother must give (Rauch, Tung and
+/// Striebel 1965; Gelb, *Applied Optimal Estimation*, §5.4): its covariance is the filter's less a
+/// positive semi-definite term, so its 3σ never exceeds the filter's at the same time; at the last
+/// epoch it equals the filter (the backward pass starts there); inside an outage, where the filter
+/// drifts on the inertial solution alone, the fixes after it pull the smoothed error far below the
+/// filter's, so its 3σ in the middle of an outage is under half the filter's; and an honest 3σ holds the
+/// vertical error nearly always.
+#[test]
+fn the_smoother_shows_beside_the_filter() {
+    let text = include_str!("../../../examples/car-gnss.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
+    ));
+    assert!(
+        h.state().draft.aiding.smoother,
+        "the example has a smoother"
+    );
+    settle(&mut h);
+    h.get_by_label("GNSS/INS").click();
+    h.run_steps(2);
+    let f = h.state().result.as_ref().unwrap().fused.clone().unwrap();
+    let s = f.smoothed.as_ref().expect("the smoother's curves");
+    assert!(s.horizontal.len() > 1000, "{} points", s.horizontal.len());
+    assert_eq!(s.horizontal.len(), f.filter.horizontal.len());
+    for (k, (a, b)) in s
+        .horizontal_3s
+        .iter()
+        .zip(&f.filter.horizontal_3s)
+        .enumerate()
+    {
+        assert_eq!(a[0], b[0], "the same times");
+        assert!(
+            a[1] <= b[1] * (1.0 + 1e-9),
+            "point {k} at {} s: {} > {}",
+            a[0],
+            a[1],
+            b[1]
+        );
+    }
+    let (ls, lf) = (
+        s.horizontal.last().unwrap(),
+        f.filter.horizontal.last().unwrap(),
+    );
+    assert!(
+        (ls[1] - lf[1]).abs() < 1e-9,
+        "the last epoch: {ls:?} vs {lf:?}"
+    );
+    // The middle of the first outage, 120–180 s.
+    let at = |c: &Series, t: f64| c.iter().find(|p| p[0] >= t).unwrap()[1];
+    let (sm, fm) = (
+        at(&s.horizontal_3s, 150.0),
+        at(&f.filter.horizontal_3s, 150.0),
+    );
+    assert!(
+        sm < 0.5 * fm,
+        "3σ mid-outage: smoothed {sm} m, filter {fm} m"
+    );
+    let inside = s
+        .vertical
+        .iter()
+        .zip(&s.vertical_3s)
+        .filter(|(e, g)| e[1].abs() <= g[1])
+        .count() as f64
+        / s.vertical.len() as f64;
+    assert!(
+        inside > 0.95,
+        "vertical error inside 3σ {:.1} % of the time",
+        100.0 * inside
+    );
+    h.get_by_label_contains("m filtered,");
+    h.get_by_label_contains("m smoothed");
 }

@@ -521,7 +521,7 @@ fn gnss_and_fusion_from_the_editor() {
         .unwrap()
         .filter(|st| st.as_ref().unwrap().fix().is_some())
         .count();
-    let text = format!("{fixes} GNSS fixes; filter errors with ±3σ");
+    let text = format!("{fixes} GNSS fixes; errors with ±3σ");
     assert!(
         h.query_by_label_contains(&text).is_some(),
         "the tab says how many fixes: {text}"

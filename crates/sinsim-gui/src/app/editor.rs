@@ -171,9 +171,7 @@ impl SinsimApp {
                                  biases; 21 adds a scale factor per sensor axis",
                             )
                             .changed();
-                        changed |= ui
-                            .checkbox(&mut a.smoother, "RTS smoother (in exported files)")
-                            .changed();
+                        changed |= ui.checkbox(&mut a.smoother, "RTS smoother").changed();
                     }
                 }
             });

@@ -515,8 +515,9 @@ fn nees_plot(
         });
 }
 
-/// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), outages
-/// shaded, and the pure inertial solution's final error in words (on the plot it would dwarf the filter's).
+/// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), the
+/// smoother's beside them when the scenario has one, outages shaded, and the pure inertial solution's
+/// final error in words (on the plot it would dwarf the filter's).
 fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_for_nees: bool) {
     let Some(f) = f else {
         ui.label(
@@ -526,29 +527,55 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_fo
         return;
     };
     let last = |s: &Series| s.last().map_or(0.0, |p| p[1]);
-    ui.label(format!(
-        "{} GNSS fixes; filter errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the \
-         end: {:.3} m fused, {:.3} m pure inertial",
+    let mut text = format!(
+        "{} GNSS fixes; errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the end: \
+         {:.3} m fused, {:.3} m pure inertial",
         f.fixes,
-        last(&f.horizontal),
+        last(&f.filter.horizontal),
         last(&f.inertial_horizontal)
-    ));
+    );
+    if let Some(s) = &f.smoothed {
+        let rms = |c: &Series| {
+            (c.iter().map(|p| p[1] * p[1]).sum::<f64>() / c.len().max(1) as f64).sqrt()
+        };
+        text.push_str(&format!(
+            "; horizontal RMS {:.3} m filtered, {:.3} m smoothed",
+            rms(&f.filter.horizontal),
+            rms(&s.horizontal)
+        ));
+    }
+    ui.label(text);
     let n = if room_for_nees { 4.0 } else { 3.0 };
     let third = (ui.available_height() / n - 8.0).max(90.0);
     let grey = Color32::from_gray(200).gamma_multiply(0.35);
-    let panels: [(&str, &str, &Series, &Series, bool); 3] = [
+    type Pick = fn(&crate::jobs::ErrorCurves) -> (&Series, &Series);
+    let panels: [(&str, &str, Pick, bool); 3] = [
         (
             "fused_h",
             "horizontal [m]",
-            &f.horizontal,
-            &f.horizontal_3s,
+            |c| (&c.horizontal, &c.horizontal_3s),
             false,
         ),
-        ("fused_v", "vertical [m]", &f.vertical, &f.vertical_3s, true),
-        ("fused_yaw", "yaw [°]", &f.yaw, &f.yaw_3s, true),
+        (
+            "fused_v",
+            "vertical [m]",
+            |c| (&c.vertical, &c.vertical_3s),
+            true,
+        ),
+        ("fused_yaw", "yaw [°]", |c| (&c.yaw, &c.yaw_3s), true),
     ];
-    for (i, (id, unit, err, sigma, two_sided)) in panels.into_iter().enumerate() {
-        let top = sigma.iter().map(|p| p[1].abs()).fold(1e-9, f64::max) * 1.1;
+    // (name, curves, colour of the error, colour of its 3σ)
+    let mut solutions = vec![("filter", &f.filter, AXES[0], AXES[1])];
+    if let Some(s) = &f.smoothed {
+        solutions.push(("smoother", s, AXES[2], Color32::from_rgb(150, 70, 200)));
+    }
+    for (i, (id, unit, pick, two_sided)) in panels.into_iter().enumerate() {
+        let top = pick(&f.filter)
+            .1
+            .iter()
+            .map(|p| p[1].abs())
+            .fold(1e-9, f64::max)
+            * 1.1;
         let mut plot = timed(id)
             .height(third)
             .legend(Legend::default())
@@ -568,19 +595,23 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_fo
                     .stroke(egui::Stroke::NONE),
                 );
             }
-            p.line(Line::new("filter", PlotPoints::from(err.clone())).color(AXES[0]));
-            p.line(
-                Line::new("3σ", PlotPoints::from(sigma.clone()))
-                    .color(AXES[1])
-                    .style(LineStyle::dashed_loose()),
-            );
-            if two_sided {
-                let neg: Vec<[f64; 2]> = sigma.iter().map(|q| [q[0], -q[1]]).collect();
+            for (name, curves, colour, sigma_colour) in &solutions {
+                let (err, sigma) = pick(curves);
+                p.line(Line::new(*name, PlotPoints::from(err.clone())).color(*colour));
+                let label = format!("{name} 3σ");
                 p.line(
-                    Line::new("", PlotPoints::from(neg))
-                        .color(AXES[1])
+                    Line::new(label.clone(), PlotPoints::from(sigma.clone()))
+                        .color(*sigma_colour)
                         .style(LineStyle::dashed_loose()),
                 );
+                if two_sided {
+                    let neg: Vec<[f64; 2]> = sigma.iter().map(|q| [q[0], -q[1]]).collect();
+                    p.line(
+                        Line::new(label, PlotPoints::from(neg))
+                            .color(*sigma_colour)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                }
             }
         });
     }
