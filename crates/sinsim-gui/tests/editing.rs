@@ -778,3 +778,86 @@ fn the_smoother_shows_beside_the_filter() {
     h.get_by_label_contains("m filtered,");
     h.get_by_label_contains("m smoothed");
 }
+
+/// A dropped file as a window integration hands it over: a path, and its bytes (given, as a browser
+/// reads them, or read from the path, as natively).
+#[derive(Debug)]
+struct Dropped {
+    path: std::path::PathBuf,
+    bytes: Option<Vec<u8>>,
+}
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.path
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        match &self.bytes {
+            Some(b) => Ok(b.clone()),
+            None => std::fs::read(&self.path).map_err(|e| e.to_string()),
+        }
+    }
+}
+
+/// A scenario file dropped on the window opens as the browser's *Upload…* opens one (both arrive
+/// whole): it becomes the draft under its name, asked first over unsaved changes. Several files at
+/// once, or one that is not a scenario, are refused with a message and leave the draft as it was.
+#[test]
+fn a_dropped_scenario_file_opens() {
+    let car = include_str!("../../../examples/car.toml");
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let drop = |h: &mut egui_kittest::Harness<'static, SinsimApp>, f: Vec<Dropped>| {
+        h.input_mut().dropped_files = f
+            .into_iter()
+            .map(|d| std::sync::Arc::new(d) as egui::DroppedFileHandle)
+            .collect();
+        h.run_steps(3);
+    };
+    let bytes = |name: &str, text: &str| Dropped {
+        path: name.into(),
+        bytes: Some(text.as_bytes().to_vec()),
+    };
+    drop(&mut h, vec![bytes("mine.toml", car)]);
+    let expected = sinsim_gui::draft::Draft::from_toml(car, "mine.toml").unwrap();
+    assert_eq!(h.state().draft, expected);
+    assert_eq!(h.state().path, "mine.toml");
+    assert_eq!(h.state().status, "opened mine.toml");
+    // Not a scenario: refused with the file, line and what is missing; the draft stays.
+    drop(
+        &mut h,
+        vec![bytes("bad.toml", "[initial]\nspeed_mps = -3\n")],
+    );
+    assert_eq!(h.state().draft, expected);
+    assert!(
+        h.state()
+            .status
+            .starts_with("bad.toml:1: [initial] is missing `lat_deg`"),
+        "{}",
+        h.state().status
+    );
+    // Two at once: refused.
+    drop(&mut h, vec![bytes("a.toml", car), bytes("b.toml", car)]);
+    assert!(
+        h.state().status.starts_with("2 files dropped"),
+        "{}",
+        h.state().status
+    );
+    // Over unsaved changes it asks first; here the file is read from its path.
+    retype(&mut h, "Name", "edited");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/ship.toml");
+    drop(
+        &mut h,
+        vec![Dropped {
+            path: path.into(),
+            bytes: None,
+        }],
+    );
+    assert_eq!(h.state().draft.name, "edited");
+    h.get_by_label_contains("replaces the editor's unsaved changes");
+    h.get_by_label("Open anyway").click();
+    h.run_steps(10);
+    assert_eq!(h.state().draft.name, "ship-1h");
+    assert_eq!(h.state().path, path);
+}

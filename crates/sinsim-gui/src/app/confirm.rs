@@ -1,5 +1,5 @@
 //! Undo/redo of the editor and the confirmations of edits that lose work: deleting a segment, and
-//! opening a file over unsaved changes.
+//! opening a file (typed, dropped or uploaded) over unsaved changes.
 
 use super::SinsimApp;
 use egui::{Key, KeyboardShortcut, Modifiers};
@@ -13,6 +13,9 @@ pub enum Confirm {
     Open,
     /// Open a built-in example over the editor's unsaved changes.
     Example(&'static str),
+    /// Open a file that arrived whole (dropped on the window, or uploaded in a browser) over the
+    /// editor's unsaved changes: its name and text.
+    Received(String, String),
 }
 
 impl SinsimApp {
@@ -82,6 +85,16 @@ impl SinsimApp {
         }
     }
 
+    /// Opens the scenario `text` of the file `name` that arrived whole (dropped on the window, or
+    /// uploaded in a browser), asking first when the editor has unsaved changes.
+    pub fn receive(&mut self, name: String, text: String) {
+        if self.unsaved() {
+            self.confirm = Some(Confirm::Received(name, text));
+        } else {
+            self.open_received(&name, &text);
+        }
+    }
+
     /// Carries out the action waiting for confirmation.
     pub fn confirm_yes(&mut self) {
         match self.confirm.take() {
@@ -98,6 +111,7 @@ impl SinsimApp {
             }
             Some(Confirm::Open) => self.open(),
             Some(Confirm::Example(name)) => self.open_example(name),
+            Some(Confirm::Received(name, text)) => self.open_received(&name, &text),
             _ => {}
         }
     }
@@ -143,6 +157,13 @@ impl SinsimApp {
                 format!(
                     "Opening {} replaces the editor's unsaved changes (Ctrl+Z brings them back).",
                     self.path
+                ),
+                "Open anyway",
+            ),
+            Confirm::Received(name, _) => (
+                "Open over unsaved changes?",
+                format!(
+                    "Opening {name} replaces the editor's unsaved changes (Ctrl+Z brings them back)."
                 ),
                 "Open anyway",
             ),

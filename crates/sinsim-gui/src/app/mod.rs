@@ -104,6 +104,9 @@ pub struct SinsimApp {
     pub turn_by: segments::TurnBy,
     /// The file dialog, while it is open.
     pub file_dialog: Option<FileDialog>,
+    /// Where the browser's file picker leaves the file chosen in *Upload…*.
+    #[cfg(target_arch = "wasm32")]
+    upload: crate::web::Inbox,
 }
 
 impl Default for SinsimApp {
@@ -123,6 +126,8 @@ impl SinsimApp {
             clock: 0.0,
             turn_by: Default::default(),
             file_dialog: None,
+            #[cfg(target_arch = "wasm32")]
+            upload: crate::web::Inbox::default(),
             draft,
             error: None,
             scenario: None,
@@ -332,7 +337,10 @@ impl SinsimApp {
     /// Opens the file at `self.path`.
     pub fn open(&mut self) {
         if cfg!(target_arch = "wasm32") {
-            self.status = "a browser page has no files to open: choose one of the Examples".into();
+            self.status =
+                "a browser page opens no paths: Upload… a scenario file, drop one on the \
+                           page, or choose one of the Examples"
+                    .into();
             return;
         }
         match std::fs::read_to_string(&self.path) {
@@ -344,6 +352,44 @@ impl SinsimApp {
                 }
             }
         }
+    }
+
+    /// Opens a scenario file that arrived whole; its name becomes *File* (where *Save* writes, or in a
+    /// browser the name of the download).
+    pub fn open_received(&mut self, name: &str, text: &str) {
+        if self.load(text, name) {
+            self.path = name.to_string();
+            self.status = format!("opened {name}");
+        }
+    }
+
+    /// Takes in a file dropped on the window (natively read at once, in a browser read by the page and
+    /// taken at a later frame). One file is a scenario; several are refused (which would be the one
+    /// meant?).
+    fn dropped(&mut self, files: Vec<egui::DroppedFileHandle>, ctx: &egui::Context) {
+        let [f] = &files[..] else {
+            if !files.is_empty() {
+                self.status = format!(
+                    "{} files dropped: drop one scenario file (.toml) to open it",
+                    files.len()
+                );
+            }
+            return;
+        };
+        let name = f.path().display().to_string();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = ctx;
+            let text = f
+                .bytes()
+                .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()));
+            match text {
+                Ok(t) => self.receive(name, t),
+                Err(e) => self.status = format!("cannot read the dropped {name}: {e}"),
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        crate::web::read_dropped(f.clone(), name, &self.upload, ctx);
     }
 
     /// Opens the built-in example `name` (see [`crate::examples`]); it has no file, so *Save* asks for
@@ -420,6 +466,15 @@ impl SinsimApp {
         self.clock = now;
         if self.live.is_none() && self.confirm.is_none() && self.file_dialog.is_none() {
             self.undo_keys(ui);
+            let dropped = ui.input_mut(|i| std::mem::take(&mut i.raw.dropped_files));
+            self.dropped(dropped, ui.ctx());
+            #[cfg(target_arch = "wasm32")]
+            if let Some(r) = self.upload.take() {
+                match r {
+                    Ok((name, text)) => self.receive(name, text),
+                    Err(e) => self.status = format!("upload failed: {e}"),
+                }
+            }
         }
         if self.export_job.as_ref().is_some_and(ExportJob::is_finished) {
             self.wait_for_export();

@@ -23,7 +23,17 @@ impl SinsimApp {
             if ui.button("Save").clicked() {
                 self.save();
             }
-            // A browser page has no directories to browse.
+            // A browser page has no directories to browse: it uploads a file instead.
+            #[cfg(target_arch = "wasm32")]
+            if ui
+                .button("Upload…")
+                .on_hover_text("open a scenario file from this computer (or drop one on the page)")
+                .clicked()
+            {
+                if let Err(e) = crate::web::upload(&self.upload, ui.ctx()) {
+                    self.status = format!("upload failed: {e}");
+                }
+            }
             if !cfg!(target_arch = "wasm32") {
                 ui.menu_button("Browse…", |ui| {
                     for (label, purpose) in [
