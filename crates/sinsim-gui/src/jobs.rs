@@ -3,7 +3,7 @@
 //! progress and stops when cancelled. The window never waits for it.
 
 use crate::collect::Collector;
-use sinsim::analysis::montecarlo::{monte_carlo, McStats};
+use sinsim::analysis::montecarlo::{monte_carlo, monte_carlo_part, McPartial, McStats};
 use sinsim::report::{write_run, ReportError, RunOptions};
 use sinsim::scenario::Scenario;
 use sinsim::sim::{ErrorTable, Simulation};
@@ -429,13 +429,69 @@ impl SimJob {
     }
 }
 
+/// Statistics times of a Monte Carlo of `run`: about [`POINTS`] / 8 of them.
+fn mc_every(run: &sinsim::sim::Run) -> u64 {
+    (run.update_count() / (POINTS / 8)).max(1)
+}
+
+/// `runs` noise draws of `scenario` as a [`Stepper`] of one run a step, for a browser page (one
+/// thread, between frames): the library's partials of one run each, merged as they come. The partials'
+/// sums are exact, so the statistics are bit for bit those of the library's `monte_carlo` over all the
+/// runs at once.
+pub fn monte_carlo_steps(scenario: Scenario, runs: u64) -> Stepper<McStats> {
+    let mut setup: Option<(f64, u64)> = None;
+    let mut merged: Option<McPartial> = None;
+    let mut next = 0;
+    Box::new(move |cancel: &AtomicBool, done: &AtomicU64| {
+        if cancel.load(Ordering::Relaxed) {
+            return Some(Err(JobError::Cancelled));
+        }
+        let (rate, every) = match setup {
+            Some(s) => s,
+            None => match Simulation::new(&scenario).run() {
+                Ok(run) => *setup.insert((run.rate_hz(), mc_every(&run))),
+                Err(e) => return Some(Err(JobError::failed(e))),
+            },
+        };
+        let part = match monte_carlo_part(&scenario, rate, runs, next..next + 1, every, &|| {}) {
+            Ok(p) => p,
+            Err(e) => return Some(Err(JobError::failed(e))),
+        };
+        match merged.as_mut() {
+            None => merged = Some(part),
+            Some(m) => {
+                if let Err(e) = m.merge(&part) {
+                    return Some(Err(JobError::failed(e)));
+                }
+            }
+        }
+        next += 1;
+        done.store(next, Ordering::Relaxed);
+        (next >= runs).then(|| {
+            merged
+                .take()
+                .expect("at least one run")
+                .finish()
+                .map_err(JobError::failed)
+        })
+    })
+}
+
 impl McJob {
-    /// Starts `runs` noise draws of `scenario`, with statistics at about [`POINTS`] / 8 times.
+    /// Starts `runs` noise draws of `scenario`, with statistics at about [`POINTS`] / 8 times: on
+    /// all cores natively, one run a step in a browser page.
     pub fn start(scenario: Scenario, runs: u64, repaint: impl Fn() + Send + 'static) -> Self {
+        if cfg!(target_arch = "wasm32") {
+            return Job::stepped(
+                "Monte Carlo",
+                runs,
+                monte_carlo_steps(scenario, runs),
+                repaint,
+            );
+        }
         let work = move |_: &AtomicBool, done: &AtomicU64| {
             let run = Simulation::new(&scenario).run().map_err(JobError::failed)?;
-            let every = (run.update_count() / (POINTS / 8)).max(1);
-            monte_carlo(&scenario, run.rate_hz(), runs, every, &|| {
+            monte_carlo(&scenario, run.rate_hz(), runs, mc_every(&run), &|| {
                 done.fetch_add(1, Ordering::Relaxed);
             })
             .map_err(JobError::failed)
@@ -475,5 +531,42 @@ impl ExportJob {
             }
         };
         Job::spawn("export", PROGRESS_FULL, work, repaint)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Monte Carlo of a browser page, one run a step, gives exactly the statistics of the
+    /// library's `monte_carlo` on all cores (the partials' sums are exact, so their merge is too):
+    /// the filter's NEES included, on the GNSS/INS example.
+    #[test]
+    fn the_stepped_monte_carlo_equals_the_parallel_one() {
+        let text = include_str!("../../../examples/car-gnss.toml");
+        let scenario = Scenario::from_toml_str(text, "car-gnss.toml").unwrap();
+        let runs = 3;
+        let (cancel, done) = (AtomicBool::new(false), AtomicU64::new(0));
+        let mut step = monte_carlo_steps(scenario.clone(), runs);
+        let mut steps = 0;
+        let stepped = loop {
+            steps += 1;
+            if let Some(r) = step(&cancel, &done) {
+                break r.unwrap();
+            }
+            assert_eq!(done.load(Ordering::Relaxed), steps, "one run a step");
+        };
+        assert_eq!(steps, runs);
+        let run = Simulation::new(&scenario).run().unwrap();
+        let all = monte_carlo(&scenario, run.rate_hz(), runs, mc_every(&run), &|| {}).unwrap();
+        assert!(stepped.fusion.is_some());
+        assert_eq!(stepped, all);
+        // Cancelled, it stops at its next step.
+        let mut step = monte_carlo_steps(scenario, runs);
+        cancel.store(true, Ordering::Relaxed);
+        assert!(matches!(
+            step(&cancel, &done),
+            Some(Err(JobError::Cancelled))
+        ));
     }
 }

@@ -1,8 +1,8 @@
 //! Live mode: the vehicle moves in (scaled) real time under the user's commands — cruise, turn left or
 //! right, climb, dive, throttle up or down — and every command held becomes a motion segment.
 //!
-//! A worker thread runs the library's pipeline (truth, sensor errors, navigator, receiver, filter) for
-//! the flight and extends it as it grows ([`sinsim::sim::Run::replace_segments_from`]): each frame the
+//! A worker thread (in a browser page: the frame itself) runs the library's pipeline (truth, sensor
+//! errors, navigator, receiver, filter) for the flight and extends it as it grows ([`sinsim::sim::Run::replace_segments_from`]): each frame the
 //! segment being flown is replaced by its longer self, and a command that ends becomes a finished
 //! segment. A frame therefore costs the frame's samples, and the points kept for the plots stay bounded
 //! ([`crate::collect`]), however long the flight. Stopping hands the recorded segments to the editor:
@@ -15,8 +15,10 @@ use sinsim::motion::{MotionPlan, Segment, SegmentMotion, SpeedChangeEnd, TurnDir
 use sinsim::scenario::Scenario;
 use sinsim::sim::{Run, Simulation};
 use sinsim::TruthState;
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::mpsc::{channel, Receiver, Sender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex};
+#[cfg(not(target_arch = "wasm32"))]
 use std::thread::JoinHandle;
 
 /// The commands: button label and key ([`segment_for`] says what segment each records).
@@ -167,21 +169,113 @@ struct Shared {
     work: LiveWork,
 }
 
-/// The worker thread that flies the live pipeline.
+/// The live pipeline: the run of the flight so far with its collector, and the time to stream up to.
+struct Flight {
+    base: Scenario,
+    run: Option<(Run, Collector)>,
+    until: f64,
+}
+
+impl Flight {
+    fn new(base: Scenario) -> Self {
+        Self {
+            base,
+            run: None,
+            until: 0.0,
+        }
+    }
+
+    /// Takes in what a frame asked for: the first starts the run, the later ones replace its
+    /// segments from where they changed.
+    fn take_in(&mut self, f: Fly) -> Result<(), String> {
+        match self.run.as_mut() {
+            None => {
+                let mut s = self.base.clone();
+                s.segments = f.segments;
+                let r = Simulation::new(&s).run().map_err(|e| e.to_string())?;
+                let col = Collector::new(&r, &s, 0, false);
+                self.run = Some((r, col));
+            }
+            Some((r, _)) => r
+                .replace_segments_from(f.from, &f.segments)
+                .map_err(|e| e.to_string())?,
+        }
+        self.until = f.until;
+        Ok(())
+    }
+
+    /// Whether the run has streamed up to the time asked for (or to its end).
+    fn caught_up(&self) -> bool {
+        self.run.as_ref().is_none_or(|(r, _)| {
+            (r.samples_taken() + 1) as f64 / r.rate_hz() > self.until + 1e-9
+                || r.samples_taken() >= r.sample_count()
+        })
+    }
+
+    /// Streams up to `chunk` samples towards the time asked for; the samples streamed.
+    fn stream(&mut self, chunk: u64) -> Result<u64, String> {
+        let Some((r, col)) = self.run.as_mut() else {
+            return Ok(0);
+        };
+        let mut n = 0;
+        while n < chunk && (r.samples_taken() + 1) as f64 / r.rate_hz() <= self.until + 1e-9 {
+            match r.next() {
+                Some(Ok(step)) => {
+                    col.step(r, &step);
+                    n += 1;
+                }
+                Some(Err(e)) => return Err(e.to_string()),
+                None => break,
+            }
+        }
+        Ok(n)
+    }
+
+    /// Publishes a snapshot of the flight into `g`; `done` (messages taken in, the samples and the
+    /// segments of the frame) when it has caught up with them.
+    fn publish(&self, g: &mut Shared, done: Option<(u64, (u64, usize))>) {
+        let Some((r, col)) = self.run.as_ref() else {
+            return;
+        };
+        let snap = Arc::new(col.snapshot(r));
+        g.now = snap.now;
+        g.result = Some(snap);
+        let w = &mut g.work;
+        w.max_points = w.max_points.max(col.points());
+        if let Some((taken, (samples, segments))) = done {
+            w.frames += taken;
+            w.max_samples = w.max_samples.max(samples / taken.max(1));
+            w.max_segments = w.max_segments.max(segments);
+            g.done += taken;
+        }
+    }
+}
+
+/// Samples streamed between looks for new messages: a fifth of a second at 1 kHz.
+const STREAM_CHUNK: u64 = 200;
+
+/// What flies the live pipeline: natively a worker thread; in a browser page (one thread) the frame
+/// itself, which streams the frame's samples as it sends them (a frame's share of a flight, which the
+/// live benchmark puts at a few milliseconds however long the flight).
 struct Worker {
+    #[cfg(not(target_arch = "wasm32"))]
     tx: Option<Sender<Fly>>,
-    shared: Arc<(Mutex<Shared>, Condvar)>,
+    #[cfg(not(target_arch = "wasm32"))]
     handle: Option<JoinHandle<()>>,
+    #[cfg(target_arch = "wasm32")]
+    flight: std::cell::RefCell<Flight>,
+    shared: Arc<(Mutex<Shared>, Condvar)>,
 }
 
 impl Worker {
+    #[cfg(not(target_arch = "wasm32"))]
     fn start(base: Scenario) -> Self {
         let (tx, rx) = channel::<Fly>();
         let shared = Arc::new((Mutex::new(Shared::default()), Condvar::new()));
         let s = shared.clone();
         let handle = std::thread::Builder::new()
             .name("sinsim-live".into())
-            .spawn(move || fly(base, &rx, &s))
+            .spawn(move || fly(Flight::new(base), &rx, &s))
             .ok();
         if handle.is_none() {
             shared.0.lock().unwrap_or_else(|e| e.into_inner()).error =
@@ -194,11 +288,42 @@ impl Worker {
         }
     }
 
+    #[cfg(target_arch = "wasm32")]
+    fn start(base: Scenario) -> Self {
+        Self {
+            flight: std::cell::RefCell::new(Flight::new(base)),
+            shared: Arc::new((Mutex::new(Shared::default()), Condvar::new())),
+        }
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
     fn send(&self, fly: Fly) {
-        let (m, _) = &*self.shared;
-        m.lock().unwrap_or_else(|e| e.into_inner()).sent += 1;
+        self.lock().sent += 1;
         if let Some(tx) = &self.tx {
             let _ = tx.send(fly);
+        }
+    }
+
+    /// Takes in `fly` and streams up to its time at once.
+    #[cfg(target_arch = "wasm32")]
+    fn send(&self, fly: Fly) {
+        let mut g = self.lock();
+        g.sent += 1;
+        if g.error.is_some() {
+            return;
+        }
+        let mut flight = self.flight.borrow_mut();
+        let segments = fly.segments.len();
+        let streamed = flight.take_in(fly).and_then(|()| {
+            let mut n = 0;
+            while !flight.caught_up() {
+                n += flight.stream(STREAM_CHUNK)?;
+            }
+            Ok(n)
+        });
+        match streamed {
+            Ok(n) => flight.publish(&mut g, Some((1, (n, segments)))),
+            Err(e) => g.error = Some(e),
         }
     }
 
@@ -208,20 +333,24 @@ impl Worker {
 
     /// Blocks until the worker has flown everything sent (or stopped).
     fn wait(&self) {
-        let (m, c) = &*self.shared;
-        let mut g = m.lock().unwrap_or_else(|e| e.into_inner());
-        while g.done < g.sent
-            && g.error.is_none()
-            && !self.handle.as_ref().is_none_or(JoinHandle::is_finished)
+        #[cfg(not(target_arch = "wasm32"))]
         {
-            g = c
-                .wait_timeout(g, std::time::Duration::from_millis(50))
-                .unwrap_or_else(|e| e.into_inner())
-                .0;
+            let (m, c) = &*self.shared;
+            let mut g = m.lock().unwrap_or_else(|e| e.into_inner());
+            while g.done < g.sent
+                && g.error.is_none()
+                && !self.handle.as_ref().is_none_or(JoinHandle::is_finished)
+            {
+                g = c
+                    .wait_timeout(g, std::time::Duration::from_millis(50))
+                    .unwrap_or_else(|e| e.into_inner())
+                    .0;
+            }
         }
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl Drop for Worker {
     fn drop(&mut self) {
         self.tx = None; // the worker's loop ends when the channel closes
@@ -234,10 +363,9 @@ impl Drop for Worker {
 /// The worker's loop: takes in every waiting message, streams up to the newest time in chunks (looking
 /// for new messages between them, so that it never falls far behind), and publishes a snapshot at most
 /// every 40 ms and when it has caught up.
-fn fly(base: Scenario, rx: &Receiver<Fly>, shared: &(Mutex<Shared>, Condvar)) {
+#[cfg(not(target_arch = "wasm32"))]
+fn fly(mut flight: Flight, rx: &Receiver<Fly>, shared: &(Mutex<Shared>, Condvar)) {
     let (m, c) = shared;
-    let mut run: Option<(Run, Collector)> = None;
-    let mut until = 0.0;
     let mut taken = 0u64;
     let mut published = std::time::Instant::now();
     let mut frame = (0u64, 0usize);
@@ -246,10 +374,7 @@ fn fly(base: Scenario, rx: &Receiver<Fly>, shared: &(Mutex<Shared>, Condvar)) {
         c.notify_all();
     };
     loop {
-        let caught_up = run
-            .as_ref()
-            .is_none_or(|(r, _)| (r.samples_taken() + 1) as f64 / r.rate_hz() > until + 1e-9);
-        let msg = if caught_up {
+        let msg = if flight.caught_up() {
             match rx.recv() {
                 Ok(f) => Some(f),
                 Err(_) => return,
@@ -264,62 +389,24 @@ fn fly(base: Scenario, rx: &Receiver<Fly>, shared: &(Mutex<Shared>, Condvar)) {
         if let Some(f) = msg {
             taken += 1;
             frame.1 = frame.1.max(f.segments.len());
-            match run.as_mut() {
-                None => {
-                    let mut s = base.clone();
-                    s.segments = f.segments;
-                    match Simulation::new(&s).run() {
-                        Ok(r) => {
-                            let col = Collector::new(&r, &s, 0, false);
-                            run = Some((r, col));
-                        }
-                        Err(e) => return fail(e.to_string()),
-                    }
-                }
-                Some((r, _)) => {
-                    if let Err(e) = r.replace_segments_from(f.from, &f.segments) {
-                        return fail(e.to_string());
-                    }
-                }
+            if let Err(e) = flight.take_in(f) {
+                return fail(e);
             }
-            until = f.until;
             continue; // take in every waiting message before streaming
         }
-        let Some((r, col)) = run.as_mut() else {
-            continue;
-        };
-        // Stream a chunk (a fifth of a second at 1 kHz), then look for messages again.
-        let mut n = 0;
-        while n < 200 && (r.samples_taken() + 1) as f64 / r.rate_hz() <= until + 1e-9 {
-            match r.next() {
-                Some(Ok(step)) => {
-                    col.step(r, &step);
-                    n += 1;
-                }
-                Some(Err(e)) => return fail(e.to_string()),
-                None => break,
-            }
+        match flight.stream(STREAM_CHUNK) {
+            Ok(n) => frame.0 += n,
+            Err(e) => return fail(e),
         }
-        frame.0 += n;
-        let done = (r.samples_taken() + 1) as f64 / r.rate_hz() > until + 1e-9
-            || r.samples_taken() >= r.sample_count();
+        let done = flight.caught_up();
         if done || published.elapsed().as_secs_f64() > 0.04 {
-            let snap = Arc::new(col.snapshot(r));
-            let now = snap.now;
             let mut g = m.lock().unwrap_or_else(|e| e.into_inner());
-            g.result = Some(snap);
-            g.now = now;
-            let w = &mut g.work;
-            w.max_points = w.max_points.max(col.points());
+            flight.publish(&mut g, done.then_some((taken, frame)));
+            drop(g);
             if done {
-                w.frames += taken;
-                w.max_samples = w.max_samples.max(frame.0 / taken.max(1));
-                w.max_segments = w.max_segments.max(frame.1);
-                g.done += taken;
                 taken = 0;
                 frame = (0, 0);
             }
-            drop(g);
             c.notify_all();
             published = std::time::Instant::now();
         }

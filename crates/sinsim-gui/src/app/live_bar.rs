@@ -16,12 +16,6 @@ impl SinsimApp {
     /// Starts live mode from the editor's initial state and settings, at the *Live speed* typed (the
     /// editor's initial speed when empty). The Monte Carlo envelopes go: they were of another scenario.
     pub fn start_live(&mut self) {
-        if cfg!(target_arch = "wasm32") {
-            self.status = "live mode flies on a worker thread: in the native window, not yet in a \
-                           browser page"
-                .into();
-            return;
-        }
         if !self.validate() {
             self.status = "live: the scenario is not valid; mend it first".into();
             return;

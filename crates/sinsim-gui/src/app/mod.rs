@@ -228,12 +228,6 @@ impl SinsimApp {
 
     /// Starts a Monte Carlo of the current scenario with `self.mc_runs` runs.
     pub fn start_monte_carlo(&mut self) {
-        if cfg!(target_arch = "wasm32") {
-            self.status = "the Monte Carlo runs on all cores: in the native window or `sinsim \
-                           montecarlo`, not in a browser page"
-                .into();
-            return;
-        }
         let runs = match self.mc_runs.trim().parse::<u64>() {
             Ok(n) if n >= 2 => n,
             _ => {
