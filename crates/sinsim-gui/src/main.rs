@@ -1,5 +1,6 @@
 //! The `sinsim-gui` window: `sinsim-gui [SCENARIO.toml]`; in a browser, the page's canvas `sinsim`
-//! with the paper's scenario (`scripts/build-web.sh`).
+//! with the paper's scenario, or what the address's query asks for (`?example=car-gnss&tab=gnss`,
+//! see [`sinsim_gui::app::LINK_KEYS`]; `scripts/build-web.sh`).
 //!
 //! Exit codes: 0 when the window was closed, 1 when no window could be opened (no display, no OpenGL).
 
@@ -23,6 +24,13 @@ fn main() {
         let mut app = SinsimApp::default();
         app.open_example("paper");
         app.status = "the paper's scenario; more under Examples".into();
+        // A link into the window: `?example=car-gnss&tab=gnss&montecarlo=20`.
+        let query = web_sys::window()
+            .and_then(|w| w.location().search().ok())
+            .unwrap_or_default();
+        if !query.is_empty() {
+            app.follow_link(&query);
+        }
         let started = eframe::WebRunner::new()
             .start(
                 canvas,

@@ -66,6 +66,22 @@ pub fn read_dropped(f: egui::DroppedFileHandle, name: String, inbox: &Inbox, ctx
     });
 }
 
+thread_local! {
+    static TITLE: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+/// Sets the page's title (what its browser tab shows), touching the page only when it changes.
+pub fn set_title(title: &str) {
+    TITLE.with(|t| {
+        if *t.borrow() != title {
+            if let Some(d) = web_sys::window().and_then(|w| w.document()) {
+                d.set_title(title);
+            }
+            *t.borrow_mut() = title.to_string();
+        }
+    });
+}
+
 /// Offers `text` to the user as the download `file_name`; the browser's error, if it refused.
 pub fn download(file_name: &str, text: &str) -> Result<(), String> {
     let err = |e: wasm_bindgen::JsValue| format!("{e:?}");

@@ -533,3 +533,53 @@ fn gnss_and_fusion_from_the_editor() {
         .query_by_label_contains("outage \"10 to 20\" is not start-end")
         .is_some());
 }
+
+/// A link into the window (the page address's query in a browser) opens the example, shows the tab
+/// and starts the Monte Carlo it names; live mode at the speed-up given. A key or value it does not
+/// know is refused in the status line with what is allowed, and what it names after that is not done.
+#[test]
+fn a_link_opens_the_example_tab_and_monte_carlo_it_names() {
+    use sinsim_gui::app::Tab;
+    let mut app = SinsimApp::default();
+    app.follow_link("?example=car-gnss&tab=gnss&montecarlo=3");
+    assert_eq!(app.draft.name, "car-gnss");
+    assert_eq!(app.tab, Tab::Fusion);
+    app.wait_for_monte_carlo();
+    let m = app.mc.as_ref().expect("the Monte Carlo ran");
+    assert_eq!(m.runs, 3);
+    assert!(m.fusion.is_some());
+    assert_eq!(
+        app.status,
+        "Monte Carlo of 3 runs: σ envelopes in Errors, the filter's NEES in GNSS/INS"
+    );
+
+    let mut app = SinsimApp::default();
+    app.follow_link("live=5");
+    assert_eq!(app.live.as_ref().expect("flying").speedup, 5.0);
+
+    for (link, says) in [
+        ("?colour=red", "link: no key `colour`; allowed: example="),
+        (
+            "?example=boat",
+            "link: example `boat` is not one; allowed: paper, car",
+        ),
+        (
+            "?tab=map&montecarlo=3",
+            "link: tab `map` is not one; allowed: trajectory",
+        ),
+        (
+            "?live=100",
+            "link: live `100` is not a speed-up; allowed: a number from 0.25 to 20",
+        ),
+        (
+            "?montecarlo=1",
+            "Monte Carlo runs \"1\": allowed an integer >= 2",
+        ),
+    ] {
+        let mut app = SinsimApp::default();
+        app.follow_link(link);
+        assert!(app.status.starts_with(says), "{link}: {}", app.status);
+        assert!(app.mc.is_none() && !app.running_monte_carlo(), "{link}");
+        assert!(app.live.is_none(), "{link}");
+    }
+}

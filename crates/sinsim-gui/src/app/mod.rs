@@ -5,6 +5,7 @@
 mod confirm;
 mod editor;
 mod file_dialog;
+mod link;
 mod live_bar;
 mod plots;
 mod segments;
@@ -13,6 +14,7 @@ mod top_bar;
 
 pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
+pub use link::LINK_KEYS;
 pub use plots::imu_error;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 
@@ -299,10 +301,26 @@ impl SinsimApp {
     pub fn wait_for_monte_carlo(&mut self) {
         if let Some(j) = self.mc_job.take() {
             match j.join() {
-                Ok(s) => self.mc = Some(s),
+                Ok(s) => {
+                    self.status = format!(
+                        "Monte Carlo of {} runs: σ envelopes in Errors{}",
+                        s.runs,
+                        if s.fusion.is_some() {
+                            ", the filter's NEES in GNSS/INS"
+                        } else {
+                            ""
+                        }
+                    );
+                    self.mc = Some(s);
+                }
                 Err(e) => self.status = format!("Monte Carlo failed: {e}"),
             }
         }
+    }
+
+    /// Whether a Monte Carlo is in progress.
+    pub fn running_monte_carlo(&self) -> bool {
+        self.mc_job.is_some()
     }
 
     /// Whether a run is in progress.
@@ -505,6 +523,14 @@ impl SinsimApp {
                     .request_repaint_after(std::time::Duration::from_millis(50));
             }
         }
+        // The browser tab says what the window is doing (and a test reads it from the page).
+        #[cfg(target_arch = "wasm32")]
+        crate::web::set_title(&format!(
+            "{}{} — sinsim: {}",
+            self.draft.name,
+            if self.unsaved() { "*" } else { "" },
+            self.status
+        ));
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
         // The status on a line of its own, where a long message has the window's width.
         egui::Panel::bottom("status").show(ui, |ui| {
