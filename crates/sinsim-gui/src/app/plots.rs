@@ -45,11 +45,82 @@ pub fn imu_error(measured: &[Series; 3], ideal: &[Series; 3], scale: f64) -> [Se
     })
 }
 
+/// The finest grid line the plots draw [px]; with it, a spacer's base step is this many pixels' worth.
+const GRID_MIN_PX: f32 = 8.0;
+
+/// The step of 1, 2 or 5 times a power of ten next at or above `x`, and the one below it that
+/// divides it (5 under 10, 1 under 2, 1 under 5).
+fn step_125(x: f64) -> (f64, f64) {
+    let e = x.log10().floor();
+    let p = 10f64.powf(e);
+    let m = x / p;
+    let eps = 1e-9;
+    if m <= 1.0 + eps {
+        (p, p / 2.0)
+    } else if m <= 2.0 + eps {
+        (2.0 * p, p)
+    } else if m <= 5.0 + eps {
+        (5.0 * p, p)
+    } else {
+        (10.0 * p, 5.0 * p)
+    }
+}
+
+/// The grid and tick marks of a plot axis whose tick labels need `label_px` between them: the label
+/// step is the 1-2-5 step (1, 2 or 5 times a power of ten) next above `label_px` pixels, with finer
+/// grid lines at a step that divides it and coarser ones at ten and a hundred times it. egui_plot's
+/// default steps are powers of ten with a tenfold jump between levels, so a short plot (a NEES plot
+/// over 0–8, a yaw error of ±0.07°) could fall between two levels and show no tick label at all; here
+/// every axis has labels at regular values, at most 2.5 times `label_px` apart.
+pub fn grid_125(label_px: f32) -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    move |input| {
+        let (lo, hi) = input.bounds;
+        let per_px = input.base_step_size.abs() / f64::from(GRID_MIN_PX);
+        if !(per_px.is_finite() && per_px > 0.0 && lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Vec::new();
+        }
+        let (label, fine) = step_125(per_px * f64::from(label_px));
+        let mut marks = Vec::new();
+        // The finest level first: a value on several levels keeps the largest step, so its line and
+        // label are the strongest.
+        for step in [fine, label, 10.0 * label, 100.0 * label] {
+            let (first, last) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+            for i in first..=last {
+                let value = i as f64 * step;
+                match marks
+                    .iter_mut()
+                    .find(|m: &&mut egui_plot::GridMark| (m.value - value).abs() < 0.1 * fine)
+                {
+                    Some(m) => m.step_size = step,
+                    None => marks.push(egui_plot::GridMark {
+                        value,
+                        step_size: step,
+                    }),
+                }
+            }
+        }
+        marks.sort_by(|a, b| a.value.total_cmp(&b.value));
+        marks
+    }
+}
+
+/// Pixels between tick labels on the x and y axes: egui_plot fades labels in from 60 to 80 px (x) and
+/// 20 to 30 px (y) apart, so these are fully drawn.
+const LABEL_PX: [f32; 2] = [80.0, 30.0];
+
+/// A plot with the 1-2-5 grid ([`grid_125`]) on both axes.
+fn plot(id: &str) -> Plot<'_> {
+    Plot::new(id)
+        .grid_spacing(GRID_MIN_PX..=300.0)
+        .x_grid_spacer(grid_125(LABEL_PX[0]))
+        .y_grid_spacer(grid_125(LABEL_PX[1]))
+}
+
 /// A plot over time: its time axis and cursor linked with every other plot over time, so that zooming
 /// or panning one moves them all and the cursor shows the same instant in each.
 fn timed(id: &str) -> Plot<'_> {
     let group = egui::Id::unique("sinsim-time-axis");
-    Plot::new(id)
+    plot(id)
         .link_axis(group, [true, false])
         .link_cursor(group, [true, false])
 }
@@ -85,7 +156,8 @@ impl SinsimApp {
     }
 
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
+        // Wrapped: the Errors tab's Monte Carlo controls must not widen the panel past the window.
+        ui.horizontal_wrapped(|ui| {
             for (tab, name) in TABS {
                 ui.selectable_value(&mut self.tab, tab, name);
             }
@@ -165,7 +237,7 @@ impl SinsimApp {
         };
         match self.tab {
             Tab::Trajectory => {
-                Plot::new("map")
+                plot("map")
                     .data_aspect(1.0)
                     .height(half)
                     .legend(Legend::default())
@@ -418,7 +490,7 @@ fn align_plots(ui: &mut egui::Ui, a: Option<&crate::jobs::AlignSeries>) {
         ("align_level", "level 3σ and error [°]", &[0usize, 1][..]),
         ("align_heading", "heading 3σ and error [°]", &[2usize][..]),
     ] {
-        let mut plot = Plot::new(id)
+        let mut plot = plot(id)
             .height(half)
             .legend(Legend::default())
             .y_axis_label(unit);
@@ -629,6 +701,58 @@ mod tests {
         assert_eq!(log_floor([&s]), 250.0 * 1e-6);
         let zeros: Series = vec![[0.0, 0.0]];
         assert_eq!(log_floor([&zeros]), f64::MIN_POSITIVE);
+    }
+
+    /// The 1-2-5 grid on a NEES plot over 0.3–8.2 on 140 px: 30 px is 1.69 in value, so labels every
+    /// 2 (35 px apart), finer lines every 1, coarser at 20 and 200 (none in view); with egui_plot's
+    /// powers of ten the labels would be every 10 (177 px, none in view but 0, outside). Every value
+    /// is one mark, of its largest step.
+    #[test]
+    fn the_grid_labels_a_short_plot_at_regular_values() {
+        let (lo, hi, px) = (0.3, 8.2, 140.0);
+        let per_px = (hi - lo) / px;
+        let marks = grid_125(30.0)(egui_plot::GridInput {
+            bounds: (lo, hi),
+            base_step_size: per_px * f64::from(GRID_MIN_PX),
+        });
+        let pairs: Vec<(f64, f64)> = marks.iter().map(|m| (m.value, m.step_size)).collect();
+        assert_eq!(
+            pairs,
+            vec![
+                (1.0, 1.0),
+                (2.0, 2.0),
+                (3.0, 1.0),
+                (4.0, 2.0),
+                (5.0, 1.0),
+                (6.0, 2.0),
+                (7.0, 1.0),
+                (8.0, 2.0)
+            ]
+        );
+        assert_eq!(step_125(0.07), (0.1, 0.05));
+        assert_eq!(step_125(1.5), (2.0, 1.0));
+        assert_eq!(step_125(3.0), (5.0, 1.0));
+        assert_eq!(step_125(2.0), (2.0, 1.0));
+        // A yaw error of ±0.07° on 150 px: 30 px is 0.028°, so labels every 0.05° (54 px apart) at
+        // -0.05, 0, 0.05, finer lines every 0.01.
+        let marks = grid_125(30.0)(egui_plot::GridInput {
+            bounds: (-0.07, 0.07),
+            base_step_size: 0.14 / 150.0 * f64::from(GRID_MIN_PX),
+        });
+        let labelled: Vec<f64> = marks
+            .iter()
+            .filter(|m| m.step_size >= 0.05 - 1e-12)
+            .map(|m| m.value)
+            .collect();
+        assert_eq!(labelled.len(), 3);
+        assert!((labelled[0] + 0.05).abs() < 1e-12 && labelled[1] == 0.0);
+        assert_eq!(marks.len(), 15); // -0.07, -0.06, … 0.07
+        // Degenerate bounds draw no grid rather than looping.
+        assert!(grid_125(30.0)(egui_plot::GridInput {
+            bounds: (0.0, 1.0),
+            base_step_size: 0.0
+        })
+        .is_empty());
     }
 
     /// The IMU error is measured − ideal at each sample, scaled.
