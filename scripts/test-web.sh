@@ -2,8 +2,9 @@
 # Tests the web build in headless Chromium: scripts/test-web.sh OUTDIR [SHOT.png]
 # OUTDIR is what scripts/build-web.sh wrote. Serves it on a free local port, loads the page in headless
 # Chromium (Debian's `chromium`), and checks that the page fetched its wasm, printed nothing on the
-# console (no error, no panic) and drew the paper scenario's map (scripts/check-web-shot.py). The
-# screenshot is kept at SHOT.png (default OUTDIR/../web-shot.png).
+# console (no error, no panic) and drew the paper scenario's map (scripts/check-web-shot.py); then,
+# through links into the page, that a Monte Carlo and a live flight run in it. The screenshot is kept
+# at SHOT.png (default OUTDIR/../web-shot.png).
 set -euo pipefail
 
 if [ $# -lt 1 ] || [ $# -gt 2 ]; then
@@ -55,7 +56,33 @@ if grep -q 'CONSOLE' "$log/chromium.log"; then
     fail=1
 fi
 python3 "$root/scripts/check-web-shot.py" "$shot" || fail=1
+
+# Links into the page (its address's query) drive the work that steps between frames, with no clicks:
+# a Monte Carlo of the GNSS/INS example, and a live flight. The page's title says what the window's
+# status line says (and, flying, the live clock), read from the page's DOM after the virtual time.
+title() {
+    "$browser" --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+        --window-size=1400,900 --virtual-time-budget="$2" --enable-logging=stderr --v=0 \
+        --dump-dom "http://127.0.0.1:$port/?$1" 2> "$log/chromium-link.log" \
+        | sed -n 's:.*<title>\(.*\)</title>.*:\1:p'
+    if grep -q 'CONSOLE' "$log/chromium-link.log"; then
+        echo "error: the page ?$1 wrote on the console:" >&2
+        grep 'CONSOLE' "$log/chromium-link.log" >&2
+        return 1
+    fi
+}
+want="car-gnss — sinsim: Monte Carlo of 3 runs: σ envelopes in Errors, the filter's NEES in GNSS/INS"
+got=$(title "example=car-gnss&tab=gnss&montecarlo=3" 60000) || fail=1
+if [ "$got" != "$want" ]; then
+    echo "error: the Monte Carlo in the page did not finish; the page's title is \"$got\"" >&2
+    fail=1
+fi
+got=$(title "example=car&live=10" 20000) || fail=1
+if ! echo "$got" | grep -Eq '^car-block — sinsim: live t = ([1-9][0-9]*|0\.[1-9])[0-9.]* s'; then
+    echo "error: the live flight in the page did not fly; the page's title is \"$got\"" >&2
+    fail=1
+fi
 if [ $fail -ne 0 ]; then
     exit 1
 fi
-echo "web build: loaded, no console output, map drawn (screenshot $shot)"
+echo "web build: loaded, no console output, map drawn (screenshot $shot); a Monte Carlo and a live flight ran in the page"

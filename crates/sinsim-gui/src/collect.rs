@@ -100,6 +100,13 @@ impl Collector {
         [e, n]
     }
 
+    /// Leaves the smoother out (a run kept over a window only: the plots take the smoother's curves
+    /// from the whole run).
+    pub fn without_smoother(mut self) -> Self {
+        self.smooth = false;
+        self
+    }
+
     /// Samples taken in so far.
     pub fn samples(&self) -> u64 {
         self.rec.samples()
@@ -185,27 +192,8 @@ impl Collector {
         for (_, line) in &mut r.track {
             halve(line);
         }
-        halve(&mut r.height);
-        let triples = [
-            &mut r.attitude,
-            &mut r.velocity,
-            &mut r.gyro_ideal,
-            &mut r.gyro_measured,
-            &mut r.accel_ideal,
-            &mut r.accel_measured,
-            &mut r.err_attitude,
-            &mut r.err_velocity,
-            &mut r.err_position,
-        ];
-        for s in triples.into_iter().flat_map(|t| t.iter_mut()) {
+        for s in r.time_series_mut() {
             halve(s);
-        }
-        halve(&mut r.err_horizontal);
-        if let Some(f) = r.fused.as_mut() {
-            for s in f.filter.series_mut() {
-                halve(s);
-            }
-            halve(&mut f.inertial_horizontal);
         }
         self.every *= 2;
         self.rec

@@ -66,6 +66,50 @@ pub struct SimResult {
     pub alignment: Option<AlignSeries>,
 }
 
+impl SimResult {
+    /// Every series over time (not the map's), in one order, so that they can be thinned or spliced
+    /// together.
+    pub fn time_series_mut(&mut self) -> Vec<&mut Series> {
+        let mut v: Vec<&mut Series> = vec![&mut self.height, &mut self.err_horizontal];
+        for t in [
+            &mut self.attitude,
+            &mut self.velocity,
+            &mut self.gyro_ideal,
+            &mut self.gyro_measured,
+            &mut self.accel_ideal,
+            &mut self.accel_measured,
+            &mut self.err_attitude,
+            &mut self.err_velocity,
+            &mut self.err_position,
+        ] {
+            v.extend(t.iter_mut());
+        }
+        if let Some(f) = self.fused.as_mut() {
+            v.extend(f.filter.series_mut());
+            v.push(&mut f.inertial_horizontal);
+        }
+        v
+    }
+
+    /// This run's series with the part from `a` to `b` [s] replaced by `detail`'s (a run of the same
+    /// scenario kept at a finer step over that window): what the plots show when zoomed in.
+    pub fn with_detail(&self, detail: &SimResult, (a, b): (f64, f64)) -> SimResult {
+        let mut out = self.clone();
+        let mut detail = detail.clone();
+        for (s, d) in out
+            .time_series_mut()
+            .into_iter()
+            .zip(detail.time_series_mut())
+        {
+            let before = s.iter().take_while(|p| p[0] < a);
+            let inside = d.iter().filter(|p| p[0] >= a && p[0] <= b);
+            let after = s.iter().skip_while(|p| p[0] <= b);
+            *s = before.chain(inside).chain(after).copied().collect();
+        }
+        out
+    }
+}
+
 /// The alignment before navigation: its σ over the window, and its error where navigation starts.
 #[derive(Debug, Clone, Default)]
 pub struct AlignSeries {
@@ -207,6 +251,17 @@ pub type Stepper<T> = Box<dyn FnMut(&AtomicBool, &AtomicU64) -> Option<Result<T,
 /// `scenario`'s run as a [`Stepper`] of [`CHUNK`] samples a step, reporting the fraction done (in
 /// units of [`PROGRESS_FULL`]) and stopping when cancelled.
 pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
+    stepped_run(scenario, None)
+}
+
+/// The series of `scenario`'s run from `a` to `b` [s] only, at the step that keeps about [`POINTS`]
+/// points in that window (every sample of a short one): the full-rate data of a zoomed-in view. The
+/// run streams from its start (the errors there depend on all before) and stops after `b`.
+pub fn window_of(scenario: Scenario, (a, b): (f64, f64)) -> Stepper<SimResult> {
+    stepped_run(scenario, Some((a, b)))
+}
+
+fn stepped_run(scenario: Scenario, window: Option<(f64, f64)>) -> Stepper<SimResult> {
     let mut state: Option<(sinsim::sim::Run, Collector, u64)> = None;
     let mut failed = false;
     Box::new(move |cancel: &AtomicBool, done: &AtomicU64| {
@@ -217,9 +272,19 @@ pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
             match Simulation::new(&scenario).run() {
                 Ok(run) => {
                     let n = run.sample_count();
-                    let every = (n / POINTS).max(1);
-                    let c = Collector::new(&run, &scenario, every, true);
-                    state = Some((run, c, n));
+                    let (every, last) = match window {
+                        None => ((n / POINTS).max(1), n),
+                        Some((a, b)) => {
+                            let in_window = ((b - a) * run.rate_hz()).max(1.0) as u64;
+                            let last = ((b * run.rate_hz()).ceil() as u64 + 1).min(n);
+                            ((in_window / POINTS).max(1), last)
+                        }
+                    };
+                    let mut c = Collector::new(&run, &scenario, every, window.is_none());
+                    if window.is_some() {
+                        c = c.without_smoother();
+                    }
+                    state = Some((run, c, last));
                 }
                 Err(e) => {
                     failed = true;
@@ -227,27 +292,38 @@ pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
                 }
             }
         }
-        let (run, c, n) = state.as_mut().expect("just made");
-        let stop = c.samples() + CHUNK;
-        while c.samples() < stop {
-            let Some(step) = run.next() else {
-                done.store(PROGRESS_FULL, Ordering::Relaxed);
-                let (mut run, c, _) = state.take().expect("running");
-                return Some(Ok(c.finish(&mut run)));
-            };
-            let step = match step {
-                Ok(s) => s,
-                Err(e) => {
+        let (run, c, last) = state.as_mut().expect("just made");
+        let stop = run.samples_taken() + CHUNK;
+        while run.samples_taken() < stop {
+            let step = match run.next() {
+                Some(Ok(s)) if run.samples_taken() <= *last => s,
+                Some(Err(e)) => {
                     failed = true;
                     return Some(Err(JobError::failed(e)));
                 }
+                // The end of the run, or of the window.
+                _ => {
+                    done.store(PROGRESS_FULL, Ordering::Relaxed);
+                    let (mut run, c, _) = state.take().expect("running");
+                    return Some(Ok(c.finish(&mut run)));
+                }
             };
-            if c.step(run, &step) {
-                done.store(c.samples() * PROGRESS_FULL / *n, Ordering::Relaxed);
+            let inside = window.is_none_or(|(a, b)| {
+                let t = step.sample.truth.t;
+                t >= a && t <= b
+            });
+            if inside && c.step(run, &step) {
+                done.store(
+                    run.samples_taken() * PROGRESS_FULL / (*last).max(1),
+                    Ordering::Relaxed,
+                );
                 if cancel.load(Ordering::Relaxed) {
                     return Some(Err(JobError::Cancelled));
                 }
             }
+        }
+        if cancel.load(Ordering::Relaxed) {
+            return Some(Err(JobError::Cancelled));
         }
         None
     })
@@ -426,6 +502,20 @@ impl SimJob {
     /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
     pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
         Job::stepped("simulation", PROGRESS_FULL, simulation(scenario), repaint)
+    }
+
+    /// Starts the run of `scenario` over `window` only, at full rate (see [`window_of`]).
+    pub fn start_window(
+        scenario: Scenario,
+        window: (f64, f64),
+        repaint: impl Fn() + Send + 'static,
+    ) -> Self {
+        Job::stepped(
+            "zoomed-in run",
+            PROGRESS_FULL,
+            window_of(scenario, window),
+            repaint,
+        )
     }
 }
 

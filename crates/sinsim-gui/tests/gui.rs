@@ -583,3 +583,84 @@ fn a_link_opens_the_example_tab_and_monte_carlo_it_names() {
         assert!(app.live.is_none(), "{link}");
     }
 }
+
+/// Zoomed in on the IMU tab, the plots show every sample: the 600 s car-gnss run at 200 Hz keeps one
+/// sample in 30 for the whole run, and once the view stays on a stretch for a moment the stretch is
+/// run again with every sample kept. The points shown in the stretch are then exactly the library's
+/// measured gyro rate at each sample (read here from the library's own stream, dθ/dt in °/s), and
+/// outside it the whole run's thinned points, unchanged.
+#[test]
+fn zoomed_in_the_plots_show_every_sample() {
+    let text = include_str!("../../../examples/car-gnss.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
+    ));
+    settle(&mut h);
+    h.get_by_label("IMU").click();
+    h.run_steps(2);
+    let full = h.state().view.expect("a plot over time");
+    assert!(full.1 - full.0 > 500.0, "{full:?}");
+    // Zoom in (as a pinch or Ctrl+wheel does) with the pointer on the gyro plot.
+    h.event(egui::Event::PointerMoved(egui::pos2(900.0, 250.0)));
+    for _ in 0..6 {
+        h.event(egui::Event::Zoom(2.0));
+        h.run_steps(1);
+    }
+    h.run_steps(4); // the view settles (the zoom takes a frame to land)
+    let ctx = h.ctx.clone();
+    h.state_mut().wait_for_zoom(&ctx);
+    h.run_steps(1);
+    let app = h.state();
+    let view = app.view.unwrap();
+    assert!(view.1 - view.0 < 20.0, "zoomed to {view:?}");
+    let d = app
+        .detail
+        .as_ref()
+        .expect("the stretch in view was run again");
+    assert_eq!(d.every, 1, "every sample in a stretch of {:?}", d.window);
+    assert!(d.window.0 <= view.0.max(0.0) && d.window.1 >= view.1);
+    let shown = app.shown().unwrap();
+    let base = app.result.clone().unwrap();
+    // The library's stream, sample by sample.
+    let s = app.scenario.clone().unwrap();
+    let mut gyro_x = Vec::new();
+    for st in Simulation::new(&s).run().unwrap() {
+        let st = st.unwrap();
+        let t = st.sample.truth.t;
+        if t > d.window.1 {
+            break;
+        }
+        if t >= d.window.0 {
+            let rate = st.measured.dtheta.to_array()[0] / st.sample.imu.dt;
+            gyro_x.push([t, rate.to_degrees()]);
+        }
+    }
+    let inside: Vec<[f64; 2]> = shown.gyro_measured[0]
+        .iter()
+        .filter(|p| p[0] >= d.window.0 && p[0] <= d.window.1)
+        .copied()
+        .collect();
+    assert!(
+        inside.len() > 2000,
+        "{} samples in the stretch",
+        inside.len()
+    );
+    assert_eq!(inside.len(), gyro_x.len());
+    for (a, b) in inside.iter().zip(&gyro_x) {
+        assert_eq!(a[0], b[0]);
+        assert!(
+            (a[1] - b[1]).abs() <= 1e-12 * b[1].abs().max(1.0),
+            "{a:?} vs {b:?}"
+        );
+    }
+    let outside = |r: &SimResultRef| -> Vec<[f64; 2]> {
+        r.gyro_measured[0]
+            .iter()
+            .filter(|p| p[0] < d.window.0 || p[0] > d.window.1)
+            .copied()
+            .collect()
+    };
+    assert_eq!(outside(&shown), outside(&base));
+}
+
+type SimResultRef = sinsim_gui::jobs::SimResult;

@@ -11,12 +11,14 @@ mod plots;
 mod segments;
 mod table;
 mod top_bar;
+mod zoom;
 
 pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
 pub use link::LINK_KEYS;
 pub use plots::imu_error;
 pub use table::{cell, csv as table_csv, rows as table_rows};
+pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};
 
 use crate::draft::{Draft, DraftError};
 use crate::history::History;
@@ -106,6 +108,15 @@ pub struct SinsimApp {
     pub turn_by: segments::TurnBy,
     /// The file dialog, while it is open.
     pub file_dialog: Option<FileDialog>,
+    /// The time axes' visible range [s] at the last frame (none while no plot over time is shown).
+    pub view: Option<(f64, f64)>,
+    /// The view last seen, and since when.
+    view_seen: Option<((f64, f64), f64)>,
+    /// The zoomed-in stretch at full rate, once run.
+    pub detail: Option<zoom::Detail>,
+    detail_job: Option<SimJob>,
+    /// What the running zoomed-in run refines: the run, its stretch and step.
+    detail_for: Option<(Arc<SimResult>, (f64, f64), u64)>,
     /// Where the browser's file picker leaves the file chosen in *Upload…*.
     #[cfg(target_arch = "wasm32")]
     upload: crate::web::Inbox,
@@ -128,6 +139,11 @@ impl SinsimApp {
             clock: 0.0,
             turn_by: Default::default(),
             file_dialog: None,
+            view: None,
+            view_seen: None,
+            detail: None,
+            detail_job: None,
+            detail_for: None,
             #[cfg(target_arch = "wasm32")]
             upload: crate::web::Inbox::default(),
             draft,
@@ -529,7 +545,10 @@ impl SinsimApp {
             "{}{} — sinsim: {}",
             self.draft.name,
             if self.unsaved() { "*" } else { "" },
-            self.status
+            match &self.live {
+                Some(l) => format!("live t = {:.1} s", l.t),
+                None => self.status.clone(),
+            }
         ));
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
         // The status on a line of its own, where a long message has the window's width.
@@ -556,6 +575,7 @@ impl SinsimApp {
                     }
                 });
             });
+        self.zoom(now, &ui.ctx().clone());
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
         self.file_dialog_window(ui);
         self.confirm_dialog(ui);

@@ -199,7 +199,8 @@ impl SinsimApp {
                 "stale: the plots show the last valid scenario; mend the editor's error to update them",
             );
         }
-        let Some(r) = &self.result else {
+        let shown = self.shown();
+        let Some(r) = shown.as_ref() else {
             ui.label(if self.job.is_some() {
                 "simulating…"
             } else {
@@ -211,7 +212,11 @@ impl SinsimApp {
         let half = (ui.available_height() / 2.0 - 8.0).max(120.0);
         // The selected segment's start and end [s], marked on every plot over time.
         let span = self.selected_span();
+        // The time axes' visible range, read off the plots over time as they are drawn (all share it).
+        let view = std::cell::Cell::new(None);
         let mark = |p: &mut egui_plot::PlotUi| {
+            let x = p.plot_bounds().range_x();
+            view.set(Some((*x.start(), *x.end())));
             if let Some((a, b)) = span {
                 p.vline(VLine::new("selected segment", a).color(SELECTED).width(1.5));
                 p.vline(VLine::new("", b).color(SELECTED).width(1.5));
@@ -442,7 +447,7 @@ impl SinsimApp {
                     .mc
                     .as_ref()
                     .and_then(|m| m.fusion.as_ref().map(|c| (m, c)));
-                fusion_plots(ui, r.fused.as_ref(), nees.is_some());
+                fusion_plots(ui, r.fused.as_ref(), nees.is_some(), &view);
                 if let Some((m, c)) = nees {
                     nees_plot(ui, m, c);
                 }
@@ -450,6 +455,7 @@ impl SinsimApp {
             Tab::Align => align_plots(ui, r.alignment.as_ref()),
             Tab::Table => self.table(ui),
         }
+        self.view = view.get();
     }
 }
 
@@ -590,7 +596,12 @@ fn nees_plot(
 /// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), the
 /// smoother's beside them when the scenario has one, outages shaded, and the pure inertial solution's
 /// final error in words (on the plot it would dwarf the filter's).
-fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_for_nees: bool) {
+fn fusion_plots(
+    ui: &mut egui::Ui,
+    f: Option<&crate::jobs::FusedSeries>,
+    room_for_nees: bool,
+    view: &std::cell::Cell<Option<(f64, f64)>>,
+) {
     let Some(f) = f else {
         ui.label(
             "No GNSS/INS filter in this scenario: tick \"GNSS receiver\" and \"GNSS/INS filter\" in \
@@ -656,6 +667,8 @@ fn fusion_plots(ui: &mut egui::Ui, f: Option<&crate::jobs::FusedSeries>, room_fo
             plot = plot.x_axis_label("time [s]");
         }
         plot.show(ui, |p| {
+            let x = p.plot_bounds().range_x();
+            view.set(Some((*x.start(), *x.end())));
             for [a, b] in &f.outages {
                 let bottom = if two_sided { -top } else { 0.0 };
                 p.polygon(
@@ -747,7 +760,7 @@ mod tests {
         assert_eq!(labelled.len(), 3);
         assert!((labelled[0] + 0.05).abs() < 1e-12 && labelled[1] == 0.0);
         assert_eq!(marks.len(), 15); // -0.07, -0.06, … 0.07
-        // Degenerate bounds draw no grid rather than looping.
+                                     // Degenerate bounds draw no grid rather than looping.
         assert!(grid_125(30.0)(egui_plot::GridInput {
             bounds: (0.0, 1.0),
             base_step_size: 0.0
