@@ -108,12 +108,31 @@ pub fn grid_125(label_px: f32) -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot
 /// 20 to 30 px (y) apart, so these are fully drawn.
 const LABEL_PX: [f32; 2] = [80.0, 30.0];
 
-/// A plot with the 1-2-5 grid ([`grid_125`]) on both axes.
+/// A tick label: as many decimals as its step needs (0.5 → one, 0.05 → two, 20 → none). egui_plot's
+/// default rounds −log10(step), which gives 0.5 no decimal, so that 3.5 would read "4".
+pub fn tick_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = (-(mark.step_size.log10() + 1e-9).floor()).max(0.0) as usize;
+    let text = format!("{:.*}", decimals, mark.value);
+    // No "-0" at zero.
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// A plot with the 1-2-5 grid ([`grid_125`]) and its tick labels ([`tick_label`]) on both axes.
 fn plot(id: &str) -> Plot<'_> {
     Plot::new(id)
         .grid_spacing(GRID_MIN_PX..=300.0)
         .x_grid_spacer(grid_125(LABEL_PX[0]))
         .y_grid_spacer(grid_125(LABEL_PX[1]))
+        .x_axis_formatter(tick_label)
+        .y_axis_formatter(tick_label)
 }
 
 /// A plot over time: its time axis and cursor linked with every other plot over time, so that zooming
@@ -760,7 +779,17 @@ mod tests {
         assert_eq!(labelled.len(), 3);
         assert!((labelled[0] + 0.05).abs() < 1e-12 && labelled[1] == 0.0);
         assert_eq!(marks.len(), 15); // -0.07, -0.06, … 0.07
-                                     // Degenerate bounds draw no grid rather than looping.
+                                     // Labels with the decimals of their step.
+        let label = |value: f64, step_size: f64| {
+            tick_label(egui_plot::GridMark { value, step_size }, &(0.0..=1.0))
+        };
+        assert_eq!(label(3.5, 0.5), "3.5");
+        assert_eq!(label(-0.05, 0.05), "-0.05");
+        assert_eq!(label(0.1 + 0.2, 0.1), "0.3");
+        assert_eq!(label(40.0, 20.0), "40");
+        assert_eq!(label(-1e-17, 0.01), "0.00");
+        assert_eq!(label(1.0, 1.0), "1");
+        // Degenerate bounds draw no grid rather than looping.
         assert!(grid_125(30.0)(egui_plot::GridInput {
             bounds: (0.0, 1.0),
             base_step_size: 0.0
