@@ -63,6 +63,67 @@ fn number(text: &str, key: &str) -> Result<f64, DraftError> {
         .ok_or_else(|| field_error(key, format!("[gnss] `{key}` = \"{t}\" is not a number")))
 }
 
+/// An edit of the GNSS outages made on the time axis of the GNSS/INS plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OutageEdit {
+    /// A new outage from one time to another (in either order), dragged across the plot.
+    Add(f64, f64),
+    /// Outage `index` removed (a click inside it).
+    Remove(usize),
+    /// Edge `edge` (0 the start, 1 the end) of outage `index` dragged to a time.
+    Move {
+        /// The outage (0-based, in time order).
+        index: usize,
+        /// 0: its start; 1: its end.
+        edge: usize,
+        /// Where the edge was dropped [s].
+        to: f64,
+    },
+}
+
+/// `outages` after `edit`, as the library takes them: in time order, none shorter than `min_s`
+/// (a click, not a drag), overlapping or touching ones merged into one, none before t = 0.
+pub fn edit_outages(outages: &[[f64; 2]], edit: OutageEdit, min_s: f64) -> Vec<[f64; 2]> {
+    let mut v = outages.to_vec();
+    match edit {
+        OutageEdit::Add(a, b) => v.push([a.min(b), a.max(b)]),
+        OutageEdit::Remove(i) => {
+            if i < v.len() {
+                v.remove(i);
+            }
+        }
+        OutageEdit::Move { index, edge, to } => {
+            if let Some(o) = v.get_mut(index) {
+                o[edge.min(1)] = to;
+                *o = [o[0].min(o[1]), o[0].max(o[1])];
+            }
+        }
+    }
+    let mut v: Vec<[f64; 2]> = v
+        .into_iter()
+        .map(|[a, b]| [a.max(0.0), b.max(0.0)])
+        .filter(|[a, b]| b - a >= min_s)
+        .collect();
+    v.sort_by(|x, y| x[0].total_cmp(&y[0]));
+    let mut merged: Vec<[f64; 2]> = Vec::with_capacity(v.len());
+    for o in v {
+        match merged.last_mut() {
+            Some(last) if o[0] <= last[1] => last[1] = last[1].max(o[1]),
+            _ => merged.push(o),
+        }
+    }
+    merged
+}
+
+/// Outages as the editor's field writes them: "120-180, 300-360".
+pub fn format_outages(outages: &[[f64; 2]]) -> String {
+    outages
+        .iter()
+        .map(|[a, b]| format!("{a}-{b}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// "120-180, 300-360" as windows; empty text, none.
 pub fn parse_outages(text: &str) -> Result<Vec<[f64; 2]>, DraftError> {
     let mut out = Vec::new();
@@ -217,5 +278,68 @@ impl AidingDraft {
             }
         }
         d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Edits on the time axis give what the library's `[gnss] outages` rules allow (in order, no
+    /// overlap, start before end, none before 0): a drag in either direction adds, an overlapping one
+    /// merges, a click-length one is dropped, an edge dragged past the other swaps them.
+    #[test]
+    fn outage_edits_keep_the_librarys_rules() {
+        let o = [[120.0, 180.0], [300.0, 360.0]];
+        assert_eq!(
+            edit_outages(&o, OutageEdit::Add(250.0, 200.0), 0.5),
+            vec![[120.0, 180.0], [200.0, 250.0], [300.0, 360.0]]
+        );
+        assert_eq!(
+            edit_outages(&o, OutageEdit::Add(170.0, 310.0), 0.5),
+            vec![[120.0, 360.0]]
+        );
+        assert_eq!(
+            edit_outages(&o, OutageEdit::Add(50.0, 50.2), 0.5),
+            o.to_vec()
+        );
+        assert_eq!(
+            edit_outages(&o, OutageEdit::Add(-5.0, 10.0), 0.5),
+            vec![[0.0, 10.0], [120.0, 180.0], [300.0, 360.0]]
+        );
+        assert_eq!(
+            edit_outages(&o, OutageEdit::Remove(0), 0.5),
+            vec![[300.0, 360.0]]
+        );
+        let moved = OutageEdit::Move {
+            index: 1,
+            edge: 0,
+            to: 280.0,
+        };
+        assert_eq!(
+            edit_outages(&o, moved, 0.5),
+            vec![[120.0, 180.0], [280.0, 360.0]]
+        );
+        let past = OutageEdit::Move {
+            index: 0,
+            edge: 1,
+            to: 100.0,
+        };
+        assert_eq!(
+            edit_outages(&o, past, 0.5),
+            vec![[100.0, 120.0], [300.0, 360.0]]
+        );
+        assert_eq!(format_outages(&o), "120-180, 300-360");
+        assert_eq!(parse_outages(&format_outages(&o)).unwrap(), o.to_vec());
+        // What the edits give, the library takes.
+        let mut g = sinsim::gnss::GnssSettings::preset(sinsim::gnss::GnssPreset::Rtk, 1.0);
+        for e in [
+            OutageEdit::Add(170.0, 310.0),
+            OutageEdit::Add(250.0, 200.0),
+            past,
+        ] {
+            g.outages = edit_outages(&o, e, 0.5);
+            assert_eq!(g.check(200.0), Ok(()), "{e:?}");
+        }
     }
 }

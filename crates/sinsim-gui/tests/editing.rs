@@ -861,3 +861,111 @@ fn a_dropped_scenario_file_opens() {
     assert_eq!(h.state().draft.name, "ship-1h");
     assert_eq!(h.state().path, path);
 }
+
+/// Drags the pointer on the window from `from` to `to` (x pixels at height `y`), a frame per move.
+fn drag(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to: f32) {
+    let button = |pos: egui::Pos2, pressed: bool| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    };
+    let p0 = egui::pos2(from, y);
+    h.event(egui::Event::PointerMoved(p0));
+    h.run_steps(1);
+    h.event(button(p0, true));
+    h.run_steps(1);
+    for k in 1..=5 {
+        let x = from + (to - from) * k as f32 / 5.0;
+        h.event(egui::Event::PointerMoved(egui::pos2(x, y)));
+        h.run_steps(1);
+    }
+    h.event(button(egui::pos2(to, y), false));
+    h.run_steps(1);
+}
+
+/// GNSS outages drawn on the GNSS/INS plots: with *Draw outages* on, a drag across the horizontal
+/// error plot adds an outage (in whole seconds at this zoom) to the editor's field, and the run made
+/// of it loses exactly the fixes the receiver made inside it before (counted here from the library's
+/// own stream of the scenario before the edit); dragging its start edge moves the start and not the
+/// end; a click inside removes it, and Ctrl+Z brings it back.
+#[test]
+fn outages_are_drawn_on_the_time_axis() {
+    let text = include_str!("../../../examples/car-gnss.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
+    ));
+    settle(&mut h);
+    h.get_by_label("GNSS/INS").click();
+    h.run_steps(2);
+    h.get_by_label("Draw outages").click();
+    h.run_steps(2);
+    let before = h.state().scenario.clone().unwrap();
+    let fixes_before = h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .fused
+        .as_ref()
+        .unwrap()
+        .fixes;
+    let (x0, x1, y) = (830.0, 900.0, 200.0);
+    drag(&mut h, y, x0, x1);
+    let o = sinsim_gui::aiding_draft::parse_outages(&h.state().draft.aiding.outages).unwrap();
+    assert_eq!(o.len(), 4, "{o:?}");
+    let [a, b] = o[1];
+    assert!(180.0 < a && a < b && b < 300.0 && b - a > 20.0, "{o:?}");
+    assert_eq!((a.fract(), b.fract()), (0.0, 0.0), "whole seconds: {o:?}");
+    // The fixes the scenario before the edit made inside the new outage.
+    let inside = sinsim::sim::Simulation::new(&before)
+        .run()
+        .unwrap()
+        .filter_map(|st| st.unwrap().fix().map(|f| f.t))
+        .filter(|t| *t > a && *t < b)
+        .count() as u64;
+    assert!(inside > 10, "{inside} fixes in {a}–{b} s");
+    settle(&mut h);
+    let fixes_after = h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .fused
+        .as_ref()
+        .unwrap()
+        .fixes;
+    assert_eq!(fixes_after, fixes_before - inside);
+    // Its start edge, 12 px (about 8 s) to the left: the start moves, the end stays.
+    let px = |t: f64| x0 + ((t - a) / (b - a)) as f32 * (x1 - x0);
+    drag(&mut h, y, px(a), px(a) - 12.0);
+    let o2 = sinsim_gui::aiding_draft::parse_outages(&h.state().draft.aiding.outages).unwrap();
+    assert_eq!(o2.len(), 4, "{o2:?}");
+    assert!(o2[1][0] < a - 4.0 && o2[1][1] == b, "{o2:?} (was {a}–{b})");
+    // A click inside removes it; Ctrl+Z brings it back.
+    let mid = px((o2[1][0] + b) / 2.0);
+    h.event(egui::Event::PointerMoved(egui::pos2(mid, y)));
+    h.run_steps(1);
+    h.get_by_label("Draw outages"); // still on
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(mid, y),
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run_steps(1);
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(mid, y),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run_steps(2);
+    assert_eq!(h.state().draft.aiding.outages, "120-180, 300-360, 480-540");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(
+        sinsim_gui::aiding_draft::parse_outages(&h.state().draft.aiding.outages).unwrap(),
+        o2
+    );
+}

@@ -7,6 +7,7 @@ mod editor;
 mod file_dialog;
 mod link;
 mod live_bar;
+mod outages;
 mod plots;
 mod segments;
 mod table;
@@ -16,6 +17,7 @@ mod zoom;
 pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
 pub use link::LINK_KEYS;
+pub use outages::OutageDrag;
 pub use plots::imu_error;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};
@@ -108,6 +110,10 @@ pub struct SinsimApp {
     pub turn_by: segments::TurnBy,
     /// The file dialog, while it is open.
     pub file_dialog: Option<FileDialog>,
+    /// *Draw outages*: the GNSS/INS plots take drags as outage edits instead of pans.
+    pub draw_outages: bool,
+    /// An outage drag in progress.
+    pub outage_drag: Option<OutageDrag>,
     /// The time axes' visible range [s] at the last frame (none while no plot over time is shown).
     pub view: Option<(f64, f64)>,
     /// The view last seen, and since when.
@@ -139,6 +145,8 @@ impl SinsimApp {
             clock: 0.0,
             turn_by: Default::default(),
             file_dialog: None,
+            draw_outages: false,
+            outage_drag: None,
             view: None,
             view_seen: None,
             detail: None,

@@ -185,6 +185,14 @@ impl SinsimApp {
                 ui.selectable_value(&mut self.imu_errors, false, "outputs");
                 ui.selectable_value(&mut self.imu_errors, true, "errors (measured − ideal)");
             }
+            if self.tab == Tab::Fusion && self.draft.aiding.gnss {
+                ui.separator();
+                ui.toggle_value(&mut self.draw_outages, "Draw outages")
+                    .on_hover_text(
+                    "drag across a plot to add a GNSS outage, drag an outage's edge to move it, \
+                         click inside one to remove it (Ctrl+Z takes an edit back)",
+                );
+            }
             if self.tab == Tab::Errors {
                 ui.separator();
                 ui.checkbox(&mut self.log_errors, "log scale");
@@ -466,9 +474,14 @@ impl SinsimApp {
                     .mc
                     .as_ref()
                     .and_then(|m| m.fusion.as_ref().map(|c| (m, c)));
-                fusion_plots(ui, r.fused.as_ref(), nees.is_some(), &view);
+                let outages = self.draft_outages().filter(|_| self.draw_outages);
+                let draw = outages.as_deref().map(|o| (o, &mut self.outage_drag));
+                let edit = fusion_plots(ui, r.fused.as_ref(), nees.is_some(), &view, draw);
                 if let Some((m, c)) = nees {
                     nees_plot(ui, m, c);
+                }
+                if let Some(e) = edit {
+                    self.edit_outages(e);
                 }
             }
             Tab::Align => align_plots(ui, r.alignment.as_ref()),
@@ -615,19 +628,24 @@ fn nees_plot(
 /// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), the
 /// smoother's beside them when the scenario has one, outages shaded, and the pure inertial solution's
 /// final error in words (on the plot it would dwarf the filter's).
+///
+/// With `draw` (the editor's outages and the drag in progress), the plots take drags as outage edits
+/// instead of pans (see [`super::outages`]); the edit made, if any, is returned.
 fn fusion_plots(
     ui: &mut egui::Ui,
     f: Option<&crate::jobs::FusedSeries>,
     room_for_nees: bool,
     view: &std::cell::Cell<Option<(f64, f64)>>,
-) {
+    mut draw: Option<(&[[f64; 2]], &mut Option<super::OutageDrag>)>,
+) -> Option<crate::aiding_draft::OutageEdit> {
     let Some(f) = f else {
         ui.label(
             "No GNSS/INS filter in this scenario: tick \"GNSS receiver\" and \"GNSS/INS filter\" in \
              the editor's GNSS / fusion section.",
         );
-        return;
+        return None;
     };
+    let mut edit = None;
     let last = |s: &Series| s.last().map_or(0.0, |p| p[1]);
     let mut text = format!(
         "{} GNSS fixes; errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the end: \
@@ -685,11 +703,16 @@ fn fusion_plots(
         if i == 2 && !room_for_nees {
             plot = plot.x_axis_label("time [s]");
         }
+        if draw.is_some() {
+            plot = plot.allow_drag(false).allow_boxed_zoom(false);
+        }
+        let bottom = if two_sided { -top } else { 0.0 };
         plot.show(ui, |p| {
             let x = p.plot_bounds().range_x();
             view.set(Some((*x.start(), *x.end())));
-            for [a, b] in &f.outages {
-                let bottom = if two_sided { -top } else { 0.0 };
+            // Drawing: the editor's outages (what is edited); otherwise the run's.
+            let shaded = draw.as_ref().map_or(&f.outages[..], |(o, _)| o);
+            for [a, b] in shaded {
                 p.polygon(
                     egui_plot::Polygon::new(
                         "",
@@ -717,8 +740,14 @@ fn fusion_plots(
                     );
                 }
             }
+            if let Some((outages, drag)) = draw.as_mut() {
+                if let Some(e) = super::outages::outage_input(p, outages, drag, (bottom, top)) {
+                    edit = Some(e);
+                }
+            }
         });
     }
+    edit
 }
 
 #[cfg(test)]
