@@ -1,5 +1,6 @@
-//! The editor's GNSS and fusion fields as typed: a receiver (preset, rate, lever arm, outages) and the
-//! filter (on or off, with or without scale-factor states and the smoother). The other `[gnss]` and `[fusion]` keys of a loaded
+//! The editor's GNSS and fusion fields as typed: a receiver (preset, rate, σ, lever arm, outages) and
+//! the filter (on or off, with or without scale-factor states and the smoother, and its aids: ZUPT,
+//! the non-holonomic constraint, an odometer, the receiver's correlated-error states). The other `[gnss]` and `[fusion]` keys of a loaded
 //! file stay in the draft's untouched rest and are written back unchanged.
 
 use crate::draft::{sub_table, DraftError, FieldError};
@@ -28,6 +29,18 @@ pub struct AidingDraft {
     pub smoother: bool,
     /// `[fusion] states = 21`: also estimate the scale factors.
     pub scales: bool,
+    /// `[fusion] zupt`: zero-velocity updates while at rest.
+    pub zupt: bool,
+    /// `[fusion] zupt_sigma_mps` (empty: the library's).
+    pub zupt_sigma: String,
+    /// `[fusion] nhc`: the land vehicle's non-holonomic constraint.
+    pub nhc: bool,
+    /// `[fusion] nhc_sigma_mps` (empty: the library's).
+    pub nhc_sigma: String,
+    /// `[fusion] odometer_sigma_mps` (empty: no odometer).
+    pub odometer_sigma: String,
+    /// `[fusion] gnss_markov_states`: estimate the receiver's correlated error (on by default).
+    pub markov: bool,
 }
 
 impl Default for AidingDraft {
@@ -43,6 +56,12 @@ impl Default for AidingDraft {
             fusion: false,
             smoother: false,
             scales: false,
+            zupt: false,
+            zupt_sigma: String::new(),
+            nhc: false,
+            nhc_sigma: String::new(),
+            odometer_sigma: String::new(),
+            markov: true,
         }
     }
 }
@@ -215,6 +234,28 @@ impl AidingDraft {
                 "states".into(),
                 Value::Integer(if self.scales { 21 } else { 15 }),
             );
+            // The aids: a switch written only when it differs from the library's default, a σ only
+            // when given (and its switch on: the library refuses a σ without it).
+            for (key, on, default) in [
+                ("zupt", self.zupt, false),
+                ("nhc", self.nhc, false),
+                ("gnss_markov_states", self.markov, true),
+            ] {
+                f.remove(key);
+                if on != default {
+                    f.insert(key.into(), Value::Boolean(on));
+                }
+            }
+            for (key, on, text) in [
+                ("zupt_sigma_mps", self.zupt, &self.zupt_sigma),
+                ("nhc_sigma_mps", self.nhc, &self.nhc_sigma),
+                ("odometer_sigma_mps", true, &self.odometer_sigma),
+            ] {
+                f.remove(key);
+                if on && !text.trim().is_empty() {
+                    f.insert(key.into(), Value::Float(number(text, key)?));
+                }
+            }
         } else {
             root.remove("fusion");
         }
@@ -265,6 +306,18 @@ impl AidingDraft {
         if let Some(Value::Table(f)) = root.get_mut("fusion") {
             d.fusion = true;
             d.smoother = matches!(f.remove("smoother"), Some(Value::Boolean(true)));
+            d.zupt = matches!(f.remove("zupt"), Some(Value::Boolean(true)));
+            d.nhc = matches!(f.remove("nhc"), Some(Value::Boolean(true)));
+            d.markov = !matches!(f.remove("gnss_markov_states"), Some(Value::Boolean(false)));
+            for (key, text) in [
+                ("zupt_sigma_mps", &mut d.zupt_sigma),
+                ("nhc_sigma_mps", &mut d.nhc_sigma),
+                ("odometer_sigma_mps", &mut d.odometer_sigma),
+            ] {
+                if let Some(v) = f.remove(key) {
+                    *text = num_text(&v);
+                }
+            }
             // Any other count stays in the table, for the scenario to refuse with its message.
             match f.get("states") {
                 Some(Value::Integer(21)) => {

@@ -969,3 +969,55 @@ fn outages_are_drawn_on_the_time_axis() {
         o2
     );
 }
+
+/// The filter's aids from the editor: the non-holonomic constraint and an odometer with their σ typed,
+/// ZUPT with the library's σ, the receiver's correlated-error states off, reach `[fusion]` as the
+/// library reads it, and survive a save and a reopen. What they do is what observability says: with
+/// the body velocity held by NHC and the odometer, a 60 s outage no longer leaves the horizontal
+/// position to drift on the integrated velocity error, so the filter's horizontal 3σ at the end of the
+/// first outage falls to under a third of what GNSS alone leaves.
+#[test]
+fn the_filters_aids_from_the_editor() {
+    let text = include_str!("../../../examples/car-gnss.toml");
+    let mut h = harness(SinsimApp::new(
+        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
+    ));
+    settle(&mut h);
+    let at_outage_end = |h: &egui_kittest::Harness<'static, SinsimApp>| {
+        let f = h.state().result.as_ref().unwrap().fused.clone().unwrap();
+        f.filter
+            .horizontal_3s
+            .iter()
+            .rfind(|p| p[0] < 180.0)
+            .unwrap()[1]
+    };
+    let alone = at_outage_end(&h);
+    h.get_by_label("GNSS / fusion").click();
+    h.run_steps(2);
+    h.get_by_label("Non-holonomic constraint").click();
+    h.run_steps(1);
+    h.get_by_label("Zero-velocity updates at rest").click();
+    h.run_steps(1);
+    retype(&mut h, "NHC σ", "0.05");
+    retype(&mut h, "Odometer σ", "0.02");
+    h.get_by_label("Estimate the receiver's correlated error")
+        .click();
+    settle(&mut h);
+    let s = h.state().scenario.clone().unwrap();
+    let f = s.fusion.as_ref().unwrap();
+    assert!(f.nhc && f.zupt && !f.gnss_markov_states);
+    assert_eq!(f.nhc_sigma_mps, 0.05);
+    assert_eq!(
+        f.zupt_sigma_mps,
+        sinsim::fusion::FusionSettings::default().zupt_sigma_mps
+    );
+    assert_eq!(f.odometer_sigma_mps, Some(0.02));
+    let toml = h.state().draft.to_toml().unwrap();
+    let back = sinsim_gui::draft::Draft::from_toml(&toml, "saved.toml").unwrap();
+    assert_eq!(back.aiding, h.state().draft.aiding);
+    let aided = at_outage_end(&h);
+    assert!(
+        aided < alone / 3.0,
+        "horizontal 3σ at the end of the first outage: {aided} m aided, {alone} m GNSS alone"
+    );
+}

@@ -1,6 +1,6 @@
 //! The scenario editor: name, seed, initial state, IMU errors, navigation settings, every field as typed.
 
-use super::{field, SinsimApp};
+use super::{field, hinted, SinsimApp};
 use crate::draft::INITIAL;
 use crate::sensor_draft::{label, preset_hints, preset_model, TRIADS};
 use egui::Color32;
@@ -172,6 +172,42 @@ impl SinsimApp {
                             )
                             .changed();
                         changed |= ui.checkbox(&mut a.smoother, "RTS smoother").changed();
+                        ui.label("Aids");
+                        let defaults = sinsim::fusion::FusionSettings::default();
+                        let shown = sinsim::names::shown_number;
+                        for (on, label, hover, sigma, sigma_label, default) in [
+                            (
+                                &mut a.zupt,
+                                "Zero-velocity updates at rest",
+                                "ZUPT: the filter is told the velocity is zero while the vehicle \
+                                 stands (a simulation knows when)",
+                                &mut a.zupt_sigma,
+                                "ZUPT σ",
+                                defaults.zupt_sigma_mps,
+                            ),
+                            (
+                                &mut a.nhc,
+                                "Non-holonomic constraint",
+                                "a land vehicle neither slides sideways nor leaves the road: no \
+                                 lateral or vertical body velocity",
+                                &mut a.nhc_sigma,
+                                "NHC σ",
+                                defaults.nhc_sigma_mps,
+                            ),
+                        ] {
+                            changed |= ui.checkbox(on, label).on_hover_text(hover).changed();
+                            if *on {
+                                changed |= hinted(ui, sigma_label, "m/s", sigma, &shown(default));
+                            }
+                        }
+                        changed |= hinted(ui, "Odometer σ", "m/s", &mut a.odometer_sigma, "none");
+                        changed |= ui
+                            .checkbox(&mut a.markov, "Estimate the receiver's correlated error")
+                            .on_hover_text(
+                                "three more states for the fixes' Gauss–Markov error (when the \
+                                 receiver has one); off, the filter takes the whole σ as white",
+                            )
+                            .changed();
                     }
                 }
             });

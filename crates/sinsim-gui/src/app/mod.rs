@@ -592,6 +592,12 @@ impl SinsimApp {
 
 /// A labelled text field of the editor; returns whether it changed.
 fn field(ui: &mut egui::Ui, label: &str, unit: &str, text: &mut String) -> bool {
+    hinted(ui, label, unit, text, "")
+}
+
+/// A labelled text field showing `hint` in grey while empty (the value an empty field stands for);
+/// returns whether it changed.
+fn hinted(ui: &mut egui::Ui, label: &str, unit: &str, text: &mut String, hint: &str) -> bool {
     let mut c = false;
     ui.horizontal(|ui| {
         let l = ui.add_sized([150.0, 18.0], egui::Label::new(label));
@@ -599,6 +605,7 @@ fn field(ui: &mut egui::Ui, label: &str, unit: &str, text: &mut String) -> bool 
             .add(
                 egui::TextEdit::singleline(text)
                     .desired_width(110.0)
+                    .hint_text(hint)
                     // A fixed id, not one counted from the widgets above: the error banner coming and
                     // going above would otherwise hand the focus to another field mid-typing.
                     .id_salt(("field", label)),
