@@ -7,7 +7,7 @@ use sinsim_gui::jobs::Series;
 use sinsim_gui::SinsimApp;
 
 mod common;
-use common::{harness, retype, row, row_text, settle};
+use common::{example, harness, retype, row, row_text, settle};
 
 /// Typing is one undo step per pause, a structural edit one of its own; Ctrl+Z takes them back in
 /// order (even with the focus in a text field), Ctrl+Shift+Z and the Redo button make them again.
@@ -344,10 +344,7 @@ fn table_2_copies_as_csv_to_full_precision() {
 /// the mean of N points is checked to 5 · 1.41 mg / √N (0.11 mg for 4000 points).
 #[test]
 fn the_imu_error_view_shows_the_table_1_biases() {
-    let text = include_str!("../../../examples/paper.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "paper.toml").unwrap(),
-    ));
+    let mut h = example("paper");
     settle(&mut h);
     h.get_by_label("IMU").click();
     h.run_steps(1);
@@ -377,10 +374,7 @@ fn the_imu_error_view_shows_the_table_1_biases() {
 /// shows.
 #[test]
 fn the_selected_segment_is_marked_from_its_start_to_its_end() {
-    let text = include_str!("../../../examples/paper.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "paper.toml").unwrap(),
-    ));
+    let mut h = example("paper");
     settle(&mut h);
     assert_eq!(h.state().selected_span(), None);
     row(&h, 9).click();
@@ -571,10 +565,7 @@ fn the_top_bar_keeps_one_line() {
 #[test]
 fn a_monte_carlo_of_the_filter_shows_its_nees_in_the_chi_square_band() {
     use statrs::distribution::{ChiSquared, ContinuousCDF};
-    let text = include_str!("../../../examples/car-gnss.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
-    ));
+    let mut h = example("car-gnss");
     settle(&mut h);
     let runs = 8u64;
     h.state_mut().mc_runs = runs.to_string();
@@ -715,10 +706,7 @@ fn the_receivers_sigma_reaches_its_fixes() {
 /// vertical error nearly always.
 #[test]
 fn the_smoother_shows_beside_the_filter() {
-    let text = include_str!("../../../examples/car-gnss.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
-    ));
+    let mut h = example("car-gnss");
     assert!(
         h.state().draft.aiding.smoother,
         "the example has a smoother"
@@ -891,10 +879,7 @@ fn drag(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to
 /// end; a click inside removes it, and Ctrl+Z brings it back.
 #[test]
 fn outages_are_drawn_on_the_time_axis() {
-    let text = include_str!("../../../examples/car-gnss.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
-    ));
+    let mut h = example("car-gnss");
     settle(&mut h);
     h.get_by_label("GNSS/INS").click();
     h.run_steps(2);
@@ -978,10 +963,7 @@ fn outages_are_drawn_on_the_time_axis() {
 /// first outage falls to under a third of what GNSS alone leaves.
 #[test]
 fn the_filters_aids_from_the_editor() {
-    let text = include_str!("../../../examples/car-gnss.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
-    ));
+    let mut h = example("car-gnss");
     settle(&mut h);
     let at_outage_end = |h: &egui_kittest::Harness<'static, SinsimApp>| {
         let f = h.state().result.as_ref().unwrap().fused.clone().unwrap();

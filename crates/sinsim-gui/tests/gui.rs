@@ -12,7 +12,7 @@ use sinsim_gui::draft::Draft;
 use sinsim_gui::SinsimApp;
 
 mod common;
-use common::{harness, retype, row, settle};
+use common::{example, harness, retype, row, settle};
 
 /// Every kind from the "Add segment" menu, in a flyable order: decelerate to rest (its end changed from
 /// a duration to a final speed in the editor), static, sway (at rest too, with its default amplitudes
@@ -591,10 +591,7 @@ fn a_link_opens_the_example_tab_and_monte_carlo_it_names() {
 /// outside it the whole run's thinned points, unchanged.
 #[test]
 fn zoomed_in_the_plots_show_every_sample() {
-    let text = include_str!("../../../examples/car-gnss.toml");
-    let mut h = harness(SinsimApp::new(
-        sinsim_gui::draft::Draft::from_toml(text, "car-gnss.toml").unwrap(),
-    ));
+    let mut h = example("car-gnss");
     settle(&mut h);
     h.get_by_label("IMU").click();
     h.run_steps(2);
@@ -653,7 +650,7 @@ fn zoomed_in_the_plots_show_every_sample() {
             "{a:?} vs {b:?}"
         );
     }
-    let outside = |r: &SimResultRef| -> Vec<[f64; 2]> {
+    let outside = |r: &sinsim_gui::jobs::SimResult| -> Vec<[f64; 2]> {
         r.gyro_measured[0]
             .iter()
             .filter(|p| p[0] < d.window.0 || p[0] > d.window.1)
@@ -662,5 +659,3 @@ fn zoomed_in_the_plots_show_every_sample() {
     };
     assert_eq!(outside(&shown), outside(&base));
 }
-
-type SimResultRef = sinsim_gui::jobs::SimResult;

@@ -21,6 +21,13 @@ pub fn harness(app: SinsimApp) -> Harness<'static, SinsimApp> {
     harness_dt(app, 0.25)
 }
 
+/// The window with the built-in example `name` (as *Examples* opens it, but with its file name).
+pub fn example(name: &str) -> Harness<'static, SinsimApp> {
+    let text = sinsim_gui::examples::example(name).expect("a built-in example");
+    let draft = sinsim_gui::draft::Draft::from_toml(text, &format!("{name}.toml")).unwrap();
+    harness(SinsimApp::new(draft))
+}
+
 /// Lets the debounce pass and the background run finish.
 pub fn settle(h: &mut Harness<'static, SinsimApp>) {
     h.run_steps(3);
