@@ -59,26 +59,27 @@ python3 "$root/scripts/check-web-shot.py" "$shot" || fail=1
 
 # Links into the page (its address's query) drive the work that steps between frames, with no clicks:
 # a Monte Carlo of the GNSS/INS example, and a live flight. The page's title says what the window's
-# status line says (and, flying, the live clock), read from the page's DOM after the virtual time.
+# status line says (and, flying, the live clock); scripts/web-title.py reads it over the DevTools
+# protocol while the page runs in real time (a virtual-time budget gives a page that repaints at every
+# frame only a frame or two).
 title() {
-    "$browser" --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
-        --window-size=1400,900 --virtual-time-budget="$2" --enable-logging=stderr --v=0 \
-        --dump-dom "http://127.0.0.1:$port/?$1" 2> "$log/chromium-link.log" \
-        | sed -n 's:.*<title>\(.*\)</title>.*:\1:p'
-    if grep -q 'CONSOLE' "$log/chromium-link.log"; then
+    python3 "$root/scripts/web-title.py" "http://127.0.0.1:$port/?$1" "$2" "$3" 2> "$log/title.log"
+    local rc=$?
+    if grep -q '^CONSOLE' "$log/title.log"; then
         echo "error: the page ?$1 wrote on the console:" >&2
-        grep 'CONSOLE' "$log/chromium-link.log" >&2
+        cat "$log/title.log" >&2
         return 1
     fi
+    return $rc
 }
 want="car-gnss — sinsim: Monte Carlo of 3 runs: σ envelopes in Errors, the filter's NEES in GNSS/INS"
-got=$(title "example=car-gnss&tab=gnss&montecarlo=3" 60000) || fail=1
-if [ "$got" != "$want" ]; then
+if ! got=$(title "example=car-gnss&tab=gnss&montecarlo=3" 240 "Monte Carlo of 3 runs") \
+    || [ "$got" != "$want" ]; then
     echo "error: the Monte Carlo in the page did not finish; the page's title is \"$got\"" >&2
     fail=1
 fi
-got=$(title "example=car&live=10" 20000) || fail=1
-if ! echo "$got" | grep -Eq '^car-block — sinsim: live t = ([1-9][0-9]*|0\.[1-9])[0-9.]* s'; then
+live='^car-block — sinsim: live t = ([1-9][0-9]*|0\.[1-9])[0-9.]* s$'
+if ! got=$(title "example=car&live=10" 60 "$live"); then
     echo "error: the live flight in the page did not fly; the page's title is \"$got\"" >&2
     fail=1
 fi

@@ -53,6 +53,7 @@ impl SinsimApp {
             left_out.push("the smoother");
         }
         self.live_initial_speed = base.initial.speed_mps;
+        self.live_frame_at = None;
         self.live = Some(Live::new(&base));
         self.stop_live = None;
         self.status = if left_out.is_empty() {
@@ -190,7 +191,12 @@ impl SinsimApp {
     /// Advances the live vehicle by the frame's time; the worker flies it, and its newest snapshot is
     /// shown.
     pub(super) fn live_step(&mut self, ui: &mut egui::Ui) {
-        let dt = ui.input(|i| i.stable_dt).clamp(0.0, 0.1) as f64;
+        // The wall-clock time since the last live frame (not egui's stable_dt, which stands for the
+        // last frame's length and lags when frames come seldom, as in a busy or background page); a
+        // pause longer than a quarter second is not flown through at once.
+        let now = ui.input(|i| i.time);
+        let dt = (now - self.live_frame_at.unwrap_or(now)).clamp(0.0, 0.25);
+        self.live_frame_at = Some(now);
         let asking = self.stop_live.is_some();
         let Some(live) = self.live.as_mut() else {
             return;

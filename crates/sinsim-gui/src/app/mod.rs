@@ -83,6 +83,8 @@ pub struct SinsimApp {
     pub live_speed: String,
     /// The initial speed the live flight started at.
     live_initial_speed: f64,
+    /// The time [s] of the last live frame.
+    live_frame_at: Option<f64>,
     /// The confirmation of *Stop live*, while it is open.
     pub stop_live: Option<live_bar::StopLive>,
     /// Directory for *Export* (the CLI's output files).
@@ -168,6 +170,7 @@ impl SinsimApp {
             live: None,
             live_speed: String::new(),
             live_initial_speed: 0.0,
+            live_frame_at: None,
             stop_live: None,
             export_dir: "out".into(),
             export_job: None,
