@@ -199,7 +199,7 @@ impl SinsimApp {
         self.history.record(&self.draft, now, group);
         self.edited_at = Some(now);
         self.mc = None; // the statistics were of the scenario before the edit
-        // A zoomed-in run of the scenario before the edit would refine a run no longer shown.
+                        // A zoomed-in run of the old scenario refines a run no longer shown.
         self.detail_job = None;
         self.detail_for = None;
         self.validate();
