@@ -198,8 +198,8 @@ impl SinsimApp {
         let group = !std::mem::take(&mut self.structural);
         self.history.record(&self.draft, now, group);
         self.edited_at = Some(now);
-        self.mc = None; // the statistics were of the scenario before the edit
-                        // A zoomed-in run of the old scenario refines a run no longer shown.
+        // The statistics, and a zoomed-in run, were of the scenario before the edit.
+        self.mc = None;
         self.detail_job = None;
         self.detail_for = None;
         self.validate();
