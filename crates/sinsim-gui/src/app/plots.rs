@@ -80,27 +80,28 @@ pub fn grid_125(label_px: f32) -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot
             return Vec::new();
         }
         let (label, fine) = step_125(per_px * f64::from(label_px));
-        let mut marks = Vec::new();
-        // The finest level first: a value on several levels keeps the largest step, so its line and
-        // label are the strongest.
-        for step in [fine, label, 10.0 * label, 100.0 * label] {
-            let (first, last) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
-            for i in first..=last {
-                let value = i as f64 * step;
-                match marks
-                    .iter_mut()
-                    .find(|m: &&mut egui_plot::GridMark| (m.value - value).abs() < 0.1 * fine)
-                {
-                    Some(m) => m.step_size = step,
-                    None => marks.push(egui_plot::GridMark {
-                        value,
-                        step_size: step,
-                    }),
+        // Every level is a whole multiple of the finest (the label step is 2 or 5 times it, the
+        // coarser ones 10 and 100 times the label step), so one pass over the finest marks gives each
+        // value once, with the largest step it is on: its line and label the strongest.
+        let ratio = (label / fine).round() as i64;
+        let (first, last) = ((lo / fine).ceil() as i64, (hi / fine).floor() as i64);
+        (first..=last)
+            .map(|k| {
+                let step_size = if k % (100 * ratio) == 0 {
+                    100.0 * label
+                } else if k % (10 * ratio) == 0 {
+                    10.0 * label
+                } else if k % ratio == 0 {
+                    label
+                } else {
+                    fine
+                };
+                egui_plot::GridMark {
+                    value: k as f64 * fine,
+                    step_size,
                 }
-            }
-        }
-        marks.sort_by(|a, b| a.value.total_cmp(&b.value));
-        marks
+            })
+            .collect()
     }
 }
 
