@@ -93,9 +93,8 @@ impl SimResult {
 
     /// This run's series with the part from `a` to `b` [s] replaced by `detail`'s (a run of the same
     /// scenario kept at a finer step over that window): what the plots show when zoomed in.
-    pub fn with_detail(&self, detail: &SimResult, (a, b): (f64, f64)) -> SimResult {
+    pub fn with_detail(&self, mut detail: SimResult, (a, b): (f64, f64)) -> SimResult {
         let mut out = self.clone();
-        let mut detail = detail.clone();
         for (s, d) in out
             .time_series_mut()
             .into_iter()

@@ -475,7 +475,8 @@ impl SinsimApp {
                     .mc
                     .as_ref()
                     .and_then(|m| m.fusion.as_ref().map(|c| (m, c)));
-                let outages = self.draft_outages().filter(|_| self.draw_outages);
+                // Parsed only while drawing: the field's text is what a drag edits.
+                let outages = self.draw_outages.then(|| self.draft_outages()).flatten();
                 let draw = outages.as_deref().map(|o| (o, &mut self.outage_drag));
                 let edit = fusion_plots(ui, r.fused.as_ref(), nees.is_some(), &view, draw);
                 if let Some((m, c)) = nees {

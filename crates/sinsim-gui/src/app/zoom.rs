@@ -59,7 +59,7 @@ impl SinsimApp {
         if let Some(j) = self.detail_job.take() {
             if j.is_finished() {
                 if let (Ok(d), Some((base, window, every))) = (j.join(), self.detail_for.take()) {
-                    let merged = Arc::new(base.with_detail(&d, window));
+                    let merged = Arc::new(base.with_detail(d, window));
                     self.detail = Some(Detail {
                         base,
                         window,
