@@ -57,10 +57,7 @@ pub fn upload(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
 pub fn read_dropped(f: egui::DroppedFileHandle, name: String, inbox: &Inbox, ctx: &egui::Context) {
     let (inbox, ctx) = (inbox.clone(), ctx.clone());
     wasm_bindgen_futures::spawn_local(async move {
-        let text = f
-            .bytes_async()
-            .await
-            .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()));
+        let text = f.bytes_async().await.and_then(crate::app::file_text);
         *inbox.0.borrow_mut() = Some(text.map(|t| (name, t)));
         ctx.request_repaint();
     });

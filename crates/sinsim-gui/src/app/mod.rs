@@ -422,9 +422,7 @@ impl SinsimApp {
         #[cfg(not(target_arch = "wasm32"))]
         {
             let _ = ctx;
-            let text = f
-                .bytes()
-                .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()));
+            let text = f.bytes().and_then(file_text);
             match text {
                 Ok(t) => self.receive(name, t),
                 Err(e) => self.status = format!("cannot read the dropped {name}: {e}"),
@@ -594,6 +592,11 @@ impl SinsimApp {
         self.file_dialog_window(ui);
         self.confirm_dialog(ui);
     }
+}
+
+/// A dropped or uploaded file's bytes as a scenario's text (what the parser then reads).
+pub(crate) fn file_text(bytes: Vec<u8>) -> Result<String, String> {
+    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
 }
 
 /// A labelled text field of the editor; returns whether it changed.
