@@ -850,14 +850,18 @@ fn a_dropped_scenario_file_opens() {
     assert_eq!(h.state().path, path);
 }
 
-/// Drags the pointer on the window from `from` to `to` (x pixels at height `y`), a frame per move.
-fn drag(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to: f32) {
-    let button = |pos: egui::Pos2, pressed: bool| egui::Event::PointerButton {
+/// The primary button pressed or released at `pos`.
+fn button(pos: egui::Pos2, pressed: bool) -> egui::Event {
+    egui::Event::PointerButton {
         pos,
         button: egui::PointerButton::Primary,
         pressed,
         modifiers: Modifiers::NONE,
-    };
+    }
+}
+
+/// Drags the pointer on the window from `from` to `to` (x pixels at height `y`), a frame per move.
+fn drag(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to: f32) {
     let p0 = egui::pos2(from, y);
     h.event(egui::Event::PointerMoved(p0));
     h.run_steps(1);
@@ -932,19 +936,9 @@ fn outages_are_drawn_on_the_time_axis() {
     h.event(egui::Event::PointerMoved(egui::pos2(mid, y)));
     h.run_steps(1);
     h.get_by_label("Draw outages"); // still on
-    h.event(egui::Event::PointerButton {
-        pos: egui::pos2(mid, y),
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
+    h.event(button(egui::pos2(mid, y), true));
     h.run_steps(1);
-    h.event(egui::Event::PointerButton {
-        pos: egui::pos2(mid, y),
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
+    h.event(button(egui::pos2(mid, y), false));
     h.run_steps(2);
     assert_eq!(h.state().draft.aiding.outages, "120-180, 300-360, 480-540");
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
