@@ -270,16 +270,30 @@ def navigate(
     return pd.DataFrame(out, columns=TRUTH_COLUMNS, copy=False)
 
 
-def read_imu(path: Union[str, "os.PathLike[str]"], format: Optional[str] = None) -> pd.DataFrame:
+def read_imu(
+    path: Union[str, "os.PathLike[str]"],
+    format: Optional[str] = None,
+    axes: Optional[str] = None,
+    time_offset_s: float = 0.0,
+) -> pd.DataFrame:
     """An IMU file in any format sinsim reads — its own CSV, PSINS's ``[wm, vm, t]`` text and count
-    log (``.imu``), KF-GINS's binary-free text — as a DataFrame with the IMU files' columns (increments
-    in rad and m/s, body axes right-forward-up). ``format`` is ``"csv"``, ``"psins"``, ``"psins-log"``
-    or ``"kfgins"``, detected from the content when None. A PSINS log's site is in ``.attrs["site"]``
-    ([lat_deg, lon_deg, h_m])."""
-    rows, site = _sinsim.read_imu(os.fspath(path), format)
+    log (``.imu``), KF-GINS's text, NaveGo's CSV of specific force and rate — as a DataFrame with the
+    IMU files' columns (increments in rad and m/s, body axes right-forward-up). ``format`` is ``"csv"``,
+    ``"psins"``, ``"psins-log"``, ``"kfgins"`` or ``"navego"``, detected from the content when None (a file
+    two formats could read is refused with their names). ``axes`` says where the file's x, y, z point on
+    the vehicle (``"right,backward,down"``; ``sinsim diagnose`` finds them), ``time_offset_s`` is added to
+    every time (the IMU's clock onto the reference's). A PSINS log's site is in ``.attrs["site"]``
+    ([lat_deg, lon_deg, h_m]); samples added across gaps of a few missing ones in
+    ``.attrs["bridged_samples"]`` (with a warning)."""
+    rows, site, bridged = _sinsim.read_imu(os.fspath(path), format, axes, float(time_offset_s))
     df = pd.DataFrame(rows, columns=IMU_COLUMNS, copy=False)
     if site is not None:
         df.attrs["site"] = list(site)
+    df.attrs["bridged_samples"] = bridged
+    if bridged:
+        import warnings
+
+        warnings.warn(f"{os.fspath(path)}: {bridged} missing samples bridged at the neighbouring rates", stacklevel=2)
     return df
 
 
@@ -357,16 +371,28 @@ def fuse(
     model: ScenarioLike,
     init: Optional[Any] = None,
     truth: Optional[Any] = None,
+    outages: Optional[Any] = None,
+    align: Optional[str] = None,
+    mount: Optional[Any] = None,
+    align_window_s: float = 60.0,
 ) -> Result:
     """The GNSS/INS filter (and with ``[fusion] smoother = true`` the smoother) on your own data, as
     ``sinsim fuse`` runs it: ``imu`` increments (a DataFrame with the IMU files' columns or an (n, 7)
     array), ``gnss`` the fixes (a DataFrame with gnss.csv's columns, or a path or the text of a fix file:
-    sinsim's, KF-GINS's or NaveGo's), ``model`` a scenario whose ``[imu]``, ``[nav]``, ``[gnss]``,
-    ``[fusion]`` and ``[output]`` set the filter, ``init`` the state at the start of the first IMU
-    interval (a truth row; by default ``truth``'s row there) and ``truth`` a reference to compare with (a
-    DataFrame with truth.csv's columns). Returns a Result whose ``fused``, ``fused_errors``,
-    ``smoothed``, ``smoothed_errors`` (with a reference) and ``summary`` are what ``sinsim fuse``
-    writes."""
+    a CSV whose header names its columns, or KF-GINS's positions), ``model`` a scenario whose ``[imu]``,
+    ``[nav]``, ``[gnss]``, ``[fusion]`` and ``[output]`` set the filter, ``init`` the state at the start of
+    the first IMU interval (a truth row), ``truth`` a reference to compare with (a DataFrame with
+    truth.csv's columns; interpolated to every stored row inside its span), ``outages`` a list of
+    [start, end] seconds without fixes (besides the model's), ``align="gnss"`` to start from an in-motion
+    alignment on the fixes (the default without ``init`` and ``truth``; ``align_window_s`` long), ``mount``
+    the IMU's mounting rotation vector in the reference's body [rad]. Without ``init`` the start is
+    ``truth`` at the first IMU sample inside its span. Returns a Result whose ``fused``, ``fused_errors``,
+    ``smoothed``, ``smoothed_errors`` (with a reference) and ``summary`` are what ``sinsim fuse`` writes;
+    ``summary["warnings"]`` holds what the command prints as warnings (a filter that lost track)."""
+    if outages is not None:
+        outages = [[float(a), float(b)] for a, b in outages]
+    if mount is not None:
+        mount = [float(x) for x in mount]
     text = _fix_text(gnss)
     ref = None
     if truth is not None:
@@ -380,5 +406,13 @@ def fuse(
         if isinstance(init, (pd.Series, dict)):
             init = [float(init[c]) for c in TRUTH_COLUMNS]
         init = [float(x) for x in init]
-    tables, summary = _sinsim.fuse(_increments(imu), text, _scenario(model), init, ref)
-    return Result(tables, json.loads(summary))
+    tables, summary = _sinsim.fuse(
+        _increments(imu), text, _scenario(model), init, ref, outages, align, mount, float(align_window_s)
+    )
+    result = Result(tables, json.loads(summary))
+    if result.summary.get("warnings"):
+        import warnings
+
+        for w in result.summary["warnings"]:
+            warnings.warn(w, stacklevel=2)
+    return result

@@ -56,7 +56,9 @@ def apply_errors(imu: Any, scenario: Scenario, seed: Optional[int] = None) -> An
 def navigate(
     imu: Any, init: list[float], subsamples: int = 2, variant: str = "multi", second_order: bool = False
 ) -> Any: ...
-def read_imu(path: str, format: Optional[str] = None) -> Tuple[Any, Optional[list[float]]]: ...
+def read_imu(
+    path: str, format: Optional[str] = None, axes: Optional[str] = None, time_offset_s: float = 0.0
+) -> Tuple[Any, Optional[list[float]], int]: ...
 def align(
     imu: Any,
     site: Optional[list[float]],
@@ -73,5 +75,9 @@ def fuse(
     model: Scenario,
     init: Optional[list[float]] = None,
     truth: Optional[Any] = None,
+    outages: Optional[list[list[float]]] = None,
+    align: Optional[str] = None,
+    mount: Optional[list[float]] = None,
+    align_window_s: float = 60.0,
 ) -> Tuple[Dict[str, Dict[str, Any]], str]: ...
 def write_imu(imu: Any, path: str, format: str = "csv") -> None: ...

@@ -3,7 +3,7 @@
 use crate::nav::numbers;
 use crate::Failure;
 use sinsim::align::{align, AlignMethod, AlignSettings};
-use sinsim::io::imu_file::{self, ImuFileFormat};
+use sinsim::io::imu_file;
 use sinsim::io::ReadError;
 use sinsim::names::Named;
 use sinsim::records::Geodetic;
@@ -17,9 +17,8 @@ pub struct AlignArgs {
     /// The IMU file (at rest or swaying: a parked vehicle, a moored ship).
     #[arg(long)]
     pub imu: PathBuf,
-    /// Its format: csv, psins, psins-log, kfgins (detected when absent).
-    #[arg(long)]
-    pub format: Option<String>,
+    #[command(flatten)]
+    pub input: crate::imu_input::ImuOptions,
     /// The site lat,lon,h (deg, deg, m); a PSINS log gives it in its header, other files need it.
     #[arg(long, allow_hyphen_values = true)]
     pub at: Option<String>,
@@ -125,7 +124,7 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
         )))
         }
     };
-    let samples = read_window(reader, a.duration_s)?;
+    let samples = read_window(reader, a.duration_s, &a.imu)?;
     let settings = AlignSettings {
         method,
         duration_s: a.duration_s,
@@ -186,7 +185,7 @@ fn in_motion(
     }
     let fixes = gnss_file::read(gnss, SigmaOverride::default()).map_err(input)?;
     let (reader, format_name) = open_imu(a)?;
-    let samples = read_window(reader, a.duration_s)?;
+    let samples = read_window(reader, a.duration_s, &a.imu)?;
     let settings = InMotionSettings {
         receiver: model
             .gnss
@@ -225,7 +224,7 @@ fn in_motion(
     Ok(())
 }
 
-/// Opens `--imu` in `--format` (or the detected one); also names the format.
+/// Opens `--imu` as the IMU options say; also names the format.
 fn open_imu(
     a: &AlignArgs,
 ) -> Result<
@@ -235,14 +234,7 @@ fn open_imu(
     ),
     Failure,
 > {
-    let format = a
-        .format
-        .as_deref()
-        .map(|f| {
-            ImuFileFormat::parse(f, false).map_err(|m| Failure::Input(format!("--format: {m}")))
-        })
-        .transpose()?;
-    let reader = imu_file::open(&a.imu, format).map_err(|e| Failure::Input(e.to_string()))?;
+    let reader = a.input.open(&a.imu)?;
     let name = reader.format().name().to_string();
     Ok((reader, name))
 }
@@ -250,12 +242,13 @@ fn open_imu(
 /// The samples of the first `duration_s` of `reader` (all of them without a duration): memory is what
 /// the alignment uses.
 fn read_window(
-    reader: imu_file::ImuReader<std::io::BufReader<std::fs::File>>,
+    mut reader: imu_file::ImuReader<std::io::BufReader<std::fs::File>>,
     duration_s: Option<f64>,
+    path: &std::path::Path,
 ) -> Result<Vec<sinsim::records::ImuIncrement>, Failure> {
     let mut samples = Vec::new();
     let mut t0 = None;
-    for s in reader {
+    for s in reader.by_ref() {
         let s = s.map_err(|e| Failure::Input(e.to_string()))?;
         let start = *t0.get_or_insert(s.t - s.dt);
         if duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
@@ -263,5 +256,6 @@ fn read_window(
         }
         samples.push(s);
     }
+    crate::imu_input::warn_gaps(&reader.bridged(), path);
     Ok(samples)
 }

@@ -2,13 +2,15 @@
 //! (sinsim's gnss.csv, KF-GINS positions, NaveGo's gnss.csv), optionally a reference — with the outputs
 //! of a simulated run.
 
+use crate::imu_input::ImuOptions;
 use crate::nav::{numbers, parse_init};
 use crate::Failure;
+use sinsim::align::InMotionSettings;
 use sinsim::io::gnss_file::{self, SigmaOverride};
-use sinsim::io::imu_file::{self, ImuFileFormat};
-use sinsim::io::{navego, reference, ReadError};
-use sinsim::records::{ImuIncrement, NavState, TruthState};
-use sinsim::report::{write_fuse, FuseInputs};
+use sinsim::io::{reference, ReadError};
+use sinsim::names::{shown_number, Named};
+use sinsim::records::NavState;
+use sinsim::report::{write_fuse, FuseInputs, FuseStart, ImuFileInfo, Reference};
 use sinsim::scenario::Scenario;
 use std::path::PathBuf;
 
@@ -18,11 +20,10 @@ pub struct FuseArgs {
     /// The IMU file.
     #[arg(long)]
     pub imu: PathBuf,
-    /// Its format: csv, psins, psins-log, kfgins (detected when absent), or navego (NaveGo's CSV of
-    /// specific force and rate, forward-right-down).
-    #[arg(long)]
-    pub format: Option<String>,
-    /// The GNSS fix file: sinsim's gnss.csv, KF-GINS positions (t lat lon h σN σE σU) or NaveGo's gnss.csv.
+    #[command(flatten)]
+    pub input: ImuOptions,
+    /// The GNSS fix file: a CSV with a header naming its columns (sinsim's gnss.csv, NaveGo's gnss.csv,
+    /// t_s,lat_deg,lon_deg,h_m logs) or KF-GINS positions (t lat lon h σN σE σU).
     #[arg(long)]
     pub gnss: PathBuf,
     /// Position σ of the fixes E,N,U [m] (one number: all axes), replacing the file's (needed when it has
@@ -32,17 +33,43 @@ pub struct FuseArgs {
     /// Velocity σ E,N,U [m/s]: use the file's velocities with this σ (without it they are not used).
     #[arg(long, allow_hyphen_values = true)]
     pub gnss_velocity_sigma: Option<String>,
+    /// GNSS outages start,end[,start,end…] [s]: the fixes inside are not used (besides the --model's
+    /// `[gnss] outages`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gnss_outages: Option<String>,
     /// Initial state lat,lon,h,vE,vN,vU,pitch,roll,yaw (deg, m, m/s ENU, deg; yaw counter-clockwise from
-    /// north) at the start of the first IMU interval. Default: the reference's first row.
+    /// north) at the start of the first IMU interval. Default: the reference at the first IMU sample
+    /// inside its span; without a reference, an in-motion alignment (--align gnss).
     #[arg(long, allow_hyphen_values = true)]
     pub init: Option<String>,
-    /// A reference to compare with (sinsim truth.csv, a PSINS avp CSV, a NED CSV such as NaveGo's
-    /// ref.csv): writes fused_errors.csv.
+    /// Start from an alignment: gnss (in motion, the heading from the fixes' track, then the filter over
+    /// --align-window-s; navigation starts at its end).
+    #[arg(long, value_parser = ["gnss"])]
+    pub align: Option<String>,
+    /// The in-motion alignment's window after the track shows the vehicle moving [s].
+    #[arg(long, default_value_t = 60.0)]
+    pub align_window_s: f64,
+    /// The speed from which the track gives the heading [m/s].
+    #[arg(long, default_value_t = 0.3)]
+    pub align_min_speed_mps: f64,
+    /// A reference to compare with (a CSV whose header names its columns: sinsim truth.csv, a PSINS avp
+    /// CSV, a NED CSV such as NaveGo's ref.csv; or KF-GINS .nav): it is interpolated to every stored
+    /// row inside its span, and fused_errors.csv written.
     #[arg(long)]
     pub truth: Option<PathBuf>,
+    /// Mounting rotation vector of the IMU in the reference's body frame, x,y,z [rad]
+    /// (C^ref_imu = exp([μ×])): applied to the initial state, taken out before comparing.
+    #[arg(long, allow_hyphen_values = true)]
+    pub mount: Option<String>,
+    /// Gyro bias to remove, x,y,z [rad/s] (the filter estimates what is left).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gyro_bias: Option<String>,
+    /// Accelerometer bias to remove, x,y,z [m/s²].
+    #[arg(long, allow_hyphen_values = true)]
+    pub accel_bias: Option<String>,
     /// A TOML file with the filter's settings: [imu] (the sensor model: preset and keys), [nav], [gnss]
-    /// (lever_arm_m, latency_s), [fusion], [output]. A whole scenario file serves too. Default: the
-    /// tactical preset's sensor model and the default filter.
+    /// (lever_arm_m, latency_s, outages), [fusion], [output]. A whole scenario file serves too. Default:
+    /// the tactical preset's sensor model and the default filter.
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Output directory.
@@ -85,7 +112,62 @@ fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {
     Ok([v[0], v[1], v[2]])
 }
 
-use sinsim::report::Stream;
+/// `--gnss-outages start,end[,start,end…]`, checked: pairs of finite times, each starting before it
+/// ends, in order without overlap.
+pub(crate) fn outages(s: &str) -> Result<Vec<[f64; 2]>, Failure> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| {
+            Failure::Input(format!(
+                "--gnss-outages {s}: allowed: comma-separated finite times start,end[,start,end…] [s]"
+            ))
+        })?;
+    if v.is_empty() || !v.len().is_multiple_of(2) {
+        return Err(Failure::Input(format!(
+            "--gnss-outages {s}: {} numbers; allowed: pairs start,end[,start,end…] [s]",
+            v.len()
+        )));
+    }
+    let w: Vec<[f64; 2]> = v.chunks(2).map(|c| [c[0], c[1]]).collect();
+    for (i, [a, b]) in w.iter().enumerate() {
+        if a >= b {
+            return Err(Failure::Input(format!(
+                "--gnss-outages: outage {} = [{a}, {b}] ends before it starts; allowed: start < end",
+                i + 1
+            )));
+        }
+        if i > 0 && *a < w[i - 1][1] {
+            return Err(Failure::Input(format!(
+                "--gnss-outages: outage {} = [{a}, {b}] starts before outage {} ends ({} s); allowed: in \
+                 order, without overlap",
+                i + 1,
+                i,
+                w[i - 1][1]
+            )));
+        }
+    }
+    Ok(w)
+}
+
+/// A triple `x,y,z` of a flag, each within ±`limit`.
+pub(crate) fn vector(flag: &str, s: &str, limit: f64, unit: &str) -> Result<[f64; 3], Failure> {
+    let v = numbers(flag, s, &["x", "y", "z"])?;
+    if let Some(x) = v.iter().find(|x| x.abs() > limit) {
+        return Err(Failure::Input(format!(
+            "{flag}: {} {unit} out of range; allowed: each within ±{limit} {unit}",
+            shown_number(*x)
+        )));
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+/// `--mount x,y,z` [rad]: the rotation vector of C^ref_imu.
+pub(crate) fn mount(s: Option<&str>) -> Result<Option<[f64; 3]>, Failure> {
+    s.map(|m| vector("--mount", m, std::f64::consts::PI, "rad"))
+        .transpose()
+}
 
 /// `sinsim fuse`.
 pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
@@ -103,72 +185,84 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
             .map(|s| triple("--gnss-velocity-sigma", s))
             .transpose()?,
     };
+    let extra_outages = a
+        .gnss_outages
+        .as_deref()
+        .map(outages)
+        .transpose()?
+        .unwrap_or_default();
+    if !(a.align_window_s.is_finite() && (1.0..=3600.0).contains(&a.align_window_s)) {
+        return Err(Failure::Input(format!(
+            "--align-window-s {}: allowed: 1 to 3600 s",
+            a.align_window_s
+        )));
+    }
+    if !(a.align_min_speed_mps.is_finite()
+        && a.align_min_speed_mps > 0.0
+        && a.align_min_speed_mps <= 100.0)
+    {
+        return Err(Failure::Input(format!(
+            "--align-min-speed-mps {}: allowed: 0 < speed <= 100 m/s",
+            a.align_min_speed_mps
+        )));
+    }
+    if a.init.is_some() && a.align.is_some() {
+        return Err(Failure::Input(
+            "--init and --align both give the start; give one".into(),
+        ));
+    }
+    let mount = mount(a.mount.as_deref())?;
+    let gyro_bias = a
+        .gyro_bias
+        .as_deref()
+        .map(|s| vector("--gyro-bias", s, 10.0, "rad/s"))
+        .transpose()?
+        .unwrap_or([0.0; 3]);
+    let accel_bias = a
+        .accel_bias
+        .as_deref()
+        .map(|s| vector("--accel-bias", s, 1000.0, "m/s²"))
+        .transpose()?
+        .unwrap_or([0.0; 3]);
     let fixes = gnss_file::read(&a.gnss, sigma).map_err(input)?;
-    // The IMU stream and the start of its first interval.
-    let (imu, format, t_first): (Stream<ImuIncrement>, String, f64) =
-        if a.format.as_deref() == Some("navego") {
-            let mut r = navego::open(&a.imu).map_err(input)?;
-            let t0 = r.start_time().map_err(input)?;
-            (Box::new(r), "navego".into(), t0)
-        } else {
-            let f = a
-                .format
-                .as_deref()
-                .map(|f| {
-                    ImuFileFormat::parse(f, false)
-                        .map_err(|m| Failure::Input(format!("--format: {m}, navego")))
-                })
-                .transpose()?;
-            let mut r = imu_file::open(&a.imu, f).map_err(input)?.peekable();
-            let t0 = match r.peek() {
+    let reader = a.input.open(&a.imu)?;
+    let format = reader.format();
+    let axes = a.input.axes()?.unwrap_or(format.default_axes());
+    let truth = match &a.truth {
+        None => None,
+        Some(p) => {
+            let r = reference::open(p).map_err(input)?;
+            Some(Reference {
+                parts: r.parts(),
+                rows: Box::new(r),
+                name: p.display().to_string(),
+            })
+        }
+    };
+    let align_settings = InMotionSettings {
+        min_speed_mps: a.align_min_speed_mps,
+        window_s: Some(a.align_window_s),
+        ..InMotionSettings::default()
+    };
+    let start = match (&a.init, &a.align, &truth) {
+        (Some(init), _, _) => {
+            // At the start of the first IMU interval: peek at it through a second reader.
+            let mut first = a.input.open(&a.imu)?;
+            let t_first = match first.next() {
                 Some(Ok(s)) => s.t - s.dt,
-                Some(Err(e)) => return Err(input(e.clone())),
+                Some(Err(e)) => return Err(input(e)),
                 None => return Err(Failure::Input(format!("{}: no samples", a.imu.display()))),
             };
-            let name = "detected or given".to_string();
-            (Box::new(r), name, t0)
-        };
-    let mut truth: Option<(Stream<TruthState>, String)> = match &a.truth {
-        None => None,
-        Some(p) => Some((
-            Box::new(reference::open(p).map_err(input)?),
-            p.display().to_string(),
-        )),
-    };
-    let start = match &a.init {
-        Some(init) => NavState::from_truth(&parse_init(init, t_first)?),
-        None => {
-            let Some((t, name)) = truth.take() else {
-                return Err(Failure::Input(
-                    "give the initial state with --init lat,lon,h,vE,vN,vU,pitch,roll,yaw or a reference with \
-                     --truth"
-                        .into(),
-                ));
-            };
-            let mut t = t.peekable();
-            let first = loop {
-                match t.peek() {
-                    None => {
-                        return Err(Failure::Input(format!(
-                            "{name}: no row at or after the IMU's start ({t_first} s)"
-                        )))
-                    }
-                    Some(Err(e)) => return Err(input(e.clone())),
-                    Some(Ok(s)) if s.t < t_first - 1e-6 => {
-                        t.next();
-                    }
-                    Some(Ok(s)) => break *s,
-                }
-            };
-            if (first.t - t_first).abs() > 1e-6 {
-                return Err(Failure::Input(format!(
-                    "{name}: its first row at or after the IMU's start is at {} s, not at the start of the \
-                     first IMU interval ({t_first} s); give --init",
-                    first.t
-                )));
-            }
-            truth = Some((Box::new(t), name));
-            NavState::from_truth(&first)
+            FuseStart::State(NavState::from_truth(&parse_init(init, t_first)?))
+        }
+        (None, Some(_), _) => FuseStart::Align(align_settings),
+        (None, None, Some(_)) => FuseStart::Reference,
+        (None, None, None) => {
+            eprintln!(
+                "note: no --init and no --truth: starting from an in-motion alignment on the fixes \
+                 (--align gnss)"
+            );
+            FuseStart::Align(align_settings)
         }
     };
     let interrupt = crate::interrupt::Interrupt::install();
@@ -176,12 +270,20 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
     let fixes_in_file = fixes.len();
     let r = match write_fuse(
         FuseInputs {
-            imu,
-            imu_file: (a.imu.display().to_string(), format),
+            imu: Box::new(reader),
+            imu_file: ImuFileInfo {
+                name: a.imu.display().to_string(),
+                format: format.name().to_string(),
+                axes: axes.to_string(),
+                time_offset_s: a.input.time_offset()?,
+            },
             fixes,
             gnss_file: gnss_name,
+            outages: extra_outages,
             truth,
             start,
+            mount,
+            remove_bias: (gyro_bias, accel_bias),
             model,
             figures: !a.no_plots,
         },
@@ -191,31 +293,66 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
         Ok(r) => r,
         Err(e) => return Err(interrupt.failure().unwrap_or_else(|| e.into())),
     };
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     say!(
-        "{}: {} updates; {} of {fixes_in_file} fixes in the IMU's span, {} used, {} rejected by the gate",
+        "{} ({}, axes {axes}): {} updates from {} s; {} of {fixes_in_file} fixes in the IMU's span, {} in \
+         outages, {} used, {} rejected by the gate",
         a.imu.display(),
+        format.name(),
         r.updates,
+        shown_number(r.start.0),
         r.fixes_in_span,
+        r.fixes_in_outages,
         r.stats.used,
         r.stats.rejected
     );
+    if a.truth.is_some() {
+        say!(
+            "  compared with the reference at {} stored rows (the filter){}",
+            r.compared.0,
+            if r.compared.1 > 0 {
+                format!(", {} (the smoother)", r.compared.1)
+            } else {
+                String::new()
+            }
+        );
+    }
     if let Some((f, s)) = &r.rms {
         let line = |name: &str, x: &sinsim::sim::Rms| {
-            format!(
-                "  {name:<9} RMS against the reference: horizontal {:.3e} m, vertical {:.3e} m, velocity {:.3e} m/s, \
-                 pitch/roll/yaw {:.3e}/{:.3e}/{:.3e}°",
-                x.horizontal_m,
-                x.vertical_m,
-                x.velocity_mps.iter().map(|v| v * v).sum::<f64>().sqrt(),
-                x.attitude[0].to_degrees(),
-                x.attitude[1].to_degrees(),
-                x.attitude[2].to_degrees()
-            )
+            let mut l = format!(
+                "  {name:<9} RMS against the reference: horizontal {:.3} m, vertical {:.3} m",
+                x.horizontal_m, x.vertical_m
+            );
+            if r.compared.0 > 0 && a.truth.is_some() {
+                l += &format!(
+                    ", velocity {:.3} m/s, pitch/roll/yaw {:.3}/{:.3}/{:.3}°",
+                    x.velocity_mps.iter().map(|v| v * v).sum::<f64>().sqrt(),
+                    x.attitude[0].to_degrees(),
+                    x.attitude[1].to_degrees(),
+                    x.attitude[2].to_degrees()
+                );
+            }
+            l
         };
         say!("{}", line("filter", f));
         if let Some(s) = s {
             say!("{}", line("smoother", s));
         }
+    }
+    for d in &r.drifts {
+        say!(
+            "  outage {}–{} s: horizontal error up to {:.3} m, {:.3} m at its end (3σ {:.3} m)",
+            shown_number(d.start_s),
+            shown_number(d.end_s),
+            d.max_horizontal_m,
+            d.end_horizontal_m,
+            3.0 * d.end_sigma_horizontal_m
+        );
     }
     say!("  wrote {} in {}", r.files.join(", "), r.dir.display());
     Ok(())

@@ -1,7 +1,7 @@
 //! `sinsim imu IDEAL.csv --scenario S.toml --out imu.csv`: apply a scenario's error model to increments
 //! from anywhere.
 
-use crate::allan::open_imu;
+use crate::imu_input::{warn_gaps, ImuOptions};
 use crate::{load_scenario, Failure};
 use anyhow::Context;
 use sinsim::imu::ErrorInjector;
@@ -17,10 +17,10 @@ pub fn imu(
     scenario: &Path,
     out: &Path,
     seed: Option<u64>,
-    format: Option<&str>,
+    options: &ImuOptions,
 ) -> Result<(), Failure> {
     let scenario = load_scenario(Some(scenario))?;
-    let reader = open_imu(input, format)?;
+    let mut reader = options.open(input)?;
     let seed = seed.unwrap_or(scenario.seed);
     let mut inj = ErrorInjector::new(&scenario.imu.errors, seed);
     let tmp = out.with_file_name(format!(
@@ -33,7 +33,7 @@ pub fn imu(
     let result = (|| -> anyhow::Result<()> {
         let f = File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
         let mut csv = CsvWriter::new(BufWriter::new(f), &IMU_COLUMNS)?;
-        for s in reader {
+        for s in reader.by_ref() {
             if count.is_multiple_of(4096) && interrupt.pending() {
                 anyhow::bail!("interrupted");
             }
@@ -57,6 +57,7 @@ pub fn imu(
             Err(e) => e.into(),
         });
     }
+    warn_gaps(&reader.bridged(), input);
     say!(
         "{}: {} samples with the errors of {} (preset {}, seed {seed}) → {}",
         input.display(),

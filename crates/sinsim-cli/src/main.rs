@@ -18,6 +18,7 @@ mod coning;
 mod covariance;
 mod fuse;
 mod imu;
+mod imu_input;
 mod interrupt;
 mod montecarlo;
 mod nav;
@@ -83,7 +84,7 @@ enum Command {
     },
     /// Apply a scenario's IMU error model to an increment file: writes OUT (same columns as imu_ideal.csv).
     Imu {
-        /// Ideal increments (sinsim CSV, or a PSINS .imu log).
+        /// Ideal increments or rates (any format of --format).
         input: PathBuf,
         /// Scenario whose [imu] errors and seed to use.
         #[arg(long)]
@@ -94,9 +95,8 @@ enum Command {
         /// Override the scenario's noise seed.
         #[arg(long)]
         seed: Option<u64>,
-        /// Input format.
-        #[arg(long, long_help = allan::FORMAT_HELP)]
-        format: Option<String>,
+        #[command(flatten)]
+        options: imu_input::ImuOptions,
     },
     /// The GNSS/INS filter and smoother on files: an IMU file, a GNSS fix file, optionally a reference.
     Fuse(fuse::FuseArgs),
@@ -116,14 +116,13 @@ enum Command {
     Sculling(coning::ScullingArgs),
     /// Overlapping Allan deviation of the six channels of an increment file, with fitted noise terms.
     Allan {
-        /// Increment file (sinsim CSV, or a PSINS .imu log).
+        /// IMU file (any format of --format).
         input: PathBuf,
         /// Output directory for allan.csv, allan.json and allan.png.
         #[arg(long, short, default_value = "allan")]
         out: PathBuf,
-        /// Input format.
-        #[arg(long, long_help = allan::FORMAT_HELP)]
-        format: Option<String>,
+        #[command(flatten)]
+        options: imu_input::ImuOptions,
     },
     /// Validate a scenario and print its segment timeline.
     Check {
@@ -254,15 +253,19 @@ fn main() -> ExitCode {
             scenario,
             out,
             seed,
-            format,
-        } => imu::imu(&input, &scenario, &out, seed, format.as_deref()),
+            options,
+        } => imu::imu(&input, &scenario, &out, seed, &options),
         Command::Gnss {
             scenario,
             out,
             seed,
             format,
         } => run::gnss(&scenario, &out, seed, &format),
-        Command::Allan { input, out, format } => allan::allan(&input, &out, format.as_deref()),
+        Command::Allan {
+            input,
+            out,
+            options,
+        } => allan::allan(&input, &out, &options),
         Command::Nav(args) => nav::nav(args),
         Command::Fuse(args) => fuse::fuse(&args),
         Command::Align(args) => align::run(&args),

@@ -27,9 +27,8 @@ pub struct NavArgs {
     /// The increment file.
     #[arg(long)]
     pub imu: PathBuf,
-    /// Its format (detected from the content when absent).
-    #[arg(long, long_help = crate::allan::FORMAT_HELP)]
-    pub format: Option<String>,
+    #[command(flatten)]
+    pub input: crate::imu_input::ImuOptions,
     /// Initial state lat,lon,h,vE,vN,vU,pitch,roll,yaw (deg, m, m/s ENU, deg; yaw counter-clockwise from
     /// north), at the start of the first interval. Default: the reference's first row, or the header
     /// of a PSINS count log.
@@ -189,10 +188,10 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         )));
     }
     let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
-    let reader = crate::allan::open_imu(&a.imu, a.format.as_deref())?;
+    let mut reader = a.input.open(&a.imu)?;
     let format = reader.format();
-    let header = reader.psins_header().copied();
-    let mut samples = reader.peekable();
+    let header = reader.psins_header();
+    let mut samples = (&mut reader).peekable();
     // The reference is read as the navigation reaches it, one row at a time.
     let mut truth = match &a.truth {
         None => None,
@@ -382,6 +381,8 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         }
         prev = cur;
     }
+    drop(samples);
+    crate::imu_input::warn_gaps(&reader.bridged(), &a.imu);
     if updates == 0 {
         return Err(Failure::Input(format!(
             "{}: no IMU samples after the initial time {} s",

@@ -380,8 +380,9 @@ const NAVEGO_MODEL: &str =
 /// The filter and smoother on NaveGo's synthetic set, when `../shared/data/navego-synthetic` is there.
 fn navego(md: &mut String) -> Result<(), Failure> {
     use sinsim::io::gnss_file::{self, SigmaOverride};
-    use sinsim::io::{navego, reference};
-    use sinsim::report::{write_fuse, FuseInputs};
+    use sinsim::io::imu_file::{self, ImuFileFormat};
+    use sinsim::io::reference;
+    use sinsim::report::{write_fuse, FuseInputs, FuseStart, ImuFileInfo, Reference};
     let d = std::path::Path::new("../shared/data/navego-synthetic");
     if !d.join("imu2.csv").exists() {
         let _ = writeln!(
@@ -392,7 +393,7 @@ fn navego(md: &mut String) -> Result<(), Failure> {
         return Ok(());
     }
     let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
-    let imu = navego::open(&d.join("imu2.csv")).map_err(input)?;
+    let imu = imu_file::open(&d.join("imu2.csv"), Some(ImuFileFormat::Navego)).map_err(input)?;
     let fixes = gnss_file::read(
         &d.join("gnss.csv"),
         SigmaOverride {
@@ -401,20 +402,28 @@ fn navego(md: &mut String) -> Result<(), Failure> {
         },
     )
     .map_err(input)?;
-    let mut truth = reference::open(&d.join("ref.csv")).map_err(input)?;
-    let first = truth
-        .next()
-        .ok_or_else(|| Failure::Input("ref.csv: no rows".into()))?
-        .map_err(input)?;
+    let truth = reference::open(&d.join("ref.csv")).map_err(input)?;
     let tmp = std::env::temp_dir().join(format!("sinsim-validate-navego-{}", std::process::id()));
     let r = write_fuse(
         FuseInputs {
             imu: Box::new(imu),
-            imu_file: ("imu2.csv".into(), "navego".into()),
+            imu_file: ImuFileInfo {
+                name: "imu2.csv".into(),
+                format: "navego".into(),
+                axes: ImuFileFormat::Navego.default_axes().to_string(),
+                time_offset_s: 0.0,
+            },
             fixes,
             gnss_file: "gnss.csv".into(),
-            truth: Some((Box::new(truth), "ref.csv".into())),
-            start: sinsim::NavState::from_truth(&first),
+            outages: Vec::new(),
+            truth: Some(Reference {
+                parts: truth.parts(),
+                rows: Box::new(truth),
+                name: "ref.csv".into(),
+            }),
+            start: FuseStart::Reference,
+            mount: None,
+            remove_bias: ([0.0; 3], [0.0; 3]),
             model: Scenario::settings_from_toml_str(NAVEGO_MODEL, "<NaveGo model>")?,
             figures: false,
         },

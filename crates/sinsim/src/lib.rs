@@ -48,6 +48,7 @@
 pub mod align;
 pub mod analysis;
 pub mod attitude;
+pub mod axes;
 pub mod earth;
 pub mod examples;
 pub mod frames;

@@ -99,20 +99,24 @@ fn read(text: &str, format: Option<ImuFileFormat>) -> Result<Vec<ImuIncrement>, 
         .map_err(|e| e.to_string())
 }
 
-/// Random increment rows: times with random steps (within the readers' gap limit of 100 times the first
-/// interval), values of any size.
+/// Random increment rows: times with a random first step and later steps jittered within 0.7 to 1.4
+/// of it (below the 1.5 that makes a gap, which the streaming reader bridges and the whole-file
+/// parsers do not), values of any size.
 fn rows() -> impl Strategy<Value = Vec<(f64, [f64; 6])>> {
-    prop::collection::vec((1e-3f64..0.05, prop::array::uniform6(-1e3f64..1e3)), 2..60).prop_map(
-        |v| {
+    (
+        1e-3f64..0.05,
+        prop::collection::vec((0.7f64..1.4, prop::array::uniform6(-1e3f64..1e3)), 2..60),
+    )
+        .prop_map(|(step, v)| {
             let mut t = 0.0;
             v.into_iter()
-                .map(|(dt, d)| {
-                    t += dt;
+                .enumerate()
+                .map(|(i, (jitter, d))| {
+                    t += if i < 2 { step } else { step * jitter };
                     (t, d)
                 })
                 .collect()
-        },
-    )
+        })
 }
 
 proptest! {
@@ -173,17 +177,46 @@ fn detection_and_errors() {
     let wmvm = "1e-4 2e-4 3e-4 0.01 0.02 0.098 0.01\n1e-4 2e-4 3e-4 0.01 0.02 0.098 0.02\n\
                 1e-4 2e-4 3e-4 0.01 0.02 0.098 0.03\n";
     let head = |t: &str| t.lines().map(String::from).collect::<Vec<_>>();
-    assert_eq!(
-        ImuFileFormat::detect(&head(kf)),
-        Some(ImuFileFormat::KfGins)
-    );
-    assert_eq!(
-        ImuFileFormat::detect(&head(wmvm)),
-        Some(ImuFileFormat::Psins)
-    );
-    assert_eq!(ImuFileFormat::detect(&head("hello\nworld\n")), None);
+    assert_eq!(ImuFileFormat::detect(&head(kf)), Ok(ImuFileFormat::KfGins));
+    assert_eq!(ImuFileFormat::detect(&head(wmvm)), Ok(ImuFileFormat::Psins));
+    assert!(ImuFileFormat::detect(&head("hello\nworld\n")).is_err());
     let e = read("hello\n", None).unwrap_err();
     assert!(e.contains("cannot tell the IMU file format"), "{e}");
+    // NaveGo's rates, by their header or (without one) by their values: read as KF-GINS increments
+    // they would give a rate of 1960 rad/s (−9.8 m/s² taken as an angle over 5 ms).
+    let rates: String = (1..=4)
+        .map(|k| format!("{},0.1,0.2,-9.8,0.01,0.02,0.03\n", 0.005 * k as f64))
+        .collect();
+    assert_eq!(
+        ImuFileFormat::detect(&head(&rates)),
+        Ok(ImuFileFormat::Navego)
+    );
+    let named =
+        format!("t_s,fb_x_mps2,fb_y_mps2,fb_z_mps2,wb_x_radps,wb_y_radps,wb_z_radps\n{rates}");
+    assert_eq!(
+        ImuFileFormat::detect(&head(&named)),
+        Ok(ImuFileFormat::Navego)
+    );
+    // Rows that read physically both as KF-GINS (time first) and as PSINS (time last): refused, with
+    // both names.
+    let both: String = (1..=4)
+        .map(|k| {
+            let t = 0.01 * k as f64;
+            format!("{t} 0 0 0 0 0.098 {t}\n")
+        })
+        .collect();
+    let e = ImuFileFormat::detect(&head(&both)).unwrap_err();
+    assert!(
+        e.contains("read equally well as kfgins")
+            && e.contains("--format kfgins or --format psins"),
+        "{e}"
+    );
+    let e = read(&both, None).unwrap_err();
+    assert!(e.contains("give --format"), "{e}");
+    // Increments whose magnitude fits no reading (1000 g) are refused with what each reading gives.
+    let huge = "0.01 0 0 0 0 0 100\n0.02 0 0 0 0 0 100\n0.03 0 0 0 0 0 100\n";
+    let e = ImuFileFormat::detect(&head(huge)).unwrap_err();
+    assert!(e.contains("not kfgins") && e.contains("10000 m/s²"), "{e}");
     // The same messages as the whole-file parsers, with the line.
     let bad = format!(
         "{}\n0.1,1,2,3,4,5,6\n0.2,1,2,zz,4,5,6\n",
@@ -204,5 +237,5 @@ fn detection_and_errors() {
     );
     assert!(ImuFileFormat::parse("hdf5", false)
         .unwrap_err()
-        .contains("allowed: csv, psins, psins-log, kfgins"));
+        .contains("allowed: csv, psins, psins-log, kfgins, navego"));
 }

@@ -484,8 +484,12 @@ fn fuse_on_kfgins_files_reproduces_the_run() {
             vec![
                 "--gnss",
                 k.join("gnss.pos").to_str().unwrap().to_string().leak(),
+                "--align",
+                "gnss",
+                "--init",
+                "30,100,0,0,0,0,0,0,0",
             ],
-            "give the initial state with --init",
+            "--init and --align both give the start",
         ),
         (
             vec![

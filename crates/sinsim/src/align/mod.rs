@@ -16,7 +16,7 @@ pub mod coarse;
 mod fine;
 mod motion;
 
-pub use motion::{in_motion, InMotionSettings};
+pub use motion::{in_motion, track_start, InMotionSettings, TrackStart};
 
 use crate::attitude::Euler;
 use crate::earth::{Local, OMEGA_IE};
@@ -100,6 +100,13 @@ pub enum AlignError {
         /// The velocity change the fit could not explain [m/s].
         velocity_mps: f64,
     },
+    /// The vehicle turned during the data: it drives, and a static method cannot use them.
+    Turning {
+        /// The turn about the vertical beyond the gyros' steady drift [deg].
+        degrees: f64,
+        /// When the turn was largest [s].
+        at_s: f64,
+    },
     /// The data span no attitude (e.g. no specific force).
     Degenerate(String),
 }
@@ -122,8 +129,16 @@ impl fmt::Display for AlignError {
                 f,
                 "the IMU moved: its velocity changed by {velocity_mps:.2} m/s over the data, more than \
                  the {} m/s a base at rest or swaying shows; a static alignment needs data at rest (use \
-                 the part before the vehicle moved, `--duration-s`)",
+                 the part before the vehicle moved, `--duration-s`), or align in motion on GNSS fixes \
+                 (`--gnss FILE`, method gnss)",
                 coarse::MAX_BASE_VELOCITY
+            ),
+            AlignError::Turning { degrees, at_s } => write!(
+                f,
+                "the vehicle moves: it turned by {degrees:.0}° about the vertical (beyond the gyros' steady \
+                 drift) by t = {at_s:.1} s; a static alignment needs the vehicle at rest or swaying in place \
+                 (use the part before it moved, `--duration-s`), or align in motion on GNSS fixes \
+                 (`--gnss FILE`, method gnss)"
             ),
             AlignError::Degenerate(m) => write!(f, "no attitude fits the data: {m}"),
         }
@@ -253,6 +268,55 @@ pub struct Alignment {
     /// Whether the gyros can sense the Earth's rotation well enough for a heading (their bias below a
     /// third of its horizontal part); when not, the yaw is only as good as its σ.
     pub heading_observable: bool,
+    /// In motion: the aligning filter's whole state at the result (position and velocity too), from
+    /// which navigation goes on.
+    pub nav: Option<crate::records::NavState>,
+}
+
+/// The smallest turn about the vertical, beyond the gyros' steady drift, taken as the vehicle driving
+/// [deg]: a moored ship yaws by a few degrees, a parked car by less.
+pub const MAX_STATIC_TURN_DEG: f64 = 10.0;
+
+/// Whether the data show the vehicle turning: the angle turned about the mean specific force's
+/// direction (the vertical, whatever the IMU's axes), less the straight line fitted to it (a constant
+/// gyro bias and the Earth's rate turn it steadily), beyond [`MAX_STATIC_TURN_DEG`] and five times the
+/// angle random walk's σ over the data.
+pub fn turning(samples: &[ImuIncrement], imu: &ImuErrorModel) -> Option<AlignError> {
+    let mut f = nalgebra::Vector3::zeros();
+    for s in samples {
+        f += s.dvel.vector();
+    }
+    let up = f.try_normalize(1e-12)?;
+    let (mut psi, mut t) = (0.0, 0.0);
+    let (mut n, mut st, mut stt, mut sp, mut stp) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut series = Vec::with_capacity(samples.len());
+    for s in samples {
+        psi += s.dtheta.vector().dot(&up);
+        t += s.dt;
+        series.push((t, psi));
+        n += 1.0;
+        st += t;
+        stt += t * t;
+        sp += psi;
+        stp += t * psi;
+    }
+    let det = n * stt - st * st;
+    if n < 3.0 || det <= 0.0 {
+        return None;
+    }
+    let b = (n * stp - st * sp) / det;
+    let a = (sp - b * st) / n;
+    let (worst, at) = series
+        .iter()
+        .map(|(t, p)| ((p - a - b * t).abs(), *t))
+        .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m });
+    let arw = imu.gyro.white.iter().fold(0.0f64, |m, w| m.max(*w));
+    let limit = MAX_STATIC_TURN_DEG.to_radians().max(5.0 * arw * t.sqrt());
+    let t0 = samples.first().map_or(0.0, |s| s.t - s.dt);
+    (worst > limit).then(|| AlignError::Turning {
+        degrees: worst.to_degrees(),
+        at_s: t0 + at,
+    })
 }
 
 /// Aligns at `site` on `samples` (an IMU at rest or swaying there), the sensors modelled by `imu` (for
@@ -275,12 +339,14 @@ pub fn align(
         });
     }
     let t0 = samples.first().map_or(0.0, |s| s.t - s.dt);
+    // Half a sample of slack: a clock whose interval is a hair short of 1/rate still gives 10 s.
+    let half = samples.first().map_or(0.0, |s| 0.5 * s.dt);
     let used = match settings.duration_s {
-        Some(d) => &samples[..samples.partition_point(|s| s.t - t0 <= d + 1e-9)],
+        Some(d) => &samples[..samples.partition_point(|s| s.t - t0 <= d + half)],
         None => samples,
     };
     let duration_s = used.last().map_or(0.0, |s| s.t - t0);
-    if duration_s < MIN_DURATION_S {
+    if duration_s + half < MIN_DURATION_S {
         return Err(AlignError::TooShort {
             seconds: duration_s,
             needed: MIN_DURATION_S,
@@ -300,6 +366,9 @@ pub fn align(
         };
         (e, method)
     };
+    if let Some(turn) = turning(used, imu) {
+        return Err(turn);
+    }
     let fit = coarse::inertial(used, site.lat, site.height)?;
     // Gyros that track the base well enough to gyrocompass also tell a moving base from a swaying one
     // (the fit's residual velocity). Gyros that cannot (MEMS: their bias turns the tracked frame by
@@ -364,5 +433,6 @@ pub fn align(
         limits: Some(limits),
         duration_s,
         heading_observable,
+        nav: None,
     })
 }

@@ -59,6 +59,9 @@ pub struct FusionStats {
     /// Fixes used although the gate rejected them, because the [`GATE_LOCKOUT`] fixes before were all
     /// rejected (a filter that refuses every fix would never recover).
     pub gate_overrides: u64,
+    /// The most fixes in a row outside the gate, rejected or used by the lockout (a filter that has lost
+    /// track fails the gate for long runs).
+    pub longest_rejected_run: u64,
 }
 
 /// Consecutive gate rejections after which the next fix is used whatever its NIS.
@@ -135,8 +138,10 @@ pub(super) struct Filter<const N: usize> {
     pub(super) stats: FusionStats,
     /// The last fix's (measurement time, NIS, dimension), until taken.
     pub(super) last_nis: Option<(f64, f64, usize)>,
-    /// Fixes rejected in a row.
+    /// Fixes rejected in a row, for the lockout (reset when one is used).
     rejected_in_row: u32,
+    /// Fixes rejected in a row, for the statistics.
+    rejection_run: u64,
     /// The smoother's epochs (when it is on) and the transition since the last one.
     epochs: Option<Vec<Epoch<N>>>,
     phi_since: Mat<N>,
@@ -241,6 +246,7 @@ impl<const N: usize> Filter<N> {
             stats: FusionStats::default(),
             last_nis: None,
             rejected_in_row: 0,
+            rejection_run: 0,
             epochs,
             phi_since: Mat::<N>::identity(),
             propagated_since_epoch: false,
@@ -508,22 +514,35 @@ impl<const N: usize> Filter<N> {
         }
         self.last_nis = Some((t_fix, nis, M));
         if nis.is_nan() {
-            self.stats.rejected += 1;
+            self.reject_fix();
             return;
         }
         if nis > gate {
             if self.rejected_in_row < GATE_LOCKOUT {
                 self.rejected_in_row += 1;
-                self.stats.rejected += 1;
+                self.reject_fix();
                 return;
             }
             self.stats.gate_overrides += 1;
+            // Used by the lockout, but outside the gate all the same: the run goes on.
+            self.rejection_run += 1;
+            self.stats.longest_rejected_run =
+                self.stats.longest_rejected_run.max(self.rejection_run);
+        } else {
+            self.rejection_run = 0;
         }
         self.rejected_in_row = 0;
         self.stats.used += 1;
         self.stats.nis_sum += nis;
         self.stats.nis_dof += M as u64;
         self.apply(h, y, &rm, &ph, &s_inv);
+    }
+
+    /// Counts a fix the gate refused.
+    fn reject_fix(&mut self) {
+        self.stats.rejected += 1;
+        self.rejection_run += 1;
+        self.stats.longest_rejected_run = self.stats.longest_rejected_run.max(self.rejection_run);
     }
 
     /// The Kalman gain, the Joseph-form covariance update and the feedback of one measurement.

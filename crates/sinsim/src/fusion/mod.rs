@@ -3,11 +3,13 @@
 
 mod api;
 mod filter;
+mod integrity;
 pub mod model;
 mod settings;
 mod smoother;
 
 pub use api::{epoch_bytes_for, Fusion, ReceiverModel};
 pub use filter::{nees_of, sigma_of, FusedSigma, FusionStats, SensorEstimates, GATE_LOCKOUT};
+pub use integrity::{Integrity, MAX_REJECTED_SHARE, NIS_BAND_SLACK};
 pub use settings::{FusionSettings, NoiseKey, NoiseOverrides, SensorModel, NOISE_KEYS};
 pub use smoother::SmoothedRow;

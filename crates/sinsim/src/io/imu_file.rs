@@ -7,117 +7,16 @@
 
 use super::psins::PSINS_G0;
 use super::ReadError;
+use crate::axes::SensorAxes;
 use crate::frames::BodyVec;
 use crate::imu::units::ARCSEC;
-use crate::names::Named;
+use crate::names::{shown_number, Named};
 use crate::records::ImuIncrement;
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
-/// The IMU increment file formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ImuFileFormat {
-    /// sinsim's IMU CSV (`t_s,dtheta_*_rad,dv_*_mps`, columns by name), also the psins-fog-mems set.
-    Csv,
-    /// PSINS `[wm, vm, t]` text: Δθ x y z, Δv x y z, t; right-forward-up.
-    Psins,
-    /// PSINS's count log (`.imu`): three header lines (initial state, interval, scale factors), then
-    /// integer counts.
-    PsinsLog,
-    /// KF-GINS text: t, Δθ x y z, Δv x y z; forward-right-down (converted to right-forward-up).
-    KfGins,
-}
-
-impl Named for ImuFileFormat {
-    const ALL: &'static [(&'static str, Self)] = &[
-        ("csv", ImuFileFormat::Csv),
-        ("psins", ImuFileFormat::Psins),
-        ("psins-log", ImuFileFormat::PsinsLog),
-        ("kfgins", ImuFileFormat::KfGins),
-    ];
-}
-
-impl ImuFileFormat {
-    /// The format named `name`, also by the spellings earlier versions used (`own` for `csv`, `psins` for
-    /// the count log where the command read only that, with `legacy_psins_is_log`).
-    pub fn parse(name: &str, legacy_psins_is_log: bool) -> Result<Self, String> {
-        match name {
-            "own" => Ok(ImuFileFormat::Csv),
-            "psins" if legacy_psins_is_log => Ok(ImuFileFormat::PsinsLog),
-            _ => Self::from_name(name).ok_or_else(|| {
-                format!(
-                    "IMU file format `{name}` is unknown; allowed: {}",
-                    Self::allowed()
-                )
-            }),
-        }
-    }
-
-    /// The format of a file from its first lines (comments included): a header naming sinsim's columns
-    /// is `csv`; `%` comments followed by three numeric header lines of 6+ numbers and rows of 6–7
-    /// numbers is a count log; rows of 7 numbers are `kfgins` when the first column is the time and
-    /// `psins` when the last is (the time increases by a step constant to 5 %, and more nearly constant
-    /// than the other candidate's). `None` when it cannot tell.
-    pub fn detect(head: &[String]) -> Option<Self> {
-        let data: Vec<&str> = head
-            .iter()
-            .map(|l| l.trim())
-            .filter(|l| !l.is_empty() && !l.starts_with('%') && !l.starts_with('#'))
-            .collect();
-        let first = data.first()?;
-        if super::imu_csv::COLUMNS
-            .iter()
-            .all(|c| first.split(',').any(|f| f.trim() == *c))
-        {
-            return Some(ImuFileFormat::Csv);
-        }
-        let rows: Vec<Vec<f64>> = data
-            .iter()
-            .map(|l| {
-                l.split(|c: char| c == ',' || c.is_whitespace())
-                    .filter(|f| !f.is_empty())
-                    .map(|f| f.parse::<f64>())
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .skip_while(|r| r.is_err()) // a header line of another tool
-            .map_while(Result::ok)
-            .collect();
-        if rows.len() < 3 {
-            return None;
-        }
-        // A count log: the third header line holds the scale factors and the data rows are integers.
-        let counts = rows[3..]
-            .iter()
-            .all(|r| (6..=7).contains(&r.len()) && r.iter().all(|x| x.fract() == 0.0));
-        if rows.len() >= 4 && rows[..3].iter().all(|r| r.len() >= 6) && counts {
-            return Some(ImuFileFormat::PsinsLog);
-        }
-        if rows.iter().all(|r| r.len() >= 7) {
-            // The time column increases by a (nearly) constant step; of the two candidates, the one whose
-            // step varies least (a data column can rise steadily for a while too, but not to rounding).
-            let spread = |c: usize| {
-                let d: Vec<f64> = rows.windows(2).map(|w| w[1][c] - w[0][c]).collect();
-                if !d.iter().all(|x| *x > 0.0) {
-                    return f64::INFINITY;
-                }
-                let (lo, hi) = d
-                    .iter()
-                    .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
-                (hi - lo) / lo
-            };
-            let (first, last) = (spread(0), spread(6));
-            if first.min(last) <= 0.05 {
-                return Some(if first <= last {
-                    ImuFileFormat::KfGins
-                } else {
-                    ImuFileFormat::Psins
-                });
-            }
-        }
-        None
-    }
-}
+pub use super::imu_format::{ImuFileFormat, NAVEGO_COLUMNS};
 
 /// The header of a PSINS count log: the initial state it records.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,14 +44,78 @@ enum Rows {
     Csv { index: [usize; 7], fields: usize },
     /// A text layout (PSINS `[wm, vm, t]` or KF-GINS).
     Text(ImuFileFormat),
+    /// NaveGo's rates: the columns of the seven values (by the header's names, or in order without
+    /// one).
+    Rates { index: [usize; 7] },
     /// A count log: its header and the number of rows read.
     Log(PsinsLogHeader, u64),
 }
 
+/// The most missing samples in a row that a reader bridges (an interval of up to 11 nominal ones):
+/// a logger's dropout of a few samples, not a pause of the recording.
+pub const MAX_BRIDGED_SAMPLES: u64 = 10;
+
+/// What a reader did across gaps in the file's time stamps: intervals longer than 1.5 nominal ones
+/// (the file's first), filled with samples at the mean of the neighbouring rows' rates.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Bridged {
+    /// Gaps bridged.
+    pub gaps: u64,
+    /// Samples added in them.
+    pub samples: u64,
+    /// The longest gap [s].
+    pub longest_s: f64,
+    /// The line that ends the first gap.
+    pub first_line: Option<usize>,
+}
+
+impl Bridged {
+    /// The warning a command prints for the gaps of `origin` (none without gaps).
+    pub fn warning(&self, origin: &str) -> Option<String> {
+        (self.gaps > 0).then(|| {
+            format!(
+                "{origin}: {} gap{} in the time stamps (the first ending at line {}, the longest {} s) \
+                 bridged with {} sample{} at the mean of the neighbouring rates",
+                self.gaps,
+                if self.gaps == 1 { "" } else { "s" },
+                self.first_line.unwrap_or(0),
+                shown_number(self.longest_s),
+                self.samples,
+                if self.samples == 1 { "" } else { "s" },
+            )
+        })
+    }
+}
+
+/// A source of IMU increments a command can run on: a reader of a file or samples in memory, with what
+/// was bridged on the way (known once the stream has ended).
+pub trait ImuSource: Iterator<Item = Result<ImuIncrement, ReadError>> {
+    /// The gaps bridged so far.
+    fn bridged(&self) -> Bridged {
+        Bridged::default()
+    }
+}
+
+/// Increments from memory, as an [`ImuSource`].
+pub struct InMemory<I>(pub I);
+
+impl<I: Iterator<Item = Result<ImuIncrement, ReadError>>> Iterator for InMemory<I> {
+    type Item = Result<ImuIncrement, ReadError>;
+    fn next(&mut self) -> Option<Self::Item> {
+        self.0.next()
+    }
+}
+
+impl<I: Iterator<Item = Result<ImuIncrement, ReadError>>> ImuSource for InMemory<I> {}
+
 /// A streaming reader of an IMU file: an iterator over its increments, one row held at a time.
 ///
 /// The interval of each row is the time since the previous row; the first row's interval is the one
-/// the whole-file parsers give (held back until the second row is read).
+/// the whole-file parsers give (held back until the second row is read). A gap of up to
+/// [`MAX_BRIDGED_SAMPLES`] missing samples is bridged (see [`Bridged`]); a longer one is refused with
+/// its line. The increments come out in the body frame as the file's axes say (the format's usual ones
+/// unless [`ImuReader::with_axes`] is told otherwise) and on the clock [`ImuReader::with_time_offset`]
+/// sets.
 pub struct ImuReader<R: BufRead> {
     input: R,
     origin: String,
@@ -164,14 +127,19 @@ pub struct ImuReader<R: BufRead> {
     pending: std::collections::VecDeque<String>,
     /// The first row, held until the second gives its interval.
     first: Option<(f64, [f64; 6])>,
-    /// The second row's increment, given out after the first's.
-    queued: Option<ImuIncrement>,
-    prev_t: Option<f64>,
-    /// The second row's time minus the first's: the reference for gaps.
+    /// Increments made and not yet given out (the second row's, a gap's).
+    queued: std::collections::VecDeque<ImuIncrement>,
+    /// The previous row: its time, values, and (for increments) its interval.
+    prev: Option<(f64, [f64; 6], f64)>,
+    /// The second row's time minus the first's: the nominal interval, the reference for gaps.
     first_interval: Option<f64>,
     count: u64,
     done: bool,
     header_skipped: bool,
+    gaps_bridged: Bridged,
+    /// The mapping from the format's usual axes to the file's real ones, when they differ.
+    axes: Option<[[f64; 3]; 3]>,
+    time_offset_s: f64,
 }
 
 /// Lines read ahead to detect a format.
@@ -187,6 +155,9 @@ pub fn open(
     let (r, origin) = super::open_buffered(path)?;
     ImuReader::new(r, &origin, format)
 }
+
+/// The seven values of a NaveGo row in column order, when it has none of the header's names.
+const IN_ORDER: [usize; 7] = [0, 1, 2, 3, 4, 5, 6];
 
 impl<R: BufRead> ImuReader<R> {
     /// A reader of `input` (named `origin` in messages) in `format`, or the detected one.
@@ -209,7 +180,7 @@ impl<R: BufRead> ImuReader<R> {
                     s.clear();
                     let n = input
                         .read_line(&mut s)
-                        .map_err(|e| err(None, format!("cannot read: {e}")))?;
+                        .map_err(|e| err(None, super::read_failure(&e)))?;
                     if n == 0 {
                         break;
                     }
@@ -225,11 +196,12 @@ impl<R: BufRead> ImuReader<R> {
                     pending.push_back(l.to_string());
                 }
                 let head: Vec<String> = pending.iter().cloned().collect();
-                ImuFileFormat::detect(&head).ok_or_else(|| {
+                ImuFileFormat::detect(&head).map_err(|why| {
                     err(
                         None,
                         format!(
-                            "cannot tell the IMU file format from its first lines; give --format ({})",
+                            "cannot tell the IMU file format from its first lines: {why}; give --format \
+                             ({})",
                             ImuFileFormat::allowed()
                         ),
                     )
@@ -245,19 +217,43 @@ impl<R: BufRead> ImuReader<R> {
             line: String::new(),
             pending,
             first: None,
-            queued: None,
-            prev_t: None,
+            queued: std::collections::VecDeque::new(),
+            prev: None,
             first_interval: None,
             count: 0,
             done: false,
             header_skipped: false,
+            gaps_bridged: Bridged::default(),
+            axes: None,
+            time_offset_s: 0.0,
         };
         r.rows = match format {
             ImuFileFormat::Csv => r.csv_header()?,
             ImuFileFormat::PsinsLog => Rows::Log(r.log_header()?, 0),
+            ImuFileFormat::Navego => r.navego_header()?,
             f => Rows::Text(f),
         };
         Ok(r)
+    }
+
+    /// Says that the file's x, y, z point as `axes` say on the vehicle (instead of the format's usual
+    /// axes, [`ImuFileFormat::default_axes`]).
+    pub fn with_axes(mut self, axes: SensorAxes) -> Self {
+        let usual = self.format.default_axes();
+        self.axes = (axes != usual).then(|| axes.relative_to(&usual));
+        self
+    }
+
+    /// Adds `offset_s` to every time of the file: the IMU's clock onto another's (a reference's, the
+    /// GNSS's).
+    pub fn with_time_offset(mut self, offset_s: f64) -> Self {
+        self.time_offset_s = offset_s;
+        self
+    }
+
+    /// The gaps bridged so far (all of them once the reader has ended).
+    pub fn bridged(&self) -> Bridged {
+        self.gaps_bridged
     }
 
     /// The format being read.
@@ -265,10 +261,14 @@ impl<R: BufRead> ImuReader<R> {
         self.format
     }
 
-    /// The header of a PSINS count log (the initial state it records), for that format.
-    pub fn psins_header(&self) -> Option<&PsinsLogHeader> {
+    /// The header of a PSINS count log (the initial state it records; its t0 on the clock the reader
+    /// gives), for that format.
+    pub fn psins_header(&self) -> Option<PsinsLogHeader> {
         match &self.rows {
-            Rows::Log(h, _) => Some(h),
+            Rows::Log(h, _) => Some(PsinsLogHeader {
+                t0: h.t0 + self.time_offset_s,
+                ..*h
+            }),
             _ => None,
         }
     }
@@ -296,7 +296,7 @@ impl<R: BufRead> ImuReader<R> {
         let n = self
             .input
             .read_line(&mut self.line)
-            .map_err(|e| self.err(None, format!("cannot read: {e}")))?;
+            .map_err(|e| self.err(None, super::read_failure(&e)))?;
         if n == 0 {
             return Ok(None);
         }
@@ -334,6 +334,44 @@ impl<R: BufRead> ImuReader<R> {
             index,
             fields: names.len(),
         })
+    }
+
+    /// NaveGo's header, when the first line is one; without it the columns are in NaveGo's order.
+    fn navego_header(&mut self) -> Result<Rows, ReadError> {
+        let first = match self.pending.front() {
+            Some(l) => Some(l.clone()),
+            None => {
+                let got = self.next_line()?;
+                if let Some((_, l)) = &got {
+                    self.pending.push_front(l.clone());
+                    self.line_no -= 1;
+                }
+                got.map(|(_, l)| l)
+            }
+        };
+        let Some(first) = first else {
+            return Err(self.err(None, "empty file".into()));
+        };
+        let first = super::strip_bom(&first).to_string();
+        if numbers(first.trim()).is_ok() {
+            return Ok(Rows::Rates { index: IN_ORDER });
+        }
+        let names: Vec<&str> = first.split(',').map(str::trim).collect();
+        let mut index = [0usize; 7];
+        for (i, col) in NAVEGO_COLUMNS.iter().enumerate() {
+            index[i] = names.iter().position(|n| n == col).ok_or_else(|| {
+                self.err(
+                    Some(1),
+                    format!(
+                        "NaveGo IMU CSV without column `{col}`; it needs {} (or no header and the \
+                         values in that order)",
+                        NAVEGO_COLUMNS.join(", ")
+                    ),
+                )
+            })?;
+        }
+        self.next_line()?; // the header
+        Ok(Rows::Rates { index })
     }
 
     fn log_header(&mut self) -> Result<PsinsLogHeader, ReadError> {
@@ -391,7 +429,8 @@ impl<R: BufRead> ImuReader<R> {
         })
     }
 
-    /// The next data row as (time, six values in right-forward-up), or `None` at the end.
+    /// The next data row as (time, six values in right-forward-up: Δθ and Δv, or for rates ω and f),
+    /// or `None` at the end.
     fn next_row(&mut self) -> Result<Option<(f64, [f64; 6])>, ReadError> {
         loop {
             let Some((n, line)) = self.next_line()? else {
@@ -423,6 +462,32 @@ impl<R: BufRead> ImuReader<R> {
                         }
                     }
                     return Ok(Some((v[0], [v[1], v[2], v[3], v[4], v[5], v[6]])));
+                }
+                Rows::Rates { index } => {
+                    if t.is_empty() {
+                        continue;
+                    }
+                    let index = *index;
+                    let f: Vec<&str> = t.split(',').map(str::trim).collect();
+                    let mut v = [0.0; 7];
+                    for (i, &c) in index.iter().enumerate() {
+                        v[i] = f
+                            .get(c)
+                            .and_then(|s| s.parse::<f64>().ok())
+                            .filter(|x| x.is_finite())
+                            .ok_or_else(|| {
+                                self.err(
+                                    Some(n),
+                                    format!(
+                                        "column {} (`{}`) is not a finite number",
+                                        c + 1,
+                                        NAVEGO_COLUMNS[i]
+                                    ),
+                                )
+                            })?;
+                    }
+                    // Forward-right-down: rates ω then specific force f in right-forward-up.
+                    return Ok(Some((v[0], [v[5], v[4], -v[6], v[2], v[1], -v[3]])));
                 }
                 Rows::Text(layout) => {
                     let layout = *layout;
@@ -493,8 +558,34 @@ impl<R: BufRead> ImuReader<R> {
         }
     }
 
+    /// The missing samples in an interval of `dt` after `nominal` ones: `None` for a regular interval
+    /// (up to 1.5 nominal), else their count, refused beyond [`MAX_BRIDGED_SAMPLES`].
+    fn missing(&mut self, t: f64, dt: f64, nominal: f64) -> Result<Option<u64>, ReadError> {
+        if dt <= 1.5 * nominal {
+            return Ok(None);
+        }
+        let k = ((dt / nominal).round() as u64).saturating_sub(1).max(1);
+        if k > MAX_BRIDGED_SAMPLES {
+            let m = format!(
+                "a gap of {} s before t = {} s, {k} missing samples of {} s; allowed: gaps of up to \
+                 {MAX_BRIDGED_SAMPLES} missing samples, bridged at the neighbours' rates (split the file \
+                 at a longer gap)",
+                shown_number(dt),
+                shown_number(t),
+                shown_number(nominal)
+            );
+            return Err(self.err(Some(self.line_no), m));
+        }
+        let b = &mut self.gaps_bridged;
+        b.gaps += 1;
+        b.samples += k;
+        b.longest_s = b.longest_s.max(dt);
+        b.first_line.get_or_insert(self.line_no);
+        Ok(Some(k))
+    }
+
     fn step(&mut self) -> Result<Option<ImuIncrement>, ReadError> {
-        if let Some(q) = self.queued.take() {
+        if let Some(q) = self.queued.pop_front() {
             return Ok(Some(q));
         }
         if let Rows::Log(h, _) = &self.rows {
@@ -511,6 +602,7 @@ impl<R: BufRead> ImuReader<R> {
                 None => Ok(None),
             };
         }
+        let rates = matches!(self.rows, Rows::Rates { .. });
         let Some((t, d)) = self.next_row()? else {
             if self.count < 2 {
                 let m = format!("{} data rows; at least 2 are needed", self.count);
@@ -518,40 +610,101 @@ impl<R: BufRead> ImuReader<R> {
             }
             return Ok(None);
         };
-        if let Some(p) = self.prev_t {
-            if let Some(first) = self.first_interval {
-                if let Some(m) = super::gap(t, t - p, first) {
-                    return Err(self.err(Some(self.line_no), m));
-                }
-            }
+        if let Some((p, _, _)) = self.prev {
             if t <= p {
                 let m = format!("time {t} s does not increase (previous row {p} s)");
                 return Err(self.err(Some(self.line_no), m));
             }
         }
         self.count += 1;
-        let prev = self.prev_t.replace(t);
+        let prev = self.prev;
         match (self.count, prev) {
             (1, _) => {
+                self.prev = Some((t, d, 0.0));
+                if rates {
+                    // A row of rates starts the first interval.
+                    return self.step();
+                }
                 // Held until the second row gives the spacing.
                 self.first = Some((t, d));
                 self.step()
             }
-            (2, Some(t0)) => {
-                let (_, d0) = self.first.take().expect("the first row is held");
-                let spacing = t - t0;
-                self.first_interval = Some(spacing);
-                // A CSV that starts at its own spacing began at t = 0 (as sinsim's files do).
-                let first_dt = match self.format {
-                    ImuFileFormat::Csv if (t0 - spacing).abs() <= 1e-6 * spacing => t0,
-                    _ => spacing,
+            (_, Some((p, dp, dtp))) => {
+                let dt = t - p;
+                let nominal = *self.first_interval.get_or_insert(dt);
+                let missing = self.missing(t, dt, nominal)?;
+                if rates {
+                    // Trapezoids between rows; across a gap, intervals of equal length at rates
+                    // interpolated between its ends (their sum is the gap's trapezoid).
+                    let k = missing.unwrap_or(0) + 1;
+                    let h = dt / k as f64;
+                    let at = |j: u64| -> [f64; 6] {
+                        let w = j as f64 / k as f64;
+                        std::array::from_fn(|i| dp[i] + (d[i] - dp[i]) * w)
+                    };
+                    for j in 0..k {
+                        let (a, b) = (at(j), at(j + 1));
+                        let end = if j + 1 == k {
+                            t
+                        } else {
+                            p + (j + 1) as f64 * h
+                        };
+                        let inc: [f64; 6] = std::array::from_fn(|i| 0.5 * (a[i] + b[i]) * h);
+                        self.queued.push_back(Self::increment(end, h, inc));
+                    }
+                    self.prev = Some((t, d, dt));
+                    return Ok(self.queued.pop_front());
+                }
+                if self.count == 2 {
+                    let (t0, d0) = self.first.take().expect("the first row is held");
+                    // A CSV that starts at its own spacing began at t = 0 (as sinsim's files do).
+                    let first_dt = match self.format {
+                        ImuFileFormat::Csv if (t0 - dt).abs() <= 1e-6 * dt => t0,
+                        _ => dt,
+                    };
+                    self.prev = Some((t, d, dt));
+                    self.queued.push_back(Self::increment(t, dt, d));
+                    return Ok(Some(Self::increment(t0, first_dt, d0)));
+                }
+                let own_dt = match missing {
+                    None => dt,
+                    Some(k) => {
+                        // The row's increment is its own nominal interval's; the rest of the gap gets
+                        // k samples at the mean of the rates before and after.
+                        let span = dt - nominal;
+                        let h = span / k as f64;
+                        let dtp = if dtp > 0.0 { dtp } else { nominal };
+                        let inc: [f64; 6] =
+                            std::array::from_fn(|i| 0.5 * (dp[i] / dtp + d[i] / nominal) * h);
+                        for j in 1..=k {
+                            self.queued
+                                .push_back(Self::increment(p + j as f64 * h, h, inc));
+                        }
+                        nominal
+                    }
                 };
-                self.queued = Some(Self::increment(t, spacing, d));
-                Ok(Some(Self::increment(t0, first_dt, d0)))
+                self.prev = Some((t, d, own_dt));
+                self.queued.push_back(Self::increment(t, own_dt, d));
+                Ok(self.queued.pop_front())
             }
-            (_, Some(p)) => Ok(Some(Self::increment(t, t - p, d))),
-            (_, None) => unreachable!("a row before the second has a time"),
+            (_, None) => unreachable!("a row after the first has a predecessor"),
         }
+    }
+
+    /// `s` in the file's real axes and on the chosen clock.
+    fn adjusted(&self, mut s: ImuIncrement) -> ImuIncrement {
+        if let Some(m) = &self.axes {
+            let map = |v: &BodyVec| {
+                let a = v.to_array();
+                BodyVec::from_array(std::array::from_fn(|i| {
+                    (0..3).map(|k| m[i][k] * a[k]).sum()
+                }))
+            };
+            s.dtheta = map(&s.dtheta);
+            s.dvel = map(&s.dvel);
+        }
+        s.t += self.time_offset_s;
+        s
     }
 }
 
@@ -563,7 +716,7 @@ impl<R: BufRead> Iterator for ImuReader<R> {
             return None;
         }
         match self.step() {
-            Ok(Some(s)) => Some(Ok(s)),
+            Ok(Some(s)) => Some(Ok(self.adjusted(s))),
             Ok(None) => {
                 self.done = true;
                 None
@@ -573,5 +726,11 @@ impl<R: BufRead> Iterator for ImuReader<R> {
                 Some(Err(e))
             }
         }
+    }
+}
+
+impl<R: BufRead> ImuSource for ImuReader<R> {
+    fn bridged(&self) -> Bridged {
+        self.gaps_bridged
     }
 }

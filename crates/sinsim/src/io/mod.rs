@@ -5,8 +5,8 @@
 pub mod gnss_file;
 pub mod imu_csv;
 pub mod imu_file;
+pub mod imu_format;
 pub mod kfgins;
-pub mod navego;
 pub mod psins;
 pub mod reference;
 pub mod text_imu;
@@ -48,6 +48,18 @@ fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
             line: None,
             message: format!("cannot read: {e}"),
         }),
+    }
+}
+
+/// What a failed read says: a binary file (bytes that are not UTF-8 text) is named as one, never as
+/// "stream did not contain valid UTF-8".
+pub(crate) fn read_failure(e: &std::io::Error) -> String {
+    if e.kind() == std::io::ErrorKind::InvalidData {
+        "not a text file: it holds bytes that are not UTF-8 text (a binary file; the IMU, GNSS and \
+         reference readers take text files: CSV or whitespace-separated columns)"
+            .into()
+    } else {
+        format!("cannot read: {e}")
     }
 }
 

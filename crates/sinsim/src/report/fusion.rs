@@ -65,13 +65,21 @@ impl Curves {
     }
 
     pub(super) fn add(&mut self, e: &NavError, s: &FusedSigma) {
+        self.add_parts(e, s, true);
+    }
+
+    /// Adds a row; the yaw error only with `yaw` (a reference without an attitude has none; its σ is
+    /// drawn all the same).
+    pub(super) fn add_parts(&mut self, e: &NavError, s: &FusedSigma, yaw: bool) {
         let t = e.t;
         self.horizontal.push((t, e.horizontal));
         self.horizontal_3s
             .push((t, 3.0 * s.position[0].hypot(s.position[1])));
         self.vertical.push((t, e.position[2]));
         self.vertical_3s.push((t, 3.0 * s.position[2]));
-        self.yaw.push((t, e.attitude[2].to_degrees()));
+        if yaw {
+            self.yaw.push((t, e.attitude[2].to_degrees()));
+        }
         self.yaw_3s.push((t, 3.0 * s.attitude[2].to_degrees()));
     }
 }

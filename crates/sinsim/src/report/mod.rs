@@ -9,6 +9,7 @@ mod export;
 pub mod figures;
 pub mod files;
 mod fuse;
+mod fuse_start;
 mod fusion;
 pub mod mc_partial;
 pub mod montecarlo;
@@ -21,7 +22,9 @@ pub mod summary;
 
 pub use align::{align_json, align_panels, write_align, AlignInputs};
 pub use export::{write_gnss, GnssExport, GnssReport};
-pub use fuse::{fuse_in_memory, write_fuse, FuseInputs, FuseReport, Stream};
+pub use fuse::{
+    fuse_in_memory, write_fuse, FuseInputs, FuseReport, FuseStart, ImuFileInfo, Reference, Stream,
+};
 pub use fusion::FusionResult;
 pub use run::{run_in_memory, write_run, RunOptions, RunReport};
 
