@@ -6,6 +6,7 @@ use crate::imu_input::ImuOptions;
 use crate::nav::{numbers, parse_init};
 use crate::Failure;
 use sinsim::align::InMotionSettings;
+use sinsim::gnss::{GnssPreset, GnssSettings};
 use sinsim::io::gnss_file::{self, SigmaOverride};
 use sinsim::io::{reference, ReadError};
 use sinsim::names::{shown_number, Named};
@@ -33,6 +34,14 @@ pub struct FuseArgs {
     /// Velocity σ E,N,U [m/s]: use the file's velocities with this σ (without it they are not used).
     #[arg(long, allow_hyphen_values = true)]
     pub gnss_velocity_sigma: Option<String>,
+    /// Seconds to add to every fix time to get the time of the same instant on the IMU's (offset)
+    /// clock and the reference's (`sinsim diagnose` measures it).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gnss_time_offset_s: Option<f64>,
+    /// The antenna's position right,forward,up of the IMU [m], replacing the --model's `[gnss]
+    /// lever_arm_m` (`sinsim diagnose` measures it).
+    #[arg(long, allow_hyphen_values = true)]
+    pub lever_arm_m: Option<String>,
     /// GNSS outages start,end[,start,end…] [s]: the fixes inside are not used (besides the --model's
     /// `[gnss] outages`).
     #[arg(long, allow_hyphen_values = true)]
@@ -224,7 +233,25 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
         .map(|s| vector("--accel-bias", s, 1000.0, "m/s²"))
         .transpose()?
         .unwrap_or([0.0; 3]);
-    let fixes = gnss_file::read(&a.gnss, sigma).map_err(input)?;
+    let mut fixes = gnss_file::read(&a.gnss, sigma).map_err(input)?;
+    if let Some(dt) = a.gnss_time_offset_s {
+        if !(dt.is_finite() && dt.abs() <= 1.3e5) {
+            return Err(Failure::Input(format!(
+                "--gnss-time-offset-s {dt}: allowed: a finite number of seconds within ±130000"
+            )));
+        }
+        for f in &mut fixes {
+            f.t += dt;
+        }
+    }
+    let mut model = model;
+    if let Some(l) = a.lever_arm_m.as_deref() {
+        let l = vector("--lever-arm-m", l, 100.0, "m")?;
+        model
+            .gnss
+            .get_or_insert_with(|| GnssSettings::preset(GnssPreset::Ideal, 1.0))
+            .lever_arm_m = l;
+    }
     let reader = a.input.open(&a.imu)?;
     let format = reader.format();
     let axes = a.input.axes()?.unwrap_or(format.default_axes());

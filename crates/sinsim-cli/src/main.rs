@@ -16,6 +16,7 @@ mod bench;
 mod check;
 mod coning;
 mod covariance;
+mod diagnose;
 mod fuse;
 mod imu;
 mod imu_input;
@@ -102,6 +103,9 @@ enum Command {
     Fuse(fuse::FuseArgs),
     /// Initial alignment of an IMU file at rest or on a swaying base: attitude, σ, biases, limits.
     Align(align::AlignArgs),
+    /// What a real data set does not say, measured against its reference: the IMU's axes on the
+    /// vehicle, its mounting, its clock offset, and the GNSS clock offset and lever arm; prints the flags.
+    Diagnose(diagnose::DiagnoseArgs),
     /// Navigate an external increment file (sinsim CSV, PSINS, KF-GINS), optionally against a reference.
     Nav(nav::NavArgs),
     /// The attitude algorithm under classical coning motion: measured drift against theory.
@@ -269,6 +273,7 @@ fn main() -> ExitCode {
         Command::Nav(args) => nav::nav(args),
         Command::Fuse(args) => fuse::fuse(&args),
         Command::Align(args) => align::run(&args),
+        Command::Diagnose(args) => diagnose::diagnose(&args),
         Command::Coning(args) => coning::coning(&args),
         Command::Montecarlo(args) => montecarlo::montecarlo(&args),
         Command::Covariance(args) => covariance::run(&args),

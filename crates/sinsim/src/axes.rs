@@ -39,6 +39,16 @@ impl Named for AxisDir {
 }
 
 impl AxisDir {
+    /// The six directions.
+    pub const ALL_DIRS: [AxisDir; 6] = [
+        AxisDir::Right,
+        AxisDir::Left,
+        AxisDir::Forward,
+        AxisDir::Backward,
+        AxisDir::Up,
+        AxisDir::Down,
+    ];
+
     /// The body axis (0 right, 1 forward, 2 up) and the sign.
     pub fn axis_sign(self) -> (usize, f64) {
         match self {

@@ -2,5 +2,6 @@
 
 pub mod allan;
 pub mod covariance;
+pub mod diagnose;
 pub mod exact;
 pub mod montecarlo;

@@ -5,6 +5,7 @@
 
 mod align;
 pub mod allan;
+pub mod diagnose;
 mod export;
 pub mod figures;
 pub mod files;
