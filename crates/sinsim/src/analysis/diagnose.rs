@@ -185,7 +185,7 @@ fn intervals(reference: &[TruthState]) -> Vec<Interval> {
         }
         let b = &reference[j];
         let h = b.t - a.t;
-        if h >= MIN_INTERVAL_S * 0.5 && h <= MAX_INTERVAL_S {
+        if (MIN_INTERVAL_S * 0.5..=MAX_INTERVAL_S).contains(&h) {
             let (qa, qb) = (a.attitude.to_quaternion(), b.attitude.to_quaternion());
             let rotation = quaternion_to_rotation_vector(&(qa.inverse() * qb));
             let mid = interpolate(
@@ -506,6 +506,10 @@ fn reference_at(reference: &[TruthState], t: f64) -> Option<TruthState> {
     ))
 }
 
+/// Per fix, its position less the reference's [ENU m] and the reference's attitude; and the sum of the
+/// differences in body axes.
+type Differences = (Vec<(Vector3<f64>, UnitQuaternion<f64>)>, Vector3<f64>);
+
 /// The GNSS clock offset and lever arm from `fixes` against `reference`, or why not.
 pub fn diagnose_gnss(
     fixes: &[GnssFix],
@@ -513,7 +517,7 @@ pub fn diagnose_gnss(
     settings: &DiagnoseSettings,
 ) -> Result<GnssDiagnosis, String> {
     // For an offset: the fixes inside the reference's span, the body-frame differences and their sum.
-    let residuals = |tau: f64| -> Option<(Vec<(Vector3<f64>, UnitQuaternion<f64>)>, Vector3<f64>)> {
+    let residuals = |tau: f64| -> Option<Differences> {
         let mut d = Vec::new();
         let mut sum = Vector3::zeros();
         for f in fixes {
