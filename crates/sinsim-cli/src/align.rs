@@ -26,11 +26,23 @@ pub struct AlignArgs {
     /// off: in-motion alignment (method gnss), the heading from the track, then the filter.
     #[arg(long)]
     pub gnss: Option<PathBuf>,
+    /// Position σ of the fixes E,N,U [m] (one number: all axes), replacing the file's (needed when it has
+    /// none).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gnss_sigma: Option<String>,
+    /// Velocity σ E,N,U [m/s]: use the file's velocities with this σ (without it they are not used).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gnss_velocity_sigma: Option<String>,
+    /// Seconds to add to every fix time to put it on the IMU's (offset) clock.
+    #[arg(long, allow_hyphen_values = true)]
+    pub gnss_time_offset_s: Option<f64>,
     /// auto (Kalman when the data allow it, else inertial-frame; gnss with --gnss), analytic, inertial,
     /// kalman or gnss.
     #[arg(long, default_value = "auto")]
     pub method: String,
-    /// Use only the first T seconds of the data.
+    /// Use only the first T seconds of the data; in motion (--gnss), the T seconds after the track
+    /// shows the vehicle moving (default 60): the attitude is reported at their end, where navigation
+    /// would start.
     #[arg(long)]
     pub duration_s: Option<f64>,
     /// How far the IMU moves about its place (sway, heave) [m]: the σ of the fine alignment's
@@ -183,14 +195,38 @@ fn in_motion(
             method.name()
         )));
     }
-    let fixes = gnss_file::read(gnss, SigmaOverride::default()).map_err(input)?;
+    let sigma = SigmaOverride {
+        position: a
+            .gnss_sigma
+            .as_deref()
+            .map(|s| crate::fuse::triple("--gnss-sigma", s))
+            .transpose()?,
+        velocity: a
+            .gnss_velocity_sigma
+            .as_deref()
+            .map(|s| crate::fuse::triple("--gnss-velocity-sigma", s))
+            .transpose()?,
+    };
+    let mut fixes = gnss_file::read(gnss, sigma).map_err(input)?;
+    if let Some(dt) = a.gnss_time_offset_s {
+        if !(dt.is_finite() && dt.abs() <= 1.3e5) {
+            return Err(Failure::Input(format!(
+                "--gnss-time-offset-s {dt}: allowed: a finite number of seconds within ±130000"
+            )));
+        }
+        for f in &mut fixes {
+            f.t += dt;
+        }
+    }
     let (reader, format_name) = open_imu(a)?;
-    let samples = read_window(reader, a.duration_s, &a.imu)?;
+    // The whole file: the window counts from where the track starts.
+    let samples = read_window(reader, None, &a.imu)?;
     let settings = InMotionSettings {
         receiver: model
             .gnss
             .as_ref()
             .map_or(ReceiverModel::white([0.0; 3], 0.0), ReceiverModel::from),
+        window_s: Some(a.duration_s.unwrap_or(60.0)),
         ..InMotionSettings::default()
     };
     let alignment = sinsim::align::in_motion(&samples, &fixes, &model.imu.errors, &settings)
@@ -251,7 +287,8 @@ fn read_window(
     for s in reader.by_ref() {
         let s = s.map_err(|e| Failure::Input(e.to_string()))?;
         let start = *t0.get_or_insert(s.t - s.dt);
-        if duration_s.is_some_and(|d| s.t - start > d + 1e-9) {
+        // Half a sample of slack: a clock a hair short of 1/rate still gives the whole window.
+        if duration_s.is_some_and(|d| s.t - start > d + 0.5 * s.dt) {
             break;
         }
         samples.push(s);

@@ -131,6 +131,16 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         m[1],
         m[2]
     );
+    let (gb, ab) = (imu.gyro_bias_radps, imu.accel_bias_mps2);
+    say!(
+        "  biases (after the axes): gyro {:.1}/{:.1}/{:.1} °/h, accelerometer {:.2}/{:.2}/{:.2} mg",
+        gb[0].to_degrees() * 3600.0,
+        gb[1].to_degrees() * 3600.0,
+        gb[2].to_degrees() * 3600.0,
+        ab[0] / 9.80665e-3,
+        ab[1] / 9.80665e-3,
+        ab[2] / 9.80665e-3
+    );
     say!(
         "  clock: reference time = IMU time + {:.4} s (σ {:.4} s); heading-change residual {:.3}° RMS per \
          interval",

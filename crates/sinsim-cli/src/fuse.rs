@@ -106,7 +106,7 @@ fn model(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
     Ok(Scenario::settings_from_toml_str(&text, &origin)?)
 }
 
-fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {
+pub(crate) fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {
     let v = if s.contains(',') {
         numbers(flag, s, &["E", "N", "U"])?
     } else {

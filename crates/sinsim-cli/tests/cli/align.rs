@@ -221,8 +221,16 @@ fn in_motion_alignment_from_the_files_of_a_run() {
     assert_eq!(j["method"], "gnss");
     assert!(j["limits"].is_null());
     assert!(out.join("align.png").exists());
-    let last = rows(&run.join("truth.csv")).pop().expect("a data row");
-    assert!((j["t_s"].as_f64().unwrap() - last[0]).abs() < 1e-6);
+    // The result is at the end of the 60 s window after the track showed the car moving (it pulls away
+    // at 5 s), where navigation would start: the truth's row there.
+    let t_end = j["t_s"].as_f64().unwrap();
+    let start = j["start_s"].as_f64().unwrap();
+    assert!((t_end - start - 60.0).abs() < 0.02, "{start} → {t_end}");
+    let last = rows(&run.join("truth.csv"))
+        .into_iter()
+        .min_by(|a, b| (a[0] - t_end).abs().total_cmp(&(b[0] - t_end).abs()))
+        .expect("a data row");
+    assert!((last[0] - t_end).abs() < 0.011, "{} vs {t_end}", last[0]);
     let (yaw, s) = (
         j["yaw_deg"].as_f64().unwrap(),
         j["sigma_yaw_deg"].as_f64().unwrap(),

@@ -6,6 +6,7 @@ mod fusion;
 mod imu;
 mod input;
 mod nav;
+mod real_data;
 mod run;
 
 use std::fs;

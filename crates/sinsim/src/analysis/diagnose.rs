@@ -14,8 +14,11 @@
 //! 2. **Axes and mounting.** With τ known, the rotation R from the IMU's axes to the vehicle body is the
 //!    solution of Wahba's problem (Markley's SVD) over two vector sets: the rotation increments of the
 //!    intervals, and the mean specific forces over them, which the reference predicts as
-//!    C^b_n·(Δv^n/Δt − g^n). The nearest of the 24 axis permutations is the IMU's axes; the rest,
-//!    C^ref_imu = R·Pᵀ, is the mounting rotation `--mount` takes out.
+//!    C^b_n·(Δv^n/Δt − g^n). The nearest of the 24 axis permutations P is the IMU's axes. The rest, the
+//!    mounting rotation C^ref_imu that `--mount` takes out, comes from the rotations alone with a
+//!    constant gyro bias (Gauss–Newton): for a vehicle that stays nearly level, a tilt of the mounting
+//!    and an accelerometer bias look the same in the specific force, but not in the rotations, which
+//!    turn with the vehicle. The specific force left over is the accelerometer bias.
 //! 3. **GNSS.** The fixes less the reference's position at the fix time plus a candidate τ_g leave the
 //!    lever arm turned into the navigation frame, C^n_b·L; for each τ_g, L is the least-squares mean of
 //!    C^b_n·(p_fix − p_ref), and τ_g the offset of least residual. The vertical lever arm absorbs any
@@ -50,6 +53,11 @@ pub struct ImuDiagnosis {
     pub axes: SensorAxes,
     /// The rotation left after the axes, C^ref_imu = exp([μ×]), as μ [rad].
     pub mounting_rad: [f64; 3],
+    /// The gyro bias the rotations show, in the axes after the permutation [rad/s].
+    pub gyro_bias_radps: [f64; 3],
+    /// The accelerometer bias the specific forces show there [m/s²] (with the mounting from the
+    /// rotations: a level vehicle cannot tell the two apart otherwise).
+    pub accel_bias_mps2: [f64; 3],
     /// Add it to an IMU time to get the reference's time of the same instant [s].
     pub time_offset_s: f64,
     /// Its 1σ [s].
@@ -410,10 +418,12 @@ pub fn diagnose_imu(
     // Wahba's problem over the rotations and the forces, each set scaled to unit mean square.
     let mut pairs_r = Vec::new();
     let mut pairs_f = Vec::new();
+    let mut dts = Vec::new();
     for iv in &ivs {
         if let Some((d, v)) = cum.between(iv.a - tau, iv.b - tau) {
             pairs_r.push((iv.rotation, d));
             pairs_f.push((iv.force, v / (iv.b - iv.a)));
+            dts.push(iv.b - iv.a);
         }
     }
     let ms = |p: &[(Vector3<f64>, Vector3<f64>)]| {
@@ -436,10 +446,41 @@ pub fn diagnose_imu(
     let a = Matrix3::from_fn(|i, j| read_in.matrix()[i][j]);
     let file = pm * a;
     let axes = axes_of(&file).ok_or("the rotation found is no axis permutation")?;
-    let mount = r * pm.transpose();
-    let mq =
-        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(mount));
+    // The mounting from the rotations alone, with a constant gyro bias b (in the axes after the
+    // permutation): θ_body = M·(P·θ_read − b·Δt), by Gauss–Newton on M = exp([μ×])·M. The specific
+    // forces cannot give it: for a vehicle that stays nearly level, a tilt of the mounting and an
+    // accelerometer bias look the same (δ × g = −∇); the rotations turn with the vehicle and can.
+    let mut m = Matrix3::identity();
+    let mut b = Vector3::zeros();
+    for _ in 0..4 {
+        let mut nm = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        let mut rhs = nalgebra::SVector::<f64, 6>::zeros();
+        for ((y, x_read), dt) in pairs_r.iter().zip(&dts) {
+            let x = m * (pm * x_read - b * *dt);
+            let res = y - x;
+            let mut j = nalgebra::SMatrix::<f64, 3, 6>::zeros();
+            j.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(-x.cross_matrix()));
+            j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * *dt));
+            nm += j.transpose() * j;
+            rhs += j.transpose() * res;
+        }
+        let Some(d) = nm.try_inverse().map(|inv| inv * rhs) else {
+            break;
+        };
+        let dq = crate::attitude::rotation_vector_to_quaternion(&Vector3::new(d[0], d[1], d[2]));
+        m = dq.to_rotation_matrix().matrix() * m;
+        b += Vector3::new(d[3], d[4], d[5]);
+    }
+    let mq = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(m));
     let mu = quaternion_to_rotation_vector(&mq);
+    let r = m * pm;
+    // What is left of the specific force is the accelerometer bias (after the permutation).
+    let accel_bias = pairs_f
+        .iter()
+        .map(|(fb, fr)| pm * fr - m.transpose() * fb)
+        .sum::<Vector3<f64>>()
+        / pairs_f.len() as f64;
     let corr = |pairs: &[(Vector3<f64>, Vector3<f64>)]| -> [f64; 3] {
         std::array::from_fn(|i| {
             let x: Vec<f64> = pairs.iter().map(|(b, _)| b[i]).collect();
@@ -458,6 +499,8 @@ pub fn diagnose_imu(
     Ok(ImuDiagnosis {
         axes,
         mounting_rad: [mu.x, mu.y, mu.z],
+        gyro_bias_radps: [b.x, b.y, b.z],
+        accel_bias_mps2: [accel_bias.x, accel_bias.y, accel_bias.z],
         time_offset_s: tau,
         time_offset_sigma_s: sigma_tau,
         rate_correlation: corr(&pairs_r),

@@ -72,6 +72,7 @@ fn alignment_json(a: &Alignment, lat: f64) -> Value {
     json!({
         "method": a.method.name(),
         "duration_s": a.duration_s,
+        "start_s": a.history.first().map(|e| e.t),
         "t_s": r.t,
         "pitch_deg": pitch,
         "roll_deg": roll,

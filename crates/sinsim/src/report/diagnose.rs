@@ -23,9 +23,9 @@ pub struct DiagnoseInputs<'a> {
     pub figures: bool,
 }
 
-/// The command-line flags that apply a diagnosis: `--imu-axes`, `--imu-time-offset-s` and `--mount`
-/// (nav, fuse, align, imu, allan take the first two), with GNSS `--gnss-time-offset-s` and
-/// `--lever-arm-m` (fuse).
+/// The command-line flags that apply a diagnosis: `--imu-axes`, `--imu-time-offset-s`, `--mount`,
+/// `--gyro-bias`, `--accel-bias` (nav and fuse take them all; align, imu and allan the first two), with
+/// GNSS `--gnss-time-offset-s` and `--lever-arm-m` (fuse).
 pub fn flags(imu: &ImuDiagnosis, gnss: Option<&GnssDiagnosis>) -> String {
     let mut f = format!(
         "--imu-axes {} --imu-time-offset-s {:.4}",
@@ -33,6 +33,11 @@ pub fn flags(imu: &ImuDiagnosis, gnss: Option<&GnssDiagnosis>) -> String {
     );
     let m = imu.mounting_rad;
     f += &format!(" --mount {:.5},{:.5},{:.5}", m[0], m[1], m[2]);
+    let (g, a) = (imu.gyro_bias_radps, imu.accel_bias_mps2);
+    f += &format!(
+        " --gyro-bias {:.3e},{:.3e},{:.3e} --accel-bias {:.4},{:.4},{:.4}",
+        g[0], g[1], g[2], a[0], a[1], a[2]
+    );
     if let Some(g) = gnss {
         let l = g.lever_arm_m;
         f += &format!(
@@ -58,6 +63,9 @@ pub fn diagnose_json(
         "force_correlation": imu.force_correlation,
         "mounting_deg": imu.mounting_rad.map(f64::to_degrees),
         "mounting_rad": imu.mounting_rad,
+        "gyro_bias_radps": imu.gyro_bias_radps,
+        "gyro_bias_dph": imu.gyro_bias_radps.map(|x| x.to_degrees() * 3600.0),
+        "accel_bias_mps2": imu.accel_bias_mps2,
         "imu_time_offset_s": imu.time_offset_s,
         "imu_time_offset_sigma_s": imu.time_offset_sigma_s,
         "heading_residual_rms_deg": imu.residual_rms_rad.to_degrees(),
