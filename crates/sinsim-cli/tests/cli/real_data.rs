@@ -27,8 +27,6 @@ position_sigma_m = 0.3
 lever_arm_m = [0.3, -0.8, 1.2]
 [fusion]
 smoother = true
-[output]
-rate_hz = 10.0
 [[segment]]
 kind = "static"
 duration_s = 20.0
@@ -79,6 +77,12 @@ kind = "uniform"
 duration_s = 20.0
 "#;
 
+/// The filter's settings for `fuse`: the vehicle's, with the stored rows at 10 Hz (the run itself keeps
+/// every sample, as an IMU file has them).
+fn model_text() -> String {
+    format!("{VEHICLE}[output]\nrate_hz = 10.0\n")
+}
+
 /// The undocumented facts the users' files hide.
 const AXES: &str = "left,down,backward"; // where the file's x, y, z point on the vehicle
 const IMU_OFFSET_S: f64 = 2.345; // reference time = IMU file time + this
@@ -87,7 +91,7 @@ const GNSS_OFFSET_S: f64 = -0.8; // reference time = fix time + this
 /// The simulation's files and the users' versions of them.
 struct Files {
     dir: PathBuf,
-    /// `sinsim run`'s output: imu.csv, gnss.csv, truth.csv (10 Hz).
+    /// `sinsim run`'s output: imu.csv, gnss.csv, truth.csv (200 Hz).
     run: PathBuf,
     /// The IMU file in the hidden axes, on its clock, every 50th sample missing from 60 s on.
     imu: PathBuf,
@@ -144,6 +148,7 @@ fn files(name: &str) -> Files {
     let dir = tmp(name);
     let scenario = dir.join("vehicle.toml");
     fs::write(&scenario, VEHICLE).unwrap();
+    fs::write(dir.join("model.toml"), model_text()).unwrap();
     let run = dir.join("run");
     sinsim_ok(&[
         "run",
@@ -172,7 +177,7 @@ fn files(name: &str) -> Files {
     let imu_path = dir.join("imu.csv");
     write_rows(&imu_path, &header, &imu);
     let (th, truth) = csv_rows(&run.join("truth.csv"));
-    let reference: Vec<Vec<f64>> = truth.into_iter().step_by(5).collect();
+    let reference: Vec<Vec<f64>> = truth.into_iter().step_by(100).collect();
     let reference_path = dir.join("reference.csv");
     write_rows(&reference_path, &th, &reference);
     let (gh, fixes) = csv_rows(&run.join("gnss.csv"));
@@ -281,7 +286,7 @@ fn diagnose_recovers_axes_clocks_and_lever_arm() {
         .split_whitespace()
         .map(String::from)
         .collect();
-    let model = f.dir.join("vehicle.toml");
+    let model = f.dir.join("model.toml");
     let fused = f.dir.join("fu");
     let mut args: Vec<String> = [
         "fuse",
@@ -332,6 +337,343 @@ fn diagnose_recovers_axes_clocks_and_lever_arm() {
         a["integrity"]["ok"].as_bool().unwrap(),
         "{}",
         a["integrity"]
+    );
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// `fuse` with its arguments, the model the vehicle's scenario; returns the output's summary.json and
+/// the command's standard error.
+fn fuse(f: &Files, out: &str, extra: &[&str]) -> (serde_json::Value, String) {
+    let model = f.dir.join("model.toml");
+    let out = f.dir.join(out);
+    let mut args = vec![
+        "fuse",
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ];
+    args.extend_from_slice(extra);
+    let o = sinsim_ok(&args);
+    (
+        summary_json(&out),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn rms(s: &serde_json::Value, key: &str) -> f64 {
+    s[key]["horizontal_m"].as_f64().unwrap()
+}
+
+/// The reference at 2 Hz, interpolated to every stored row (10 Hz) by cubic Hermite through its
+/// positions and velocities and slerp of its attitude, gives the errors the 200 Hz truth gives: the
+/// same rows compared and the RMS within 1 % (the interpolation's error on this smooth motion is
+/// millimetres, the filter's errors decimetres). A reference only over 40–90 s is compared only there,
+/// by the filter and the smoother alike; one that does not overlap gives no RMS and a warning.
+#[test]
+fn a_sparse_reference_is_interpolated_and_compared_only_in_its_span() {
+    let f = files("reference");
+    let imu = f.run.join("imu.csv");
+    let gnss = f.run.join("gnss.csv");
+    let truth = f.run.join("truth.csv");
+    let base = [
+        "--imu",
+        imu.to_str().unwrap(),
+        "--gnss",
+        gnss.to_str().unwrap(),
+    ];
+    let with = |name: &str, reference: &Path| {
+        let mut a = base.to_vec();
+        a.extend(["--truth", reference.to_str().unwrap()]);
+        fuse(&f, name, &a)
+    };
+    let (full, _) = with("full", &truth);
+    let (sparse, _) = with("sparse", &f.reference);
+    let (n_full, n_sparse) = (
+        full["rows_compared"].as_u64().unwrap(),
+        sparse["rows_compared"].as_u64().unwrap(),
+    );
+    // The 2 Hz rows end up to 0.5 s before the 200 Hz ones: up to 5 stored rows fewer.
+    assert!(
+        n_full - n_sparse <= 5 && n_sparse > 1300,
+        "{n_full} vs {n_sparse}"
+    );
+    for key in ["rms_filter", "rms_smoother"] {
+        let (a, b) = (rms(&full, key), rms(&sparse, key));
+        assert!(
+            (a - b).abs() < 0.01 * a,
+            "{key}: {a} m at 10 Hz, {b} m at 2 Hz"
+        );
+    }
+    // Only 40–90 s.
+    let (h, rows) = csv_rows(&f.reference);
+    let part: Vec<Vec<f64>> = rows
+        .into_iter()
+        .filter(|r| r[0] >= 40.0 && r[0] <= 90.0)
+        .collect();
+    let part_path = f.dir.join("part.csv");
+    write_rows(&part_path, &h, &part);
+    let (s, _) = with("part", &part_path);
+    for file in ["fused_errors.csv", "smoothed_errors.csv"] {
+        let (_, e) = csv_rows(&f.dir.join("part").join(file));
+        assert!(
+            e.iter().all(|r| r[0] >= 40.0 - 1e-9 && r[0] <= 90.0 + 1e-9),
+            "{file} holds rows outside the reference"
+        );
+        assert_eq!(e.len(), 501, "{file}: 40 to 90 s at 10 Hz");
+    }
+    assert_eq!(s["rms_filter"]["rows"], 501);
+    assert_eq!(s["rms_smoother"]["rows"], 501);
+    assert_eq!(s["rows_compared_smoother"], 501);
+    // A reference a day later.
+    let late: Vec<Vec<f64>> = part
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            r[0] += 86_400.0;
+            r
+        })
+        .collect();
+    let late_path = f.dir.join("late.csv");
+    write_rows(&late_path, &h, &late);
+    let mut a = base.to_vec();
+    a.extend([
+        "--truth",
+        late_path.to_str().unwrap(),
+        "--init",
+        "45.5,-73.4,30,0,0,0,0,0,30",
+    ]);
+    let (s, err) = fuse(&f, "late", &a);
+    assert!(s["rms_filter"].is_null() && s["rows_compared"] == 0);
+    assert!(
+        err.contains("warning: the reference") && err.contains("at 0 stored rows"),
+        "{err}"
+    );
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// Samples lost by the logger (every 50th after 60 s) are bridged at the neighbours' rates: inside a
+/// 20 s outage the filter drifts as on the complete file (within 20 % + 5 cm at the outage's end), where
+/// reading each sample after a gap as one over the whole gap turned metres into hundreds. Both outage
+/// sources apply: the model's and `--gnss-outages`, the fixes inside counted. A gap of 12 samples is
+/// refused with its line.
+#[test]
+fn dropped_samples_are_bridged_and_outages_apply() {
+    let f = files("gaps");
+    let gnss = f.run.join("gnss.csv");
+    let reference = f.run.join("truth.csv");
+    // The users' IMU file back in body axes and on the reference's clock, gaps and all.
+    let offset = IMU_OFFSET_S.to_string();
+    let users = [
+        "--imu",
+        f.imu.to_str().unwrap(),
+        "--imu-axes",
+        AXES,
+        "--imu-time-offset-s",
+        offset.as_str(),
+    ];
+    let complete = [
+        "--imu",
+        f.run.join("imu.csv").to_str().unwrap().to_string().leak(),
+    ];
+    let common = [
+        "--gnss",
+        gnss.to_str().unwrap(),
+        "--truth",
+        reference.to_str().unwrap(),
+        "--gnss-outages",
+        "70,90",
+    ];
+    let (a, err) = fuse(&f, "users", &[&users[..], &common[..]].concat());
+    let (b, _) = fuse(&f, "complete", &[&complete[..], &common[..]].concat());
+    assert!(err.contains("bridged with"), "{err}");
+    let dropped = (csv_rows(&f.run.join("imu.csv")).1.len() - csv_rows(&f.imu).1.len()) as u64;
+    assert!(dropped > 250, "{dropped}");
+    assert_eq!(a["imu_samples_bridged"], dropped);
+    let end = |s: &serde_json::Value| s["outage_drift"][0]["end_horizontal_m"].as_f64().unwrap();
+    let (x, y) = (end(&a), end(&b));
+    assert!(
+        (x - y).abs() < 0.2 * y + 0.05,
+        "at the outage's end: {x} m with the gaps, {y} m without"
+    );
+    // 10 Hz fixes strictly inside 70–90 s: 199.
+    assert_eq!(b["fixes_in_outages"], 199);
+    // The model's outage besides the flag's.
+    let model = f.dir.join("model.toml");
+    let text = fs::read_to_string(&model).unwrap().replace(
+        "lever_arm_m = [0.3, -0.8, 1.2]",
+        "lever_arm_m = [0.3, -0.8, 1.2]\noutages = [[30.0, 40.0]]",
+    );
+    fs::write(&model, text).unwrap();
+    let (c, _) = fuse(&f, "both", &[&complete[..], &common[..]].concat());
+    assert_eq!(c["fixes_in_outages"], 199 + 99);
+    assert_eq!(
+        c["outages"],
+        serde_json::json!([[30.0, 40.0], [70.0, 90.0]])
+    );
+    // Twelve samples in a row missing: refused at the line after the gap.
+    let (h, rows) = csv_rows(&f.run.join("imu.csv"));
+    let holed: Vec<Vec<f64>> = rows
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| !(1000..1012).contains(k))
+        .map(|(_, r)| r)
+        .collect();
+    let holed_path = f.dir.join("holed.csv");
+    write_rows(&holed_path, &h, &holed);
+    let out = f.dir.join("holed-out");
+    let o = sinsim(&[
+        "fuse",
+        "--imu",
+        holed_path.to_str().unwrap(),
+        "--gnss",
+        gnss.to_str().unwrap(),
+        "--truth",
+        reference.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("holed.csv:1002:") && e.contains("12 missing samples") && e.contains("up to 10"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// A filter told a navigation-grade IMU and centimetre fixes about an industrial MEMS IMU and 0.3 m
+/// fixes rejects most fixes: it says so on a `warning:` line and in `summary.json`'s `integrity`; the
+/// right model gives no warning.
+#[test]
+fn a_filter_that_lost_track_says_so() {
+    let f = files("integrity");
+    let imu = f.run.join("imu.csv");
+    let gnss = f.run.join("gnss.csv");
+    let truth = f.run.join("truth.csv");
+    let base = [
+        "--imu",
+        imu.to_str().unwrap(),
+        "--gnss",
+        gnss.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+    ];
+    let (good, err) = fuse(&f, "good", &base);
+    assert!(!err.contains("warning:"), "{err}");
+    assert_eq!(good["integrity"]["ok"], true);
+    let wrong = f.dir.join("wrong.toml");
+    fs::write(
+        &wrong,
+        "[imu]\npreset = \"navigation\"\n[fusion]\nsmoother = true\n",
+    )
+    .unwrap();
+    let out = f.dir.join("bad");
+    let mut args = vec![
+        "fuse",
+        "--model",
+        wrong.to_str().unwrap(),
+        "--gnss-sigma",
+        "0.01",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ];
+    args.extend_from_slice(&base);
+    let o = sinsim_ok(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("warning: the filter rejected"), "{err}");
+    let s = summary_json(&out);
+    let i = &s["integrity"];
+    assert_eq!(i["ok"], false);
+    assert!(i["rejected_share"].as_f64().unwrap() > 0.05, "{i}");
+    assert!(i["longest_rejected_run"].as_u64().unwrap() >= 5, "{i}");
+    assert!(!s["warnings"].as_array().unwrap().is_empty());
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// NaveGo's CSV of rates (specific force and angular rate, forward-right-down), with its header or
+/// without: detected as such, never read as KF-GINS increments, and fused exactly as with `--format
+/// navego`; `summary.json` names the format used. A file whose rows read physically both as KF-GINS
+/// and as PSINS increments is refused with both names.
+#[test]
+fn rates_are_detected_and_an_ambiguous_file_is_refused() {
+    let f = files("formats");
+    let (_, rows) = csv_rows(&f.run.join("imu.csv"));
+    // Rates at each sample's end time, in forward-right-down.
+    let rates: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            let dt = 0.005;
+            vec![
+                r[0],
+                r[5] / dt,
+                r[4] / dt,
+                -r[6] / dt,
+                r[2] / dt,
+                r[1] / dt,
+                -r[3] / dt,
+            ]
+        })
+        .collect();
+    let named = f.dir.join("imu_rates.csv");
+    write_rows(
+        &named,
+        "t_s,fb_x_mps2,fb_y_mps2,fb_z_mps2,wb_x_radps,wb_y_radps,wb_z_radps",
+        &rates,
+    );
+    let bare = f.dir.join("imu_rates_bare.csv");
+    let text = fs::read_to_string(&named).unwrap();
+    fs::write(&bare, text.split_once('\n').unwrap().1).unwrap();
+    let gnss = f.run.join("gnss.csv");
+    let truth = f.run.join("truth.csv");
+    let run = |name: &str, imu: &Path, format: Option<&str>| {
+        let mut a = vec![
+            "--imu",
+            imu.to_str().unwrap().to_string().leak() as &str,
+            "--gnss",
+            gnss.to_str().unwrap().to_string().leak(),
+            "--truth",
+            truth.to_str().unwrap().to_string().leak(),
+        ];
+        if let Some(x) = format {
+            a.extend(["--format", x]);
+        }
+        fuse(&f, name, &a).0
+    };
+    let given = run("given", &named, Some("navego"));
+    let detected = run("detected", &named, None);
+    let headerless = run("headerless", &bare, None);
+    for s in [&given, &detected, &headerless] {
+        assert_eq!(s["format"], "navego");
+        assert_eq!(s["rms_filter"], given["rms_filter"]);
+    }
+    // Truly ambiguous rows: time first and last, physical either way.
+    let amb = f.dir.join("amb.txt");
+    let text: String = (1..=50)
+        .map(|k| {
+            let t = 0.01 * k as f64;
+            format!("{t} 0 0 0 0 0.098 {t}\n")
+        })
+        .collect();
+    fs::write(&amb, text).unwrap();
+    let out = f.dir.join("amb-out");
+    let o = sinsim(&[
+        "nav",
+        "--imu",
+        amb.to_str().unwrap(),
+        "--init",
+        "30,100,0,0,0,0,0,0,0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("kfgins") && e.contains("psins") && e.contains("give --format"),
+        "{e}"
     );
     fs::remove_dir_all(&f.dir).unwrap();
 }
