@@ -677,3 +677,242 @@ fn rates_are_detected_and_an_ambiguous_file_is_refused() {
     );
     fs::remove_dir_all(&f.dir).unwrap();
 }
+
+/// Alignment on the users' files. The static methods refuse the whole moving file (exit 2, saying
+/// the vehicle moves and pointing to `--gnss`) and take its first 10 s at rest, also on a clock whose
+/// interval is a hair short of 5 ms (as the real rover's, 0.004999996 s). In motion, with position-only
+/// fixes (`--gnss-sigma` gives their σ) whose first moving ones hold a 3 m jump, the attitude is
+/// reported at the end of the window after the track start, within 3σ of the truth there.
+#[test]
+fn alignment_refuses_motion_and_reports_where_navigation_starts() {
+    let f = files("align");
+    let imu = f.run.join("imu.csv");
+    let model = f.dir.join("model.toml");
+    let out = f.dir.join("al");
+    let align = |extra: &[&str]| {
+        let mut a = vec![
+            "align",
+            "--imu",
+            imu.to_str().unwrap(),
+            "--at",
+            "45.5,-73.4,30",
+            "--model",
+            model.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ];
+        a.extend_from_slice(extra);
+        sinsim(&a)
+    };
+    let o = align(&[]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("the vehicle moves") && e.contains("--gnss"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // The first 10 s, at rest, on a clock of 0.004999996 s.
+    let (h, rows) = csv_rows(&imu);
+    let short: Vec<Vec<f64>> = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let mut r = r.clone();
+            r[0] = (k + 1) as f64 * 0.004_999_995_708_77;
+            r
+        })
+        .collect();
+    let short_path = f.dir.join("short.csv");
+    write_rows(&short_path, &h, &short);
+    let o = sinsim(&[
+        "align",
+        "--imu",
+        short_path.to_str().unwrap(),
+        "--at",
+        "45.5,-73.4,30",
+        "--duration-s",
+        "10",
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // In motion: position-only fixes, a 3 m jump east in the first fixes after the car pulls away.
+    let (_, fixes) = csv_rows(&f.run.join("gnss.csv"));
+    let positions: Vec<Vec<f64>> = fixes
+        .iter()
+        .map(|r| {
+            let mut p = r[..4].to_vec();
+            if (21.0..21.15).contains(&r[0]) {
+                p[2] +=
+                    3.0 / (6_378_137.0 * 45.5f64.to_radians().cos()) * 180.0 / std::f64::consts::PI;
+            }
+            p
+        })
+        .collect();
+    let pos_path = f.dir.join("positions.csv");
+    write_rows(&pos_path, "t_s,lat_deg,lon_deg,h_m", &positions);
+    let o = align(&["--gnss", pos_path.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(e.contains("--gnss-sigma"), "{e}");
+    let o = align(&[
+        "--gnss",
+        pos_path.to_str().unwrap(),
+        "--gnss-sigma",
+        "0.3",
+        "--duration-s",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json_file(&out.join("align.json"));
+    let (start, t) = (j["start_s"].as_f64().unwrap(), j["t_s"].as_f64().unwrap());
+    assert!((t - start - 40.0).abs() < 0.02, "{start} → {t}");
+    let (_, truth) = csv_rows(&f.run.join("truth.csv"));
+    let at = truth
+        .iter()
+        .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+        .unwrap();
+    let (yaw, s) = (
+        j["yaw_deg"].as_f64().unwrap(),
+        j["sigma_yaw_deg"].as_f64().unwrap(),
+    );
+    let d = (yaw - at[9] + 540.0).rem_euclid(360.0) - 180.0;
+    assert!(
+        d.abs() < 3.0 * s,
+        "yaw {yaw}° vs truth {}° (σ {s}°) at {t} s",
+        at[9]
+    );
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// `fuse` with neither `--init` nor a reference starts from an in-motion alignment on the fixes and
+/// says so; it reads the KF-GINS reference (`truth.nav`) that `sinsim gnss --format kfgins` writes.
+#[test]
+fn fuse_aligns_by_itself_and_reads_kfgins_references() {
+    let f = files("fuse-start");
+    let kf = f.dir.join("kf");
+    sinsim_ok(&[
+        "gnss",
+        f.dir.join("vehicle.toml").to_str().unwrap(),
+        "--format",
+        "kfgins",
+        "--out",
+        kf.to_str().unwrap(),
+    ]);
+    let imu = f.run.join("imu.csv");
+    let gnss = f.run.join("gnss.csv");
+    let (s, err) = fuse(
+        &f,
+        "aligned",
+        &[
+            "--imu",
+            imu.to_str().unwrap(),
+            "--gnss",
+            gnss.to_str().unwrap(),
+            "--truth",
+            kf.join("truth.nav").to_str().unwrap(),
+            "--align",
+            "gnss",
+        ],
+    );
+    assert!(err.contains("aligned in motion"), "{err}");
+    let t0 = s["start_s"].as_f64().unwrap();
+    assert!(t0 > 20.0 && t0 < 90.0, "starts after the window: {t0}");
+    assert!(s["rows_compared"].as_u64().unwrap() > 300);
+    assert!(rms(&s, "rms_filter") < 1.0, "{}", s["rms_filter"]);
+    let (_, err) = fuse(
+        &f,
+        "default",
+        &[
+            "--imu",
+            imu.to_str().unwrap(),
+            "--gnss",
+            gnss.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        err.contains("starting from an in-motion alignment"),
+        "{err}"
+    );
+    fs::remove_dir_all(&f.dir).unwrap();
+}
+
+/// The real rover (`../shared/data/navego-rover`, skipped when absent): `diagnose` finds its IMU's
+/// axes and the IMU clock seconds off the reference's; with its flags, `fuse` on the raw GPS tracks
+/// the reference to under 1.5 m horizontal RMS, and the smoother does better.
+#[test]
+fn the_real_rover() {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/navego-rover");
+    if !d.join("imu.csv").exists() {
+        println!(
+            "skipped: {} is not present (the shared data sets)",
+            d.display()
+        );
+        eprintln!("skipped: {} is not present", d.display());
+        return;
+    }
+    let dir = tmp("rover");
+    let out = dir.join("dg");
+    sinsim_ok(&[
+        "diagnose",
+        "--imu",
+        d.join("imu.csv").to_str().unwrap(),
+        "--reference",
+        d.join("reference.csv").to_str().unwrap(),
+        "--gnss",
+        d.join("gps.csv").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let j = json_file(&out.join("diagnose.json"));
+    // Gravity on −z and the yaw rate's sign fix z down; the rest follows from the reference.
+    assert_eq!(j["imu_axes"], "right,backward,down");
+    let tau = j["imu_time_offset_s"].as_f64().unwrap();
+    assert!(tau.abs() > 1.0, "the clocks are seconds apart: {tau}");
+    let model = dir.join("rover.toml");
+    fs::write(
+        &model,
+        "[imu]\npreset = \"industrial\"\n[imu.gyro]\nturn_on_bias_dps = 0.5\n[imu.accel]\n\
+         turn_on_bias_mg = 30.0\n[fusion]\nsmoother = true\ninitial_sigma_position_m = 2.0\n\
+         initial_sigma_velocity_mps = 1.0\ninitial_sigma_attitude_arcsec = [7200, 7200, 36000]\n",
+    )
+    .unwrap();
+    let fu = dir.join("fu");
+    let mut args: Vec<String> = [
+        "fuse",
+        "--imu",
+        d.join("imu.csv").to_str().unwrap(),
+        "--gnss",
+        d.join("gps.csv").to_str().unwrap(),
+        "--gnss-sigma",
+        "1",
+        "--truth",
+        d.join("reference.csv").to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        fu.to_str().unwrap(),
+        "--no-plots",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.extend(
+        j["flags"]
+            .as_str()
+            .unwrap()
+            .split_whitespace()
+            .map(String::from),
+    );
+    sinsim_ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let s = summary_json(&fu);
+    let (h, hs) = (rms(&s, "rms_filter"), rms(&s, "rms_smoother"));
+    assert!(h < 1.5 && hs < h, "filter {h} m, smoother {hs} m");
+    fs::remove_dir_all(&dir).unwrap();
+}

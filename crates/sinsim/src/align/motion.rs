@@ -55,6 +55,9 @@ impl Default for InMotionSettings {
 
 /// The displacement over a track window, in fix σ, from which its direction is taken.
 const MIN_DISPLACEMENT_SIGMAS: f64 = 5.0;
+/// The largest σ of the track's heading taken [rad] (σ_v/v): about 3°, well inside the filter's small-angle
+/// model.
+const MAX_HEADING_SIGMA: f64 = 0.05;
 
 /// Where the track starts: the last fix of the first window that shows the vehicle moving, the fitted
 /// position and velocity there [local ENU m relative to that fix, m/s], and the fit's σ of the
@@ -77,10 +80,10 @@ pub struct TrackStart {
 
 /// A quadratic (constant acceleration) fitted to the fixes `w`, positions relative to the last and
 /// times relative to it: the position and velocity at the last fix, the velocity's σ, the fixes left
-/// out. Outliers: residuals beyond 4 times the median horizontal residual, removed once and refitted.
+/// out, and the fitted horizontal displacement over the window. Outliers: residuals beyond 4 times the median horizontal residual, removed once and refitted.
 /// (A straight line would do for a steady drive, but not for one that speeds up: its end lags the
 /// vehicle by a·T²/12, metres for a car pulling away.)
-fn fit_track(w: &[GnssFix]) -> Option<([f64; 3], [f64; 3], f64, usize)> {
+fn fit_track(w: &[GnssFix]) -> Option<([f64; 3], [f64; 3], f64, usize, f64)> {
     use nalgebra::{Matrix3, Vector3};
     let last = w.last()?;
     let pts: Vec<(Vector3<f64>, [f64; 3])> = w
@@ -131,7 +134,10 @@ fn fit_track(w: &[GnssFix]) -> Option<([f64; 3], [f64; 3], f64, usize)> {
     let keep: Vec<bool> = res.iter().map(|r| *r <= limit).collect();
     let out = keep.iter().filter(|k| !**k).count();
     let (c, sv) = fit(&keep)?;
-    Some((c.map(|x| x[0]), c.map(|x| x[1]), sv, out))
+    // The fitted horizontal displacement over the window.
+    let b0 = &pts[0].0;
+    let disp = (c[0][0] - c[0].dot(b0)).hypot(c[1][0] - c[1].dot(b0));
+    Some((c.map(|x| x[0]), c.map(|x| x[1]), sv, out, disp))
 }
 
 /// The start of the track in `fixes` (see [`InMotionSettings`]), or `None` when they never show the
@@ -146,16 +152,15 @@ pub fn track_start(fixes: &[GnssFix], settings: &InMotionSettings) -> Option<Tra
         if w.len() < 5 || fixes[j].t - fixes[from].t < 0.8 * settings.track_window_s {
             continue;
         }
-        let Some((p0, v, sv, outliers)) = fit_track(w) else {
+        let Some((p0, v, sv, outliers, disp)) = fit_track(w) else {
             continue;
         };
         let speed = v[0].hypot(v[1]);
-        let span = fixes[j].t - fixes[from].t;
         let s = &fixes[j].sigma_position;
         let sigma_h = s[0].hypot(s[1]) / std::f64::consts::SQRT_2;
         if speed >= settings.min_speed_mps
-            && speed * span >= MIN_DISPLACEMENT_SIGMAS * sigma_h
-            && sv < 0.25 * speed
+            && disp >= MIN_DISPLACEMENT_SIGMAS * sigma_h
+            && sv < MAX_HEADING_SIGMA * speed
         {
             return Some(TrackStart {
                 fix: j,
@@ -199,11 +204,15 @@ pub fn in_motion(
     }
     let t_start = samples[i0].t;
     let dt = t_start - start.t;
-    let pos = start
-        .position
-        .offset_enu([v.x() * dt, v.y() * dt, v.z() * dt]);
     let horizontal = v.x().hypot(v.y());
     let attitude = Euler::new(v.z().atan2(horizontal), 0.0, (-v.x()).atan2(v.y()));
+    // The track is the antenna's: the IMU is the lever arm away from it.
+    let lever =
+        attitude.to_dcm() * crate::frames::BodyVec::from_array(settings.receiver.lever_arm_m);
+    let l = lever.to_array();
+    let pos = start
+        .position
+        .offset_enu([v.x() * dt - l[0], v.y() * dt - l[1], v.z() * dt - l[2]]);
     let initial = NavState {
         t: t_start,
         lat: pos.lat,
@@ -220,10 +229,15 @@ pub fn in_motion(
         .sigma_yaw
         .hypot(start.sigma_velocity / horizontal)
         .min(30f64.to_radians());
+    let level = settings
+        .sigma_level
+        .hypot(start.sigma_velocity / horizontal)
+        .min(30f64.to_radians());
     let fusion = FusionSettings {
         initial_sigma_position_m: sp.max(0.01),
         initial_sigma_velocity_mps: 0.3f64.max(3.0 * start.sigma_velocity),
-        initial_sigma_attitude: [settings.sigma_level, settings.sigma_level, sigma_yaw],
+        // The climb angle from the track is as uncertain as its heading (σ_v/v, the axes alike).
+        initial_sigma_attitude: [level, level, sigma_yaw],
         ..FusionSettings::default()
     };
     let mut filter = Fusion::new(
