@@ -78,12 +78,26 @@ pub struct TrackStart {
     pub outliers: usize,
 }
 
+/// A track fitted to a window of fixes.
+struct TrackFit {
+    /// The position at the last fix, relative to it [ENU m].
+    position: [f64; 3],
+    /// The velocity there [ENU m/s].
+    velocity: [f64; 3],
+    /// Its σ per horizontal axis [m/s].
+    sigma_velocity: f64,
+    /// Fixes left out.
+    outliers: usize,
+    /// The horizontal displacement over the window [m].
+    displacement: f64,
+}
+
 /// A quadratic (constant acceleration) fitted to the fixes `w`, positions relative to the last and
 /// times relative to it: the position and velocity at the last fix, the velocity's σ, the fixes left
 /// out, and the fitted horizontal displacement over the window. Outliers: residuals beyond 4 times the median horizontal residual, removed once and refitted.
 /// (A straight line would do for a steady drive, but not for one that speeds up: its end lags the
 /// vehicle by a·T²/12, metres for a car pulling away.)
-fn fit_track(w: &[GnssFix]) -> Option<([f64; 3], [f64; 3], f64, usize, f64)> {
+fn fit_track(w: &[GnssFix]) -> Option<TrackFit> {
     use nalgebra::{Matrix3, Vector3};
     let last = w.last()?;
     let pts: Vec<(Vector3<f64>, [f64; 3])> = w
@@ -137,7 +151,13 @@ fn fit_track(w: &[GnssFix]) -> Option<([f64; 3], [f64; 3], f64, usize, f64)> {
     // The fitted horizontal displacement over the window.
     let b0 = &pts[0].0;
     let disp = (c[0][0] - c[0].dot(b0)).hypot(c[1][0] - c[1].dot(b0));
-    Some((c.map(|x| x[0]), c.map(|x| x[1]), sv, out, disp))
+    Some(TrackFit {
+        position: c.map(|x| x[0]),
+        velocity: c.map(|x| x[1]),
+        sigma_velocity: sv,
+        outliers: out,
+        displacement: disp,
+    })
 }
 
 /// The start of the track in `fixes` (see [`InMotionSettings`]), or `None` when they never show the
@@ -152,7 +172,14 @@ pub fn track_start(fixes: &[GnssFix], settings: &InMotionSettings) -> Option<Tra
         if w.len() < 5 || fixes[j].t - fixes[from].t < 0.8 * settings.track_window_s {
             continue;
         }
-        let Some((p0, v, sv, outliers, disp)) = fit_track(w) else {
+        let Some(TrackFit {
+            position: p0,
+            velocity: v,
+            sigma_velocity: sv,
+            outliers,
+            displacement: disp,
+        }) = fit_track(w)
+        else {
             continue;
         };
         let speed = v[0].hypot(v[1]);
