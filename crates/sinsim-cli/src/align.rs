@@ -296,3 +296,119 @@ fn read_window(
     crate::imu_input::warn_gaps(&reader.bridged(), path);
     Ok(samples)
 }
+
+/// The state an `align.json` gives navigation to start from: its attitude at its `t_s`, at its site at
+/// rest, or (in motion) at the aligning filter's position and velocity there.
+pub fn start_from_json(path: &std::path::Path) -> Result<sinsim::records::TruthState, Failure> {
+    use sinsim::attitude::Euler;
+    use sinsim::frames::NavVec;
+    let bad = |m: &str| Failure::Input(format!("--init-from {}: {m}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(&format!("cannot read: {e}")))?;
+    let j: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad(&format!("not JSON: {e}")))?;
+    let num = |v: &serde_json::Value, k: &str| -> Result<f64, Failure> {
+        v[k].as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+            bad(&format!(
+                "no number `{k}` (an align.json of `sinsim align` has it)"
+            ))
+        })
+    };
+    let (lat, lon, h, vel) = match j.get("nav").filter(|n| !n.is_null()) {
+        Some(n) => (
+            num(n, "lat_deg")?,
+            num(n, "lon_deg")?,
+            num(n, "h_m")?,
+            NavVec::new(num(n, "vE_mps")?, num(n, "vN_mps")?, num(n, "vU_mps")?),
+        ),
+        None => (
+            num(&j, "lat_deg")?,
+            num(&j, "lon_deg")?,
+            num(&j, "h_m")?,
+            NavVec::zeros(),
+        ),
+    };
+    if lat.abs() >= 90.0 {
+        return Err(bad(&format!("latitude {lat}° out of range")));
+    }
+    Ok(sinsim::records::TruthState {
+        t: num(&j, "t_s")?,
+        lat: lat.to_radians(),
+        lon: lon.to_radians(),
+        height: h,
+        vel,
+        attitude: Euler::from_degrees(
+            num(&j, "pitch_deg")?,
+            num(&j, "roll_deg")?,
+            num(&j, "yaw_deg")?,
+        ),
+    })
+}
+
+/// A static alignment of `window` (the first samples of a file) at `site` [deg, deg, m] by `method`,
+/// as the start of navigation: at rest at the site, the aligned attitude at the window's end; and the
+/// line that says so.
+pub fn static_start(
+    window: &[sinsim::records::ImuIncrement],
+    site: [f64; 3],
+    method: &str,
+    duration_s: f64,
+    model: Option<&std::path::Path>,
+) -> Result<(sinsim::records::TruthState, String), Failure> {
+    use sinsim::frames::NavVec;
+    let method = AlignMethod::from_name(method)
+        .filter(|m| *m != AlignMethod::Gnss)
+        .ok_or_else(|| {
+            Failure::Input(format!(
+                "--align {method}: allowed: auto, analytic, inertial, kalman (in motion, align with `sinsim \
+                 align --gnss` and start from its align.json with --init-from)"
+            ))
+        })?;
+    if !(site[0].abs() < 90.0 && site[1].is_finite() && site[2].abs() <= 1e5) {
+        return Err(Failure::Input(format!(
+            "--at {},{},{}: allowed: |lat| < 90 deg, a finite longitude, |h| <= 100000 m",
+            site[0], site[1], site[2]
+        )));
+    }
+    let model = match model {
+        None => Scenario::settings_from_toml_str(
+            "[imu]\npreset = \"navigation\"\n",
+            "<navigation preset>",
+        )?,
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?;
+            Scenario::settings_from_toml_str(&text, &p.display().to_string())?
+        }
+    };
+    let geo = Geodetic::new(site[0].to_radians(), site[1].to_radians(), site[2]);
+    let settings = AlignSettings {
+        method,
+        duration_s: Some(duration_s),
+        base_motion_m: 0.05,
+    };
+    let a = align(window, geo, &model.imu.errors, &settings)
+        .map_err(|e| Failure::Input(format!("--align: {e}")))?;
+    let r = a.result;
+    let [p, ro, y] = r.attitude.to_degrees_wrapped();
+    let line = format!(
+        "  aligned ({}) on the first {:.1} s: pitch {p:.4}° ± {:.4}°, roll {ro:.4}° ± {:.4}°, yaw {y:.4}° ± \
+         {:.4}°; navigation starts at {:.3} s",
+        a.method.name(),
+        a.duration_s,
+        r.sigma[0].to_degrees(),
+        r.sigma[1].to_degrees(),
+        r.sigma[2].to_degrees(),
+        r.t
+    );
+    Ok((
+        sinsim::records::TruthState {
+            t: r.t,
+            lat: geo.lat,
+            lon: geo.lon,
+            height: geo.height,
+            vel: NavVec::zeros(),
+            attitude: r.attitude,
+        },
+        line,
+    ))
+}

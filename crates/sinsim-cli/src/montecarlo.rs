@@ -207,35 +207,69 @@ fn print_stats(
     out: &std::path::Path,
 ) -> Result<(), Failure> {
     say!("{how}");
-    say!(
-        "  {:>8} {:>24} {:>22} {:>22}",
-        "t [s]",
-        "horizontal [m]",
-        "vel E [m/s]",
-        "heading [°]"
-    );
-    for &k in &written.at {
+    let table = |title: &str,
+                 mean: &[[f64; sinsim::analysis::montecarlo::COMPONENTS]],
+                 std: &[[f64; sinsim::analysis::montecarlo::COMPONENTS]]|
+     -> Result<(), Failure> {
+        say!("  {title}:");
         say!(
-            "  {:>8} {:>11.4e} ± {:<10.3e} {:>10.3e} ± {:<9.3e} {:>10.3e} ± {:<9.3e}",
-            stats.times[k],
-            stats.mean[k][9],
-            stats.std[k][9],
-            stats.mean[k][3],
-            stats.std[k][3],
-            -stats.mean[k][2] * 57.295_779_513_082_32,
-            stats.std[k][2] * 57.295_779_513_082_32
+            "  {:>8} {:>24} {:>22} {:>22}",
+            "t [s]",
+            "horizontal [m]",
+            "vel E [m/s]",
+            "yaw [°]"
         );
+        for &k in &written.at {
+            say!(
+                "  {:>8} {:>11.4e} ± {:<10.3e} {:>10.3e} ± {:<9.3e} {:>10.3e} ± {:<9.3e}",
+                stats.times[k],
+                mean[k][9],
+                std[k][9],
+                mean[k][3],
+                std[k][3],
+                mean[k][2].to_degrees(),
+                std[k][2].to_degrees()
+            );
+        }
+        Ok(())
+    };
+    match &stats.fusion {
+        Some(f) => {
+            table(
+                "the GNSS/INS filter's errors (mean ± σ over the runs; yaw as att_yaw_deg)",
+                &f.fused_mean,
+                &f.fused_std,
+            )?;
+            say!("  (the unaided navigator's are in mc_stats.csv, the filter's in mc_fused_stats.csv)");
+        }
+        None => table(
+            "navigation errors (mean ± σ over the runs; yaw as att_yaw_deg)",
+            &stats.mean,
+            &stats.std,
+        )?,
     }
     if let Some(c) = written.consistency {
         let (lo, hi) = c.band;
+        let block = |i: usize| {
+            let (inside, below) = (c.nees_inside[i], c.nees_below[i]);
+            let above = (1.0 - inside - below).max(0.0);
+            format!(
+                "{:.1} % in band, {:.1} % below (pessimistic σ), {:.1} % above (optimistic σ)",
+                100.0 * inside,
+                100.0 * below,
+                100.0 * above
+            )
+        };
         say!(
-            "  filter consistency over {} runs: NEES inside the 95 % band [{lo:.3}, {hi:.3}] at {:.1} % \
-             (position), {:.1} % (velocity), {:.1} % (attitude) of the times; NIS inside its band at \
-             {:.1} % of the {} fix epochs; {} fixes rejected of {}",
+            "  filter consistency over {} runs, mean NEES against the 95 % band [{lo:.3}, {hi:.3}] of the \
+             times: position {}; velocity {}; attitude {}",
             stats.runs,
-            100.0 * c.nees_inside[0],
-            100.0 * c.nees_inside[1],
-            100.0 * c.nees_inside[2],
+            block(0),
+            block(1),
+            block(2)
+        );
+        say!(
+            "  NIS inside its band at {:.1} % of the {} fix epochs; {} fixes rejected of {}",
             100.0 * c.nis_inside,
             c.nis_epochs,
             c.rejected,

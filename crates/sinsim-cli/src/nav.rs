@@ -34,7 +34,27 @@ pub struct NavArgs {
     /// of a PSINS count log.
     #[arg(long, allow_hyphen_values = true)]
     pub init: Option<String>,
-    /// Reference trajectory (sinsim truth.csv or a PSINS avp CSV) to compare with: writes errors.csv.
+    /// Start from `sinsim align`'s align.json: its attitude at its t_s, at its site (in motion, the
+    /// aligning filter's position and velocity there); the samples before are skipped.
+    #[arg(long)]
+    pub init_from: Option<PathBuf>,
+    /// Start from a static alignment on the first --align-duration-s of the file: auto, analytic,
+    /// inertial or kalman (as `sinsim align`, the navigation preset's sensor model); at rest at the site
+    /// (--at, or a PSINS log's header).
+    #[arg(long)]
+    pub align: Option<String>,
+    /// The alignment's window [s].
+    #[arg(long, default_value_t = 60.0)]
+    pub align_duration_s: f64,
+    /// A TOML file whose [imu] is the sensor model --align uses (as `sinsim align --model`). Default:
+    /// the navigation preset.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// The site lat,lon,h (deg, deg, m) for --align, where the file does not give it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// Reference trajectory (a CSV whose header names its columns: sinsim truth.csv, a PSINS avp CSV, a
+    /// NED CSV; or KF-GINS .nav) to compare with at its rows: writes errors.csv.
     #[arg(long)]
     pub truth: Option<PathBuf>,
     /// Output directory.
@@ -197,11 +217,6 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         None => None,
         Some(p) => Some(io::reference::open(p).map_err(input)?.peekable()),
     };
-    let first_ref = match truth.as_mut().map(|t| t.peek().cloned()) {
-        Some(Some(Ok(r))) => Some(r),
-        Some(Some(Err(e))) => return Err(input(e)),
-        _ => None,
-    };
     // Biases far beyond any real sensor's are typos or unit mix-ups: 10 rad/s, 1000 m/s².
     let bias =
         |flag: &str, s: &Option<String>, limit: f64, unit: &str| -> Result<[f64; 3], Failure> {
@@ -225,35 +240,126 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         Some(Err(e)) => return Err(input(e.clone())),
         None => unreachable!("a reader gives at least one row or an error"),
     };
-    // The initial state: --init at the start of the first interval, the reference's first row, or the
-    // header of a PSINS count log.
-    let start: TruthState = match (&a.init, first_ref, &header) {
-        (Some(init), _, _) => parse_init(init, first.t - first.dt)?,
-        (None, Some(r), _) => r,
-        (None, None, Some(h)) => {
-            if h.position[0].abs() >= 90.0 {
+    // The initial state: --init at the start of the first interval, an alignment (--init-from, --align),
+    // the reference at the first IMU sample boundary inside its span, or the header of a PSINS count log.
+    let sources = [a.init.is_some(), a.init_from.is_some(), a.align.is_some()];
+    if sources.iter().filter(|x| **x).count() > 1 {
+        return Err(Failure::Input(
+            "--init, --init-from and --align each give the start; give one".into(),
+        ));
+    }
+    let t_first = first.t - first.dt;
+    let start: TruthState = if let Some(init) = &a.init {
+        parse_init(init, t_first)?
+    } else if let Some(p) = &a.init_from {
+        crate::align::start_from_json(p)?
+    } else if let Some(method) = &a.align {
+        let site = match &header {
+            Some(h) => [h.position[0], h.position[1], h.position[2]],
+            None => match &a.at {
+                Some(at) => {
+                    let v = numbers("--at", at, &["lat", "lon", "h"])?;
+                    [v[0], v[1], v[2]]
+                }
+                None => {
+                    return Err(Failure::Input(format!(
+                        "--align: {} does not say where it was recorded; give the site with --at lat,lon,h",
+                        a.imu.display()
+                    )))
+                }
+            },
+        };
+        let mut window = Vec::new();
+        while let Some(s) = samples.next_if(|s| {
+            s.as_ref()
+                .is_ok_and(|s| s.t - t_first <= a.align_duration_s + 0.5 * s.dt)
+        }) {
+            window.push(s.map_err(input)?);
+        }
+        let (state, line) = crate::align::static_start(
+            &window,
+            site,
+            method,
+            a.align_duration_s,
+            a.model.as_deref(),
+        )?;
+        say!("{line}");
+        state
+    } else if let Some(p) = &a.truth {
+        let r = io::reference::open(p).map_err(input)?;
+        let parts = r.parts();
+        if !(parts.velocity && parts.attitude) {
+            return Err(Failure::Input(format!(
+                "{}: gives no velocity and attitude to start from; give --init",
+                p.display()
+            )));
+        }
+        let mut track = io::reference::ReferenceTrack::new(r, parts);
+        let r0 = track.start().map_err(input)?.unwrap_or(t_first);
+        let mut skipped = 0u64;
+        while samples
+            .peek()
+            .is_some_and(|s| s.as_ref().is_ok_and(|s| s.t - s.dt < r0 - 1e-9))
+        {
+            samples.next();
+            skipped += 1;
+        }
+        let t0 = match samples.peek() {
+            Some(Ok(s)) => s.t - s.dt,
+            Some(Err(e)) => return Err(input(e.clone())),
+            None => {
                 return Err(Failure::Input(format!(
-                    "{}: the header's latitude {}° is out of range; give --init",
-                    a.imu.display(),
-                    h.position[0]
-                )));
+                    "{}: starts at {} s, after the IMU's last sample; the files do not overlap (a clock \
+                     offset? --imu-time-offset-s)",
+                    p.display(),
+                    shown_number(r0)
+                )))
             }
-            TruthState {
-                t: h.t0,
-                lat: h.position[0].to_radians(),
-                lon: h.position[1].to_radians(),
-                height: h.position[2],
-                vel: NavVec::from_array(h.velocity_mps),
-                attitude: Euler::from_degrees(h.attitude_deg[0], h.attitude_deg[1], h.attitude_deg[2]),
-            }
+        };
+        if skipped > 0 {
+            eprintln!(
+                "note: the IMU starts {} s before the reference: navigation starts at {} s, the first IMU \
+                 sample inside the reference's span; {skipped} samples before it skipped",
+                shown_number(r0 - t_first),
+                shown_number(t0)
+            );
         }
-        (None, None, None) => {
-            return Err(Failure::Input(
-                "give the initial state with --init lat,lon,h,vE,vN,vU,pitch,roll,yaw or a reference with --truth \
-                 (a PSINS count log carries it in its header)"
-                    .into(),
+        track.at(t0).map_err(input)?.ok_or_else(|| {
+            Failure::Input(format!(
+                "{}: has no state at the IMU's start {} s; give --init",
+                p.display(),
+                shown_number(t0)
             ))
+        })?
+    } else if let Some(h) = &header {
+        if h.position[0].abs() >= 90.0 {
+            return Err(Failure::Input(format!(
+                "{}: the header's latitude {}° is out of range; give --init",
+                a.imu.display(),
+                h.position[0]
+            )));
         }
+        eprintln!(
+            "warning: {}: the only attitude is the log header's (PSINS marks it \"maybe inaccurate\"): a \
+             degree off gives kilometres within minutes; align first (--align auto, or --init-from \
+             align.json from `sinsim align`) or give --init",
+            a.imu.display()
+        );
+        TruthState {
+            t: h.t0,
+            lat: h.position[0].to_radians(),
+            lon: h.position[1].to_radians(),
+            height: h.position[2],
+            vel: NavVec::from_array(h.velocity_mps),
+            attitude: Euler::from_degrees(h.attitude_deg[0], h.attitude_deg[1], h.attitude_deg[2]),
+        }
+    } else {
+        return Err(Failure::Input(
+            "give the initial state with --init lat,lon,h,vE,vN,vU,pitch,roll,yaw, an alignment (--align, \
+             --init-from align.json) or a reference with --truth (a PSINS count log carries a start in its \
+             header)"
+                .into(),
+        ));
     };
     let variant = Variant::from_name(&a.variant).ok_or_else(|| {
         Failure::Input(format!(

@@ -18,39 +18,40 @@ pub fn algorithm(c: &NavConfig) -> String {
     )
 }
 
-/// Prints the errors `at` the chosen times and `last` (at the end), with times counted from `t0`.
+/// A time after the start for a column head: to the millisecond, without trailing zeros ("10.05 s").
+fn time_label(t: f64, t0: f64) -> String {
+    let r = ((t - t0) * 1e3).round() / 1e3;
+    format!("{} s", r + 0.0)
+}
+
+/// Prints the errors `at` the chosen times and `last` (at the end), with times counted from `t0`: one
+/// column per time, the end's last (a time that is the end is not printed twice).
 pub fn print_errors(
     algorithm: &str,
     at: &[NavError],
     last: &NavError,
     t0: f64,
 ) -> Result<(), Failure> {
-    let mut cols: Vec<&NavError> = at.iter().collect();
-    cols.push(last);
-    let time = |t: f64| {
-        let r = ((t - t0) * 1e9).round() / 1e9;
-        format!("{r} s")
-    };
-    let head: Vec<String> = at
+    let mut cols: Vec<(String, &NavError)> = at
         .iter()
-        .map(|e| format!("{:>12}", time(e.t)))
-        .chain(std::iter::once(format!(
-            "{:>14}",
-            format!("end {}", time(last.t))
-        )))
+        .filter(|e| (e.t - last.t).abs() > 1e-9)
+        .map(|e| (time_label(e.t, t0), e))
         .collect();
+    cols.push((format!("end {}", time_label(last.t, t0)), last));
+    // Each column as wide as its head or a number, with two spaces between.
+    let width = |head: &str| head.chars().count().max(10) + 2;
     say!("  navigation error (nav − truth), {algorithm}:");
-    say!("  {:<24}{}", "time", head.join(""));
+    let head: String = cols
+        .iter()
+        .map(|(h, _)| format!("{h:>w$}", w = width(h)))
+        .collect();
+    say!("  {:<30}{head}", "time after the start");
     for (label, f) in TABLE_ROWS {
-        let cells: Vec<String> = cols
+        let cells: String = cols
             .iter()
-            .enumerate()
-            .map(|(i, e)| {
-                let w = if i + 1 == cols.len() { 14 } else { 12 };
-                format!("{:>w$.3e}", f(e))
-            })
+            .map(|(h, e)| format!("{:>w$.3e}", f(e), w = width(h)))
             .collect();
-        say!("  {label:<24}{}", cells.join(""));
+        say!("  {label:<30}{cells}");
     }
     Ok(())
 }

@@ -4,6 +4,11 @@
 use super::*;
 
 /// BASE (7 s at 100 m/s, 100 Hz) with a receiver and a filter.
+/// The truth's latitude at t = 0 [deg].
+fn y_lat0(run: &Path) -> f64 {
+    csv(&run.join("truth.csv")).1[0][1]
+}
+
 fn aided(gnss: &str, fusion: &str) -> String {
     format!("{BASE}\n[gnss]\n{gnss}\n[fusion]\n{fusion}\n")
 }
@@ -408,7 +413,8 @@ fn montecarlo_of_a_fusion_scenario_proves_the_covariance_honest() {
 
 /// `sinsim fuse` on the files `sinsim gnss --format kfgins` writes, with the scenario as the model,
 /// reproduces `sinsim run`'s fused solution: the same filter on the same increments and fixes, read back
-/// from text (differences at the rounding of the text's degrees, below a micrometre).
+/// from text (differences at the rounding of the text's degrees, below a micrometre), from its first
+/// row on, where the filter starts off the truth by its drawn initial error.
 #[test]
 fn fuse_on_kfgins_files_reproduces_the_run() {
     let dir = tmp("fuse-kfgins");
@@ -416,7 +422,7 @@ fn fuse_on_kfgins_files_reproduces_the_run() {
         &dir,
         &aided(
             "preset = \"rtk\"\nrate_hz = 10.0\nlever_arm_m = [0.0, 1.0, 1.0]\noutages = [[2.0, 3.0]]",
-            "",
+            "draw_initial_error = true",
         ),
     );
     let (k, r, f) = (dir.join("k"), dir.join("r"), dir.join("f"));
@@ -448,6 +454,10 @@ fn fuse_on_kfgins_files_reproduces_the_run() {
     let (hb, b) = csv(&r.join("fused.csv"));
     assert_eq!(ha, hb);
     assert_eq!(a.len(), b.len());
+    assert!(
+        (a[0][1] - y_lat0(&r)).abs() > 1e-9,
+        "row 0 is the filter's drawn start, not the truth"
+    );
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x[0], y[0]);
         // Latitude and longitude [deg]: 1e-11° is a micrometre; height and velocities to 1e-8.

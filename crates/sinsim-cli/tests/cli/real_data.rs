@@ -916,3 +916,208 @@ fn the_real_rover() {
     assert!(h < 1.5 && hs < h, "filter {h} m, smoother {hs} m");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A MATLAB MAT-file (NaveGo distributes its data so) is refused with the conversion to CSV, as IMU,
+/// GNSS or reference file; another binary file is named as one, never "stream did not contain valid
+/// UTF-8".
+#[test]
+fn binary_and_mat_files_are_refused_with_what_to_do() {
+    let dir = tmp("mat");
+    let mat = dir.join("imu.mat");
+    let mut bytes =
+        b"MATLAB 5.0 MAT-file, Platform: GLNXA64, Created on: Mon Jan  1 00:00:00 2024".to_vec();
+    bytes.resize(128, b' ');
+    bytes.extend([0u8, 1, 0xff, 0xfe, 0x80, 0x81, 0x00, 0x0f]);
+    fs::write(&mat, &bytes).unwrap();
+    let junk = dir.join("junk.bin");
+    fs::write(
+        &junk,
+        [0x00u8, 0xff, 0xfe, 0x80, 0x81, 0x10, 0x0a, 0xc3, 0x28],
+    )
+    .unwrap();
+    let ok_gnss = dir.join("g.csv");
+    fs::write(
+        &ok_gnss,
+        "t_s,lat_deg,lon_deg,h_m\n0,30,114,20\n1,30,114,20\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "nav",
+                "--imu",
+                mat.to_str().unwrap(),
+                "--init",
+                "30,114,0,0,0,0,0,0,0",
+            ],
+            "MATLAB MAT-file",
+        ),
+        (
+            vec![
+                "fuse",
+                "--imu",
+                junk.to_str().unwrap(),
+                "--gnss",
+                mat.to_str().unwrap(),
+            ],
+            "MATLAB MAT-file",
+        ),
+        (
+            vec![
+                "nav",
+                "--imu",
+                junk.to_str().unwrap(),
+                "--init",
+                "30,114,0,0,0,0,0,0,0",
+            ],
+            "not a text file",
+        ),
+        (
+            vec![
+                "fuse",
+                "--imu",
+                junk.to_str().unwrap(),
+                "--gnss",
+                ok_gnss.to_str().unwrap(),
+                "--gnss-sigma",
+                "1",
+            ],
+            "not a text file",
+        ),
+    ];
+    for (mut args, expect) in cases {
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = sinsim(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(expect), "{args:?}: {e}");
+        assert!(!e.contains("valid UTF-8"), "{e}");
+        if expect.contains("MAT") {
+            assert!(e.contains("writetable"), "the conversion is named: {e}");
+        }
+        assert!(!out.exists());
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `nav` starts where the files allow: from an alignment on the log's first minutes (`--align`) or
+/// `sinsim align`'s align.json (`--init-from`), the two the same to the last bit; from a PSINS log's
+/// header alone only with a warning (its attitude is "maybe inaccurate"). And from a reference that
+/// starts after the IMU, at the first IMU sample inside it, saying so.
+#[test]
+fn nav_starts_from_an_alignment_or_inside_the_reference() {
+    let f = files("nav-start");
+    let imu = f.run.join("imu.csv");
+    let model = f.dir.join("model.toml");
+    let al = f.dir.join("al");
+    sinsim_ok(&[
+        "align",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--at",
+        "45.5,-73.4,30",
+        "--duration-s",
+        "15",
+        "--method",
+        "analytic",
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        al.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let (n1, n2) = (f.dir.join("n1"), f.dir.join("n2"));
+    let o = sinsim_ok(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--align",
+        "analytic",
+        "--align-duration-s",
+        "15",
+        "--at",
+        "45.5,-73.4,30",
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        n1.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("aligned (analytic) on the first 15.0 s"));
+    sinsim_ok(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--init-from",
+        al.join("align.json").to_str().unwrap(),
+        "--out",
+        n2.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let (a, b) = (
+        csv_rows(&n1.join("nav.csv")).1,
+        csv_rows(&n2.join("nav.csv")).1,
+    );
+    assert_eq!(a, b);
+    assert!(
+        (a[0][0] - 15.0).abs() < 1e-9,
+        "starts at the window's end: {}",
+        a[0][0]
+    );
+    // The level from gravity on a level vehicle: pitch and roll within 3 accelerometer-bias σ (16 mg,
+    // 0.92°) of zero.
+    assert!(
+        a[0][7].abs() < 2.8 && a[0][8].abs() < 2.8,
+        "{:?}",
+        &a[0][7..10]
+    );
+    // A reference from 30 s on: the IMU's first 30 s are skipped, with a note.
+    let (h, rows) = csv_rows(&f.run.join("truth.csv"));
+    let late: Vec<Vec<f64>> = rows.into_iter().filter(|r| r[0] >= 30.0).collect();
+    let late_path = f.dir.join("late.csv");
+    write_rows(&late_path, &h, &late);
+    let n3 = f.dir.join("n3");
+    let o = sinsim_ok(&[
+        "nav",
+        "--imu",
+        imu.to_str().unwrap(),
+        "--truth",
+        late_path.to_str().unwrap(),
+        "--out",
+        n3.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("the IMU starts 30 s before the reference"),
+        "{err}"
+    );
+    let n = csv_rows(&n3.join("nav.csv")).1;
+    assert!((n[0][0] - 30.0).abs() < 1e-9, "{}", n[0][0]);
+    // A PSINS log's header alone: a warning.
+    let log = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/psins-lasergyro/lasergyro.imu");
+    if log.exists() {
+        let n4 = f.dir.join("n4");
+        let o = sinsim_ok(&[
+            "nav",
+            "--imu",
+            log.to_str().unwrap(),
+            "--out",
+            n4.to_str().unwrap(),
+            "--no-plots",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("warning:") && err.contains("maybe inaccurate"),
+            "{err}"
+        );
+    } else {
+        println!(
+            "skipped the PSINS log part: {} is not present",
+            log.display()
+        );
+    }
+    fs::remove_dir_all(&f.dir).unwrap();
+}

@@ -22,10 +22,11 @@ pub struct SigmaOverride {
 /// Reads every fix of `path`.
 pub fn read(path: &Path, sigma: SigmaOverride) -> Result<Vec<GnssFix>, ReadError> {
     let origin = path.display().to_string();
+    super::refuse_mat(path, &origin)?;
     let text = std::fs::read_to_string(path).map_err(|e| ReadError {
         origin: origin.clone(),
         line: None,
-        message: format!("cannot read: {e}"),
+        message: super::read_failure(&e),
     })?;
     parse(&text, &origin, sigma)
 }

@@ -38,9 +38,40 @@ impl fmt::Display for ReadError {
 
 impl std::error::Error for ReadError {}
 
+/// The conversion a MATLAB MAT-file needs, for the refusal: sinsim reads text, and NaveGo's structures
+/// go to CSV with named columns in one line of MATLAB or Octave each (docs/real-data.md).
+pub const MAT_FILE: &str = "a MATLAB MAT-file: sinsim reads text files; write the arrays as a CSV with \
+named columns, e.g. for NaveGo's imu structure in MATLAB or Octave: writetable(array2table([imu.t imu.fb \
+imu.wb], 'VariableNames', {'t_s','fb_x_mps2','fb_y_mps2','fb_z_mps2','wb_x_radps','wb_y_radps',\
+'wb_z_radps'}), 'imu.csv') (docs/real-data.md gives the gnss and reference structures too)";
+
+/// Whether the first bytes of a file are a MAT-file's header (level 5: "MATLAB 5.0 MAT-file" text;
+/// version 7.3: the same text before an HDF5 body) or an HDF5 file's signature.
+pub(crate) fn is_mat_file(head: &[u8]) -> bool {
+    head.starts_with(b"MATLAB ") || head.starts_with(b"\x89HDF\r\n\x1a\n")
+}
+
+/// Refuses a MAT-file at `path` with [`MAT_FILE`]'s conversion (other files pass).
+pub(crate) fn refuse_mat(path: &Path, origin: &str) -> Result<(), ReadError> {
+    use std::io::Read;
+    let mut head = [0u8; 16];
+    let n = File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .unwrap_or(0);
+    if is_mat_file(&head[..n]) {
+        return Err(ReadError {
+            origin: origin.to_string(),
+            line: None,
+            message: MAT_FILE.into(),
+        });
+    }
+    Ok(())
+}
+
 /// Opens `path` for buffered reading, with its name for messages.
 fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
     let origin = path.display().to_string();
+    refuse_mat(path, &origin)?;
     match File::open(path) {
         Ok(f) => Ok((BufReader::with_capacity(1 << 16, f), origin)),
         Err(e) => Err(ReadError {

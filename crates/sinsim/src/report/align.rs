@@ -85,6 +85,15 @@ fn alignment_json(a: &Alignment, lat: f64) -> Value {
         "gyro_bias_dph": r.gyro_bias.map(|b| b.map(|x| x / DEG_PER_HOUR)),
         "accel_bias_ug": r.accel_bias.map(|b| b.map(|x| x / MICRO_G)),
         "limits": limits,
+        // In motion: where the aligning filter is at the result, for navigation to go on from.
+        "nav": a.nav.map(|n| json!({
+            "lat_deg": n.lat.to_degrees(),
+            "lon_deg": n.lon.to_degrees(),
+            "h_m": n.height,
+            "vE_mps": n.vel.x(),
+            "vN_mps": n.vel.y(),
+            "vU_mps": n.vel.z(),
+        })),
     })
 }
 

@@ -337,7 +337,9 @@ fn fuse_into(
         filter.mark_output(truth_row.unwrap_or_else(|| nav.as_truth()));
         Ok(())
     };
-    row(&mut filter, &start.nav, &mut track)?;
+    // The filter's own start: with `draw_initial_error` it is off the given state by its drawn error.
+    let first = *filter.state();
+    row(&mut filter, &first, &mut track)?;
     let in_outage = |t: f64| outages.iter().any(|[a, b]| t > *a && t < *b);
     let mut fix = inputs.fixes.iter().filter(|f| f.t > t0 - 1e-9).peekable();
     let (mut count, mut updates, mut fixes_in_span, mut fixes_in_outages) =

@@ -82,6 +82,8 @@ pub struct McConsistency {
     /// The fraction of the statistics times at which each block's mean NEES is inside it [position,
     /// velocity, attitude].
     pub nees_inside: [f64; 3],
+    /// The fraction below it (a pessimistic σ); the rest of those outside are above it (optimistic).
+    pub nees_below: [f64; 3],
     /// The fraction of the fix epochs whose mean NIS is inside its band.
     pub nis_inside: f64,
     /// The number of fix epochs.
@@ -184,9 +186,13 @@ pub fn write_montecarlo(
                 c.nees.iter().filter(|x| (lo..=hi).contains(&x[b])).count() as f64
                     / c.nees.len().max(1) as f64
             };
+            let below = |b: usize| {
+                c.nees.iter().filter(|x| x[b] < lo).count() as f64 / c.nees.len().max(1) as f64
+            };
             inside_fractions = Some(McConsistency {
                 band: (lo, hi),
                 nees_inside: [inside(0), inside(1), inside(2)],
+                nees_below: [below(0), below(1), below(2)],
                 nis_inside: nis_inside as f64 / c.nis.len().max(1) as f64,
                 nis_epochs: c.nis.len(),
                 used: c.used,
@@ -194,6 +200,11 @@ pub fn write_montecarlo(
             });
             serde_json::json!({
                 "nees_band_95": [lo, hi],
+                "nees_below_fraction": {
+                    "position": below(0),
+                    "velocity": below(1),
+                    "attitude": below(2),
+                },
                 "nees_inside_fraction": {
                     "position": inside(0),
                     "velocity": inside(1),

@@ -18,7 +18,10 @@ pub const TABLE_ROWS: [TableRow; 7] = [
     ("velocity U [m/s]", |e| e.velocity[2]),
     ("pitch [°]", |e| e.attitude[0].to_degrees()),
     ("roll [°]", |e| e.attitude[1].to_degrees()),
-    ("heading [°]", |e| -e.attitude[2].to_degrees()),
+    // Heading clockwise from north, as the paper's Table 2: the opposite sign of `att_yaw_deg`.
+    ("heading [°] (cw, −att_yaw)", |e| {
+        -e.attitude[2].to_degrees()
+    }),
 ];
 
 /// Collects the errors at the first navigation update at or after each requested time, and the last.
