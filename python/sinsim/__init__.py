@@ -241,7 +241,16 @@ def apply_errors(imu_ideal: Any, scenario: ScenarioLike, seed: Optional[int] = N
     """``imu_ideal`` (a DataFrame with the IMU files' columns, or an (n, 7) array of t and increments)
     with the sensor errors of ``scenario``'s ``[imu]``, drawn with ``seed`` (else the scenario's): the
     DataFrame equal to what ``sinsim imu`` writes for the same file, scenario and seed."""
-    out = _sinsim.apply_errors(_increments(imu_ideal), _scenario(scenario), seed)
+    inp = _increments(imu_ideal)
+    out = _sinsim.apply_errors(inp, _scenario(scenario), seed)
+    if np.array_equal(out, inp):
+        import warnings
+
+        warnings.warn(
+            "the scenario's [imu] has no errors (preset ideal, no error keys): the increments are returned "
+            "unchanged; give a scenario with a sensor model (e.g. preset = \"tactical\")",
+            stacklevel=2,
+        )
     return pd.DataFrame(out, columns=IMU_COLUMNS, copy=False)
 
 

@@ -18,6 +18,23 @@ pub struct Overrides {
     pub format: Option<OutputFormat>,
 }
 
+/// Warns of `[gnss] outages` the run does not reach (they remove no fix) or runs past the end of.
+fn warn_outages_outside(scenario: &sinsim::Scenario, duration: f64) {
+    let Some(g) = &scenario.gnss else { return };
+    for [a, b] in &g.outages {
+        if *a >= duration {
+            eprintln!(
+                "warning: the outage [{a}, {b}] s starts after the run's end ({duration} s): it removes no fix"
+            );
+        } else if *b > duration {
+            eprintln!(
+                "warning: the outage [{a}, {b}] s runs past the run's end ({duration} s): its drift is up to \
+                 the end"
+            );
+        }
+    }
+}
+
 /// `sinsim run`: simulates the scenario and writes its files into `out`.
 pub fn run(
     scenario: Option<&Path>,
@@ -40,6 +57,7 @@ pub fn run(
         Err(e) => return Err(interrupt.failure().unwrap_or_else(|| e.into())),
     };
     crate::warn_jumps_inside_updates(&r.plan, r.rate_hz, scenario.nav.config.subsamples);
+    warn_outages_outside(&scenario, r.plan.duration());
     let last = r.summary.last_truth;
     let fin = truth_row(&last);
     say!(

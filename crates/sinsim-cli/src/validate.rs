@@ -31,6 +31,85 @@ pub struct ValidateArgs {
     /// Leave out the 24-hour example (about a minute of the run).
     #[arg(long)]
     pub quick: bool,
+    /// The folder of the shared data sets (psins-lasergyro/, navego-synthetic/, …). Default: the
+    /// `SINSIM_DATA` environment variable, else `../shared/data`. Sections whose data set is not there
+    /// keep what an existing validation.md in --out says of them.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+}
+
+/// Where the sections on real and third-party data find their data sets, and what an earlier report
+/// says where they are absent: a committed section is never replaced by a "not run" line.
+pub struct DataSets {
+    dir: PathBuf,
+    existing: Option<String>,
+}
+
+impl DataSets {
+    /// The data folder of `a` (flag, `SINSIM_DATA`, `../shared/data`) and the report already in `--out`.
+    pub fn new(a: &ValidateArgs) -> Self {
+        Self::at(
+            a.data
+                .clone()
+                .or_else(|| std::env::var_os("SINSIM_DATA").map(PathBuf::from))
+                .unwrap_or_else(|| PathBuf::from("../shared/data")),
+            std::fs::read_to_string(a.out.join("validation.md")).ok(),
+        )
+    }
+
+    /// The data folder `dir`, and the earlier report's text.
+    fn at(dir: PathBuf, existing: Option<String>) -> Self {
+        Self { dir, existing }
+    }
+
+    /// Writes the section `key` into `md`: made by `body` from the file `rel` of the data folder when
+    /// it is there, between markers that a later run without the data keeps; else the earlier report's
+    /// section, or (without one) a line saying where the data set would be.
+    pub fn section(
+        &self,
+        key: &str,
+        rel: &str,
+        md: &mut String,
+        body: impl FnOnce(&std::path::Path, &mut String) -> Result<(), Failure>,
+    ) -> Result<(), Failure> {
+        let (open, close) = (
+            format!("<!-- data: {key} -->\n"),
+            format!("<!-- /data: {key} -->\n"),
+        );
+        let path = self.dir.join(rel);
+        if path.exists() {
+            md.push_str(&open);
+            body(&path, md)?;
+            md.push_str(&close);
+            md.push('\n');
+            return Ok(());
+        }
+        let kept = self.existing.as_deref().and_then(|old| {
+            let a = old.find(&open)?;
+            let b = old[a..].find(&close)? + a + close.len();
+            Some(old[a..b].to_string())
+        });
+        match kept {
+            Some(k) => {
+                say!(
+                    "  {} is not here (give --data DIR or SINSIM_DATA): kept the report's section on it",
+                    path.display()
+                );
+                md.push_str(&k);
+                md.push('\n');
+            }
+            None => {
+                say!("  {} is not here: its section is not run", path.display());
+                let _ = writeln!(
+                    md,
+                    "Not run: `{}` (from the shared data sets; give `--data DIR` or `SINSIM_DATA`) is not \
+                     present here.\n",
+                    path.display()
+                );
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A number in a short engineering form: 3 significant digits, exponent when small or large.
@@ -615,8 +694,9 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         3,
         (1600, 1100),
     ));
-    crate::validate_fusion::section(a.runs, &mut md, &mut figs)?;
-    crate::validate_align::section(&mut md, &mut figs)?;
+    let data = DataSets::new(a);
+    crate::validate_fusion::section(a.runs, &mut md, &mut figs, &data)?;
+    crate::validate_align::section(&mut md, &mut figs, &data)?;
     let _ = writeln!(
         md,
         "## 8. Monte Carlo bookkeeping\n\n\
@@ -657,4 +737,42 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A section whose data set is absent keeps the earlier report's (between its markers), or says
+    /// it was not run when there is none; present, it is made afresh between the markers.
+    #[test]
+    fn absent_data_keep_the_committed_section() {
+        let dir = std::env::temp_dir().join(format!("sinsim-datasets-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("set")).unwrap();
+        std::fs::write(dir.join("set/file.csv"), "x").unwrap();
+        let made = |sets: &DataSets| {
+            let mut md = String::new();
+            sets.section("set", "set/file.csv", &mut md, |_, md| {
+                md.push_str("fresh results\n");
+                Ok(())
+            })
+            .unwrap_or_else(|_| panic!("the body does not fail"));
+            md
+        };
+        let fresh = made(&DataSets::at(dir.clone(), None));
+        assert_eq!(
+            fresh,
+            "<!-- data: set -->\nfresh results\n<!-- /data: set -->\n\n"
+        );
+        let old = format!("# report\n\n{fresh}## next\n");
+        let kept = made(&DataSets::at(dir.join("elsewhere"), Some(old)));
+        assert_eq!(kept, fresh, "the committed section, word for word");
+        let none = made(&DataSets::at(dir.join("elsewhere"), None));
+        assert!(
+            none.starts_with("Not run:") && none.contains("SINSIM_DATA"),
+            "{none}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -60,7 +60,11 @@ fn arcsec(x: f64) -> String {
 }
 
 /// Writes section 7 into `md` and its figure into `figs`.
-pub fn section(md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
+pub fn section(
+    md: &mut String,
+    figs: &mut Vec<Figure>,
+    sets: &crate::validate::DataSets,
+) -> Result<(), Failure> {
     say!("validate: initial alignment");
     let m = imu();
     let align_err = |e: sinsim::align::AlignError| Failure::Input(e.to_string());
@@ -158,8 +162,12 @@ pub fn section(md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
         arcsec(want[2]),
     );
     in_runs(md)?;
-    laser_gyro(md, figs)?;
-    Ok(())
+    sets.section(
+        "psins-lasergyro",
+        "psins-lasergyro/lasergyro.imu",
+        md,
+        |path, md| laser_gyro(path, md, figs),
+    )
 }
 
 /// `[alignment]` inside runs: over 60 runs the errors at the start of navigation divided by the
@@ -267,16 +275,11 @@ fn in_runs(md: &mut String) -> Result<(), Failure> {
 
 /// PSINS's laser-gyro log, when it is here: each method on the whole log, and each on consecutive
 /// five-minute windows.
-fn laser_gyro(md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
-    let path = std::path::Path::new("../shared/data/psins-lasergyro/lasergyro.imu");
-    if !path.exists() {
-        let _ = writeln!(
-            md,
-            "**Real data**: not run, `{}` is not present here.\n",
-            path.display()
-        );
-        return Ok(());
-    }
+fn laser_gyro(
+    path: &std::path::Path,
+    md: &mut String,
+    figs: &mut Vec<Figure>,
+) -> Result<(), Failure> {
     let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
     let reader = imu_file::open(path, None).map_err(input)?;
     let p = reader
@@ -359,7 +362,7 @@ fn laser_gyro(md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
     }
     let _ = writeln!(
         md,
-        "**Real data**: PSINS's laser-gyro log (`../shared/data/psins-lasergyro/lasergyro.imu`: a \
+        "**Real data**: PSINS's laser-gyro log (`psins-lasergyro/lasergyro.imu` of the shared data sets: a \
          parked vehicle with disturbances, 1847 s at 100 Hz; its header's yaw −90.6°, \"maybe \
          inaccurate\"), the navigation preset as the sensor model. Tests: \
          `the_laser_gyro_log_aligns_to_its_header_yaw`.\n\n\

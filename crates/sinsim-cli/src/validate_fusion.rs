@@ -378,20 +378,11 @@ const NAVEGO_MODEL: &str =
     initial_sigma_attitude_arcsec = [3600, 3600, 7200]\n";
 
 /// The filter and smoother on NaveGo's synthetic set, when `../shared/data/navego-synthetic` is there.
-fn navego(md: &mut String) -> Result<(), Failure> {
+fn navego(d: &std::path::Path, md: &mut String) -> Result<(), Failure> {
     use sinsim::io::gnss_file::{self, SigmaOverride};
     use sinsim::io::imu_file::{self, ImuFileFormat};
     use sinsim::io::reference;
     use sinsim::report::{write_fuse, FuseInputs, FuseStart, ImuFileInfo, Reference};
-    let d = std::path::Path::new("../shared/data/navego-synthetic");
-    if !d.join("imu2.csv").exists() {
-        let _ = writeln!(
-            md,
-            "### NaveGo's synthetic data set\n\nNot run: `{}` is not present here.\n",
-            d.display()
-        );
-        return Ok(());
-    }
     let input = |e: sinsim::io::ReadError| Failure::Input(e.to_string());
     let imu = imu_file::open(&d.join("imu2.csv"), Some(ImuFileFormat::Navego)).map_err(input)?;
     let fixes = gnss_file::read(
@@ -446,8 +437,7 @@ fn navego(md: &mut String) -> Result<(), Failure> {
     };
     let _ = writeln!(
         md,
-        "### NaveGo's synthetic data set\n\n\
-         `sinsim fuse` on NaveGo's synthetic car (437 s, a simulated ADIS16488 at 200 Hz with static biases \
+        "`sinsim fuse` on NaveGo's synthetic car (437 s, a simulated ADIS16488 at 200 Hz with static biases \
          of 0.2 °/s and 16 mg, 5 Hz GNSS with σ 5/5/10 m and 0.05 m/s, per its README) against its \
          reference, the filter told the data set's error profile; {} fixes used, {} rejected. Test: \
          `fuse_on_navego_synthetic_data`.\n\n\
@@ -462,7 +452,12 @@ fn navego(md: &mut String) -> Result<(), Failure> {
 }
 
 /// Writes section 6 into `md` and its figures into `figs`.
-pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(), Failure> {
+pub fn section(
+    runs: u64,
+    md: &mut String,
+    figs: &mut Vec<Figure>,
+    data: &crate::validate::DataSets,
+) -> Result<(), Failure> {
     say!("validate: GNSS/INS consistency and outage drift");
     let mut car = Scenario::from_toml_str(CAR, "<consistency car>")?;
     car.imu.errors = modelled_tactical();
@@ -728,5 +723,8 @@ pub fn section(runs: u64, md: &mut String, figs: &mut Vec<Figure>) -> Result<(),
         1,
         (1400, 600),
     ));
-    navego(md)
+    let _ = writeln!(md, "### NaveGo's synthetic data set\n");
+    data.section("navego-synthetic", "navego-synthetic", md, |d, md| {
+        navego(d, md)
+    })
 }

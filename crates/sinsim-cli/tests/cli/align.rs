@@ -16,7 +16,7 @@ fn json(p: &Path) -> serde_json::Value {
 fn the_laser_gyro_log_aligns_to_its_header_yaw() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(LASERGYRO);
     if !path.exists() {
-        eprintln!("skipped: {} is not here", path.display());
+        skipped(&format!("{} is not here", path.display()));
         return;
     }
     let dir = tmp("align-laser");

@@ -538,7 +538,7 @@ fn fuse_on_kfgins_files_reproduces_the_run() {
 fn fuse_on_navego_synthetic_data() {
     let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/navego-synthetic");
     if !d.join("imu2.csv").exists() {
-        eprintln!("skipped: {} not present", d.display());
+        skipped(&format!("{} not present", d.display()));
         return;
     }
     let dir = tmp("fuse-navego");

@@ -107,7 +107,7 @@ fn allan_reads_the_real_data_sets() {
     let rlg = data.join("psins-lasergyro/lasergyro.imu");
     let mems = data.join("psins-fog-mems/fog_mems_mimu.csv");
     if !rlg.exists() || !mems.exists() {
-        eprintln!("skipped: {} not present", data.display());
+        skipped(&format!("{} not present", data.display()));
         return;
     }
     let dir = tmp("real");

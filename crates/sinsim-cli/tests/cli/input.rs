@@ -236,7 +236,7 @@ fn imu_error_keys_through_the_cli() {
 #[test]
 fn interrupts_stop_and_remove_the_partial_output() {
     if !Path::new("/bin/kill").exists() && !Path::new("/usr/bin/kill").exists() {
-        eprintln!("skipped: no kill command");
+        skipped("no kill command");
         return;
     }
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
@@ -489,7 +489,7 @@ fn a_full_disk_names_the_file_and_leaves_nothing() {
         .output()
         .is_ok_and(|o| o.status.success());
     if !mounted {
-        eprintln!("skipped: cannot mount a small tmpfs here (needs root and mount rights)");
+        skipped("cannot mount a small tmpfs here (needs root and mount rights)");
         fs::remove_dir_all(&dir).unwrap();
         return;
     }

@@ -35,6 +35,14 @@ fn sinsim_ok(args: &[&str]) -> Output {
     o
 }
 
+/// Says that a test skipped part of its work, in the test run's own output: the harness captures
+/// `println!` and `eprintln!` of a test that passes, so this writes to the process's standard error
+/// directly.
+fn skipped(why: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "note: a test skipped: {why}");
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sinsim-cli-test-{}-{name}", std::process::id()));
     let _ = fs::remove_dir_all(&d);

@@ -199,7 +199,7 @@ fn nav_command_reads_every_format_and_closes_on_ideal_data() {
 fn nav_on_the_real_mems_data() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/psins-fog-mems");
     if !data.exists() {
-        eprintln!("skipped: {} not present", data.display());
+        skipped(&format!("{} not present", data.display()));
         return;
     }
     let dir = tmp("mems");
@@ -369,7 +369,7 @@ fn nav_runs_the_real_laser_gyro_log_from_its_header() {
     let log = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/psins-lasergyro/lasergyro.imu");
     if !log.is_file() {
-        eprintln!("skipped: {} is absent", log.display());
+        skipped(&format!("{} is absent", log.display()));
         return;
     }
     let dir = tmp("lasergyro");

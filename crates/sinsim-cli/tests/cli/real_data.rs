@@ -849,11 +849,10 @@ fn fuse_aligns_by_itself_and_reads_kfgins_references() {
 fn the_real_rover() {
     let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/navego-rover");
     if !d.join("imu.csv").exists() {
-        println!(
-            "skipped: {} is not present (the shared data sets)",
+        skipped(&format!(
+            "{} is not present (the shared data sets)",
             d.display()
-        );
-        eprintln!("skipped: {} is not present", d.display());
+        ));
         return;
     }
     let dir = tmp("rover");

@@ -247,7 +247,7 @@ fn parquet_output_equals_csv_bit_for_bit() {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     } else {
-        eprintln!("pandas/pyarrow not installed: skipping the pandas cross-check");
+        skipped("pandas/pyarrow not installed: the pandas cross-check");
     }
 
     // The scenario key, and a bad format name.

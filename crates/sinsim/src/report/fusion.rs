@@ -234,9 +234,17 @@ impl FusionOutput {
                 files.push(format!("{}.{ext}", file.name()));
             }
         }
-        let Some(tally) = self.tally else {
+        let Some(mut tally) = self.tally else {
             return Ok((files, None));
         };
+        // A run that ends inside an outage: its last epoch is the outage's last, and the σ there is
+        // the filter's final one (the tally asks for it only before an outage's end).
+        if let Some(d) = tally.drifts.last_mut() {
+            if d.end_sigma_horizontal_m.is_nan() {
+                let sigma = run.fusion_sigma().expect("has fusion");
+                d.end_sigma_horizontal_m = sigma.position[0].hypot(sigma.position[1]);
+            }
+        }
         let outages = &s.gnss.as_ref().expect("fusion has gnss").outages;
         // The smoother: its backward pass, then its rows in time order.
         let smoothed = run.fusion_smooth();
