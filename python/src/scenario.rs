@@ -123,7 +123,9 @@ impl PyScenario {
         self.inner.imu.rate_hz
     }
 
-    /// The duration of the motion [s] (plans the segments; a `ValueError` if one cannot be flown).
+    /// The duration of the motion [s] (plans the segments; a `ValueError` if one cannot be flown). The
+    /// run's last sample ends on the sample grid, up to one interval before it (`sinsim run` prints
+    /// both).
     #[getter]
     fn duration_s(&self) -> PyResult<f64> {
         Ok(self.inner.plan().map_err(value_error)?.duration())

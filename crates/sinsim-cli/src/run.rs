@@ -60,13 +60,22 @@ pub fn run(
     warn_outages_outside(&scenario, r.plan.duration());
     let last = r.summary.last_truth;
     let fin = truth_row(&last);
+    // The last sample ends on the sample grid, up to one interval before the motion does.
+    let span = if r.plan.duration() - last.t > 1e-9 {
+        format!(
+            "{} s (the motion's {:.6} s, to the last whole sample)",
+            last.t,
+            r.plan.duration()
+        )
+    } else {
+        format!("{} s", last.t)
+    };
     say!(
-        "{} ({}): {} segment{}, {} s, {} samples at {} Hz, {:.3} km travelled",
+        "{} ({}): {} segment{}, {span}, {} samples at {} Hz, {:.3} km travelled",
         scenario.name,
         scenario.origin,
         r.plan.segments.len(),
         if r.plan.segments.len() == 1 { "" } else { "s" },
-        last.t,
         r.summary.samples,
         r.rate_hz,
         r.plan.distance() / 1000.0
