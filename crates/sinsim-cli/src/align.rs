@@ -4,7 +4,6 @@ use crate::nav::numbers;
 use crate::Failure;
 use sinsim::align::{align, AlignMethod, AlignSettings};
 use sinsim::io::imu_file;
-use sinsim::io::ReadError;
 use sinsim::names::Named;
 use sinsim::records::Geodetic;
 use sinsim::report::{write_align, AlignInputs};
@@ -26,16 +25,8 @@ pub struct AlignArgs {
     /// off: in-motion alignment (method gnss), the heading from the track, then the filter.
     #[arg(long)]
     pub gnss: Option<PathBuf>,
-    /// Position σ of the fixes E,N,U [m] (one number: all axes), replacing the file's (needed when it has
-    /// none).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_sigma: Option<String>,
-    /// Velocity σ E,N,U [m/s]: use the file's velocities with this σ (without it they are not used).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_velocity_sigma: Option<String>,
-    /// Seconds to add to every fix time to put it on the IMU's (offset) clock.
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_time_offset_s: Option<f64>,
+    #[command(flatten)]
+    pub fixes: crate::gnss_input::GnssOptions,
     /// auto (Kalman when the data allow it, else inertial-frame; gnss with --gnss), analytic, inertial,
     /// kalman or gnss.
     #[arg(long, default_value = "auto")]
@@ -187,37 +178,13 @@ fn in_motion(
 ) -> Result<(), Failure> {
     use sinsim::align::InMotionSettings;
     use sinsim::fusion::ReceiverModel;
-    use sinsim::io::gnss_file::{self, SigmaOverride};
-    let input = |e: ReadError| Failure::Input(e.to_string());
     if !matches!(method, AlignMethod::Auto | AlignMethod::Gnss) {
         return Err(Failure::Input(format!(
             "--gnss aligns in motion (method gnss); --method {} is a static method",
             method.name()
         )));
     }
-    let sigma = SigmaOverride {
-        position: a
-            .gnss_sigma
-            .as_deref()
-            .map(|s| crate::fuse::triple("--gnss-sigma", s))
-            .transpose()?,
-        velocity: a
-            .gnss_velocity_sigma
-            .as_deref()
-            .map(|s| crate::fuse::triple("--gnss-velocity-sigma", s))
-            .transpose()?,
-    };
-    let mut fixes = gnss_file::read(gnss, sigma).map_err(input)?;
-    if let Some(dt) = a.gnss_time_offset_s {
-        if !(dt.is_finite() && dt.abs() <= 1.3e5) {
-            return Err(Failure::Input(format!(
-                "--gnss-time-offset-s {dt}: allowed: a finite number of seconds within ±130000"
-            )));
-        }
-        for f in &mut fixes {
-            f.t += dt;
-        }
-    }
+    let fixes = a.fixes.read(gnss)?;
     let (reader, format_name) = open_imu(a)?;
     // The whole file: the window counts from where the track starts.
     let samples = read_window(reader, None, &a.imu)?;

@@ -2,12 +2,12 @@
 //! (sinsim's gnss.csv, KF-GINS positions, NaveGo's gnss.csv), optionally a reference — with the outputs
 //! of a simulated run.
 
+use crate::gnss_input::GnssOptions;
 use crate::imu_input::ImuOptions;
-use crate::nav::{numbers, parse_init};
+use crate::nav::parse_init;
 use crate::Failure;
 use sinsim::align::InMotionSettings;
 use sinsim::gnss::{GnssPreset, GnssSettings};
-use sinsim::io::gnss_file::{self, SigmaOverride};
 use sinsim::io::{reference, ReadError};
 use sinsim::names::{shown_number, Named};
 use sinsim::records::NavState;
@@ -27,17 +27,8 @@ pub struct FuseArgs {
     /// t_s,lat_deg,lon_deg,h_m logs) or KF-GINS positions (t lat lon h σN σE σU).
     #[arg(long)]
     pub gnss: PathBuf,
-    /// Position σ of the fixes E,N,U [m] (one number: all axes), replacing the file's (needed when it has
-    /// none).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_sigma: Option<String>,
-    /// Velocity σ E,N,U [m/s]: use the file's velocities with this σ (without it they are not used).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_velocity_sigma: Option<String>,
-    /// Seconds to add to every fix time to get the time of the same instant on the IMU's (offset)
-    /// clock and the reference's (`sinsim diagnose` measures it).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gnss_time_offset_s: Option<f64>,
+    #[command(flatten)]
+    pub fixes: GnssOptions,
     /// The antenna's position right,forward,up of the IMU [m], replacing the --model's `[gnss]
     /// lever_arm_m` (`sinsim diagnose` measures it).
     #[arg(long, allow_hyphen_values = true)]
@@ -66,16 +57,9 @@ pub struct FuseArgs {
     /// row inside its span, and fused_errors.csv written.
     #[arg(long)]
     pub truth: Option<PathBuf>,
-    /// Mounting rotation vector of the IMU in the reference's body frame, x,y,z [rad]
-    /// (C^ref_imu = exp([μ×])): applied to the initial state, taken out before comparing.
-    #[arg(long, allow_hyphen_values = true)]
-    pub mount: Option<String>,
-    /// Gyro bias to remove, x,y,z [rad/s] (the filter estimates what is left).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gyro_bias: Option<String>,
-    /// Accelerometer bias to remove, x,y,z [m/s²].
-    #[arg(long, allow_hyphen_values = true)]
-    pub accel_bias: Option<String>,
+    /// Biases to remove (the filter estimates what is left) and the IMU's mounting.
+    #[command(flatten)]
+    pub corrections: crate::imu_input::Corrections,
     /// A TOML file with the filter's settings: [imu] (the sensor model: preset and keys), [nav], [gnss]
     /// (lever_arm_m, latency_s, outages), [fusion], [output]. A whole scenario file serves too. Default:
     /// the tactical preset's sensor model and the default filter.
@@ -104,21 +88,6 @@ fn model(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
         ),
     };
     Ok(Scenario::settings_from_toml_str(&text, &origin)?)
-}
-
-pub(crate) fn triple(flag: &str, s: &str) -> Result<[f64; 3], Failure> {
-    let v = if s.contains(',') {
-        numbers(flag, s, &["E", "N", "U"])?
-    } else {
-        let x = numbers(flag, s, &["σ"])?[0];
-        vec![x; 3]
-    };
-    if let Some(x) = v.iter().find(|x| !(**x > 0.0 && **x <= 1e4)) {
-        return Err(Failure::Input(format!(
-            "{flag}: σ {x} out of range; allowed: 0 < σ <= 10000"
-        )));
-    }
-    Ok([v[0], v[1], v[2]])
 }
 
 /// `--gnss-outages start,end[,start,end…]`, checked: pairs of finite times, each starting before it
@@ -160,40 +129,10 @@ pub(crate) fn outages(s: &str) -> Result<Vec<[f64; 2]>, Failure> {
     Ok(w)
 }
 
-/// A triple `x,y,z` of a flag, each within ±`limit`.
-pub(crate) fn vector(flag: &str, s: &str, limit: f64, unit: &str) -> Result<[f64; 3], Failure> {
-    let v = numbers(flag, s, &["x", "y", "z"])?;
-    if let Some(x) = v.iter().find(|x| x.abs() > limit) {
-        return Err(Failure::Input(format!(
-            "{flag}: {} {unit} out of range; allowed: each within ±{limit} {unit}",
-            shown_number(*x)
-        )));
-    }
-    Ok([v[0], v[1], v[2]])
-}
-
-/// `--mount x,y,z` [rad]: the rotation vector of C^ref_imu.
-pub(crate) fn mount(s: Option<&str>) -> Result<Option<[f64; 3]>, Failure> {
-    s.map(|m| vector("--mount", m, std::f64::consts::PI, "rad"))
-        .transpose()
-}
-
 /// `sinsim fuse`.
 pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
     let input = |e: ReadError| Failure::Input(e.to_string());
     let model = model(a.model.as_deref())?;
-    let sigma = SigmaOverride {
-        position: a
-            .gnss_sigma
-            .as_deref()
-            .map(|s| triple("--gnss-sigma", s))
-            .transpose()?,
-        velocity: a
-            .gnss_velocity_sigma
-            .as_deref()
-            .map(|s| triple("--gnss-velocity-sigma", s))
-            .transpose()?,
-    };
     let extra_outages = a
         .gnss_outages
         .as_deref()
@@ -220,33 +159,12 @@ pub fn fuse(a: &FuseArgs) -> Result<(), Failure> {
             "--init and --align both give the start; give one".into(),
         ));
     }
-    let mount = mount(a.mount.as_deref())?;
-    let gyro_bias = a
-        .gyro_bias
-        .as_deref()
-        .map(|s| vector("--gyro-bias", s, 10.0, "rad/s"))
-        .transpose()?
-        .unwrap_or([0.0; 3]);
-    let accel_bias = a
-        .accel_bias
-        .as_deref()
-        .map(|s| vector("--accel-bias", s, 1000.0, "m/s²"))
-        .transpose()?
-        .unwrap_or([0.0; 3]);
-    let mut fixes = gnss_file::read(&a.gnss, sigma).map_err(input)?;
-    if let Some(dt) = a.gnss_time_offset_s {
-        if !(dt.is_finite() && dt.abs() <= 1.3e5) {
-            return Err(Failure::Input(format!(
-                "--gnss-time-offset-s {dt}: allowed: a finite number of seconds within ±130000"
-            )));
-        }
-        for f in &mut fixes {
-            f.t += dt;
-        }
-    }
+    let mount = a.corrections.mount()?;
+    let (gyro_bias, accel_bias) = a.corrections.biases()?;
+    let fixes = a.fixes.read(&a.gnss)?;
     let mut model = model;
     if let Some(l) = a.lever_arm_m.as_deref() {
-        let l = vector("--lever-arm-m", l, 100.0, "m")?;
+        let l = crate::imu_input::vector("--lever-arm-m", l, 100.0, "m")?;
         model
             .gnss
             .get_or_insert_with(|| GnssSettings::preset(GnssPreset::Ideal, 1.0))

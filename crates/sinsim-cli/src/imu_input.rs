@@ -113,3 +113,65 @@ pub fn warn_gaps(b: &Bridged, path: &Path) {
         eprintln!("warning: {w}");
     }
 }
+
+/// The corrections `nav` and `fuse` apply to a file's increments: biases to remove and the IMU's
+/// mounting in the reference's body.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct Corrections {
+    /// Gyro bias to remove, x,y,z [rad/s] (in the axes after --imu-axes).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gyro_bias: Option<String>,
+    /// Accelerometer bias to remove, x,y,z [m/s²].
+    #[arg(long, allow_hyphen_values = true)]
+    pub accel_bias: Option<String>,
+    /// Mounting rotation vector of the IMU in the reference's body frame, x,y,z [rad]
+    /// (C^ref_imu = exp([μ×])): applied to the initial state, taken out before comparing.
+    #[arg(long, allow_hyphen_values = true)]
+    pub mount: Option<String>,
+}
+
+/// A triple `x,y,z` of a flag, each within ±`limit`.
+pub fn vector(flag: &str, s: &str, limit: f64, unit: &str) -> Result<[f64; 3], Failure> {
+    let v = crate::nav::numbers(flag, s, &["x", "y", "z"])?;
+    if let Some(x) = v.iter().find(|x| x.abs() > limit) {
+        return Err(Failure::Input(format!(
+            "{flag}: {} {unit} out of range; allowed: each within ±{limit} {unit}",
+            sinsim::names::shown_number(*x)
+        )));
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+impl Corrections {
+    /// The gyro [rad/s] and accelerometer [m/s²] biases, zero where not given. Biases far beyond any
+    /// real sensor's are typos or unit mix-ups: 10 rad/s, 1000 m/s².
+    pub fn biases(&self) -> Result<([f64; 3], [f64; 3]), Failure> {
+        let get = |flag: &str, s: &Option<String>, limit: f64, unit: &str| {
+            s.as_deref()
+                .map(|s| vector(flag, s, limit, unit))
+                .transpose()
+                .map(|v| v.unwrap_or([0.0; 3]))
+        };
+        Ok((
+            get("--gyro-bias", &self.gyro_bias, 10.0, "rad/s")?,
+            get("--accel-bias", &self.accel_bias, 1000.0, "m/s²")?,
+        ))
+    }
+
+    /// The mounting rotation vector [rad], each within ±π.
+    pub fn mount(&self) -> Result<Option<[f64; 3]>, Failure> {
+        self.mount
+            .as_deref()
+            .map(|m| {
+                let v = crate::nav::numbers("--mount", m, &["x", "y", "z"])?;
+                if let Some(x) = v.iter().find(|x| x.abs() > std::f64::consts::PI) {
+                    return Err(Failure::Input(format!(
+                        "--mount: {} rad out of range; allowed: each within ±π rad",
+                        sinsim::names::shown_number(*x)
+                    )));
+                }
+                Ok([v[0], v[1], v[2]])
+            })
+            .transpose()
+    }
+}

@@ -18,6 +18,7 @@ mod coning;
 mod covariance;
 mod diagnose;
 mod fuse;
+mod gnss_input;
 mod imu;
 mod imu_input;
 mod interrupt;

@@ -71,16 +71,8 @@ pub struct NavArgs {
     /// Use the second-order velocity rotation term instead of the exact one.
     #[arg(long)]
     pub second_order: bool,
-    /// Gyro bias to remove, x,y,z [rad/s].
-    #[arg(long, allow_hyphen_values = true)]
-    pub gyro_bias: Option<String>,
-    /// Accelerometer bias to remove, x,y,z [m/s²].
-    #[arg(long, allow_hyphen_values = true)]
-    pub accel_bias: Option<String>,
-    /// Mounting rotation vector of the IMU in the reference's body frame, x,y,z [rad]
-    /// (C^ref_imu = exp([μ×])).
-    #[arg(long, allow_hyphen_values = true)]
-    pub mount: Option<String>,
+    #[command(flatten)]
+    pub corrections: crate::imu_input::Corrections,
     /// Do not draw the figures (trajectory, imu, and errors with a reference; PNG and SVG).
     #[arg(long)]
     pub no_plots: bool,
@@ -217,24 +209,8 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         None => None,
         Some(p) => Some(io::reference::open(p).map_err(input)?.peekable()),
     };
-    // Biases far beyond any real sensor's are typos or unit mix-ups: 10 rad/s, 1000 m/s².
-    let bias =
-        |flag: &str, s: &Option<String>, limit: f64, unit: &str| -> Result<[f64; 3], Failure> {
-            match s {
-                None => Ok([0.0; 3]),
-                Some(s) => {
-                    let v = numbers(flag, s, &["x", "y", "z"])?;
-                    if let Some(x) = v.iter().find(|x| x.abs() > limit) {
-                        return Err(Failure::Input(format!(
-                            "{flag}: {x} {unit} out of range; allowed: each within ±{limit} {unit}"
-                        )));
-                    }
-                    Ok([v[0], v[1], v[2]])
-                }
-            }
-        };
-    let bg = BodyVec::from_array(bias("--gyro-bias", &a.gyro_bias, 10.0, "rad/s")?);
-    let ba = BodyVec::from_array(bias("--accel-bias", &a.accel_bias, 1000.0, "m/s²")?);
+    let (bg, ba) = a.corrections.biases()?;
+    let (bg, ba) = (BodyVec::from_array(bg), BodyVec::from_array(ba));
     let first = match samples.peek() {
         Some(Ok(s)) => *s,
         Some(Err(e)) => return Err(input(e.clone())),
@@ -385,21 +361,10 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
     };
     // Mounting rotation of the IMU relative to the reference's body: C^ref_imu = exp([μ×]). The IMU's
     // attitude is the reference's times it, and it is taken out again before comparing.
-    let mount = match &a.mount {
-        None => None,
-        Some(m) => {
-            let v = numbers("--mount", m, &["x", "y", "z"])?;
-            if let Some(x) = v.iter().find(|x| x.abs() > std::f64::consts::PI) {
-                return Err(Failure::Input(format!(
-                    "--mount: {} rad out of range; allowed: each within ±π rad",
-                    shown_number(*x)
-                )));
-            }
-            Some(rotation_vector_to_quaternion(
-                NavVec::new(v[0], v[1], v[2]).vector(),
-            ))
-        }
-    };
+    let mount = a
+        .corrections
+        .mount()?
+        .map(|v| rotation_vector_to_quaternion(NavVec::from_array(v).vector()));
     let mut nav0 = NavState::from_truth(&start);
     if let Some(m) = mount {
         nav0.q *= m;

@@ -146,16 +146,7 @@ fn run_closure(s: &Scenario, rate: f64, config: Option<NavConfig>) -> Result<Clo
 }
 
 fn panel(title: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>) -> Panel {
-    Panel {
-        title: title.into(),
-        x_label: "time [s]".into(),
-        y_label: y.into(),
-        series,
-        markers: Vec::new(),
-        dots: Vec::new(),
-        equal_axes: false,
-        shaded: Vec::new(),
-    }
+    Panel::lines(title, "time [s]", y, series)
 }
 
 /// A figure of the report: file stem, panels, title, rows of panels, size in pixels.

@@ -129,16 +129,7 @@ pub fn write_diagnose(
 }
 
 fn panels(imu: &ImuDiagnosis, gnss: Option<&GnssDiagnosis>) -> Vec<Panel> {
-    let panel = |title: &str, x: &str, y: &str, series: Vec<(String, Vec<(f64, f64)>)>| Panel {
-        title: title.into(),
-        x_label: x.into(),
-        y_label: y.into(),
-        series,
-        markers: Vec::new(),
-        dots: Vec::new(),
-        equal_axes: false,
-        shaded: Vec::new(),
-    };
+    let panel = Panel::lines;
     let deg = |x: f64| x.to_degrees();
     let rates = panel(
         "heading rate about the vertical, on the reference's clock",

@@ -141,6 +141,27 @@ pub struct Panel {
     pub shaded: Vec<(f64, f64)>,
 }
 
+impl Panel {
+    /// A panel of line series and nothing else (no markers, dots or shading, free axes).
+    pub fn lines(
+        title: &str,
+        x_label: &str,
+        y_label: &str,
+        series: Vec<(String, Vec<(f64, f64)>)>,
+    ) -> Self {
+        Panel {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            markers: Vec::new(),
+            dots: Vec::new(),
+            equal_axes: false,
+            shaded: Vec::new(),
+        }
+    }
+}
+
 fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
