@@ -15,6 +15,7 @@ pub(crate) fn apply_errors<'py>(
     scenario: &PyScenario,
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let seed = crate::checked_seed(seed)?;
     let samples = increments(&imu)?;
     let model = scenario.inner.imu.errors.clone();
     let seed = seed.unwrap_or(scenario.inner.seed);

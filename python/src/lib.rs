@@ -13,6 +13,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 pub(crate) use scenario::PyScenario;
 
+/// `seed` checked against the range every command takes (what a scenario file can hold).
+pub(crate) fn checked_seed(seed: Option<u64>) -> PyResult<Option<u64>> {
+    seed.map(|s| sinsim::scenario::check_seed(s).map_err(value_error))
+        .transpose()
+}
+
 /// A Python `ValueError` with the library's message.
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())

@@ -20,6 +20,7 @@ pub(crate) fn run<'py>(
     rate_hz: Option<f64>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
+    let seed = crate::checked_seed(seed)?;
     let s = scenario.inner.clone();
     let options = RunOptions {
         rate_hz,
@@ -67,6 +68,7 @@ pub(crate) fn montecarlo<'py>(
     stat_rate_hz: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let seed = crate::checked_seed(seed)?;
     use sinsim::analysis::montecarlo::monte_carlo;
     use sinsim::report::files::StagedDir;
     use sinsim::report::montecarlo::{stat_every, write_montecarlo};
@@ -128,6 +130,7 @@ pub(crate) fn montecarlo_part<'py>(
     seed: Option<u64>,
     stat_rate_hz: f64,
 ) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+    let seed = crate::checked_seed(seed)?;
     use sinsim::analysis::montecarlo::{monte_carlo_part as part, shard_range};
     use sinsim::report::mc_partial::partial_bytes;
     use sinsim::report::montecarlo::stat_every;

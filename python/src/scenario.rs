@@ -18,8 +18,8 @@ impl PyScenario {
     /// when it is wrong).
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+        let text = sinsim::io::read_text(&path, sinsim::scenario::MAX_SCENARIO_BYTES)
+            .map_err(value_error)?;
         Self::from_toml(&text, Some(path.display().to_string()))
     }
 

@@ -2,6 +2,7 @@
 tables, value for value, and the same summary."""
 
 import json
+import os
 
 import numpy as np
 import pandas as pd
@@ -84,3 +85,15 @@ def test_read_imu_maps_axes_and_clock(tmp_path):
     pd.testing.assert_frame_equal(got, want, check_exact=True)
     with pytest.raises(ValueError, match="left-handed"):
         sinsim.read_imu(path, axes="forward,right,up")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero here")
+def test_endless_files_and_seeds_out_of_range_raise_value_errors():
+    """A file without line ends is refused at its first megabyte (it killed the interpreter); a
+    scenario file is read up to 16 MiB; a seed beyond what a scenario file holds is refused."""
+    with pytest.raises(ValueError, match="a line longer than 1 MiB"):
+        sinsim.read_imu("/dev/zero")
+    with pytest.raises(ValueError, match="larger than 16 MiB"):
+        sinsim.Scenario.from_file("/dev/zero")
+    with pytest.raises(ValueError, match="allowed: 0 to 9223372036854775807"):
+        sinsim.run(CAR, seed=2**63)

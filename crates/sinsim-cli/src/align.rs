@@ -83,8 +83,7 @@ pub fn run(a: &AlignArgs) -> Result<(), Failure> {
             "navigation preset".to_string(),
         ),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?;
+            let text = crate::read_settings(p, "--model")?;
             (
                 Scenario::settings_from_toml_str(&text, &p.display().to_string())?,
                 p.display().to_string(),
@@ -270,7 +269,8 @@ pub fn start_from_json(path: &std::path::Path) -> Result<sinsim::records::TruthS
     use sinsim::attitude::Euler;
     use sinsim::frames::NavVec;
     let bad = |m: &str| Failure::Input(format!("--init-from {}: {m}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| bad(&format!("cannot read: {e}")))?;
+    let text = sinsim::io::read_text(path, 1 << 20)
+        .map_err(|e| Failure::Input(format!("--init-from {e}")))?;
     let j: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| bad(&format!("not JSON: {e}")))?;
     let num = |v: &serde_json::Value, k: &str| -> Result<f64, Failure> {
@@ -342,8 +342,7 @@ pub fn static_start(
             "<navigation preset>",
         )?,
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?;
+            let text = crate::read_settings(p, "--model")?;
             Scenario::settings_from_toml_str(&text, &p.display().to_string())?
         }
     };

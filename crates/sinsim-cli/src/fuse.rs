@@ -81,11 +81,7 @@ fn model(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
             "[imu]\npreset = \"tactical\"\n".to_string(),
             "<default fusion model>".to_string(),
         ),
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .map_err(|e| Failure::Input(format!("--model {}: {e}", p.display())))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (crate::read_settings(p, "--model")?, p.display().to_string()),
     };
     Ok(Scenario::settings_from_toml_str(&text, &origin)?)
 }

@@ -60,7 +60,7 @@ enum Command {
         #[arg(long)]
         rate_hz: Option<f64>,
         /// Override the scenario's noise seed.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::seed_range())]
         seed: Option<u64>,
         /// Do not draw the figures (trajectory, imu, errors as PNG and SVG).
         #[arg(long)]
@@ -78,7 +78,7 @@ enum Command {
         #[arg(long, short, default_value = "gnss")]
         out: PathBuf,
         /// Override the scenario's noise seed.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::seed_range())]
         seed: Option<u64>,
         /// File set: sinsim (gnss.csv) or kfgins (gnss.pos, imu.txt, truth.nav).
         #[arg(long, default_value = "sinsim", value_parser = ["sinsim", "kfgins"])]
@@ -95,7 +95,7 @@ enum Command {
         #[arg(long, short, default_value = "imu.csv")]
         out: PathBuf,
         /// Override the scenario's noise seed.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::seed_range())]
         seed: Option<u64>,
         #[command(flatten)]
         options: imu_input::ImuOptions,
@@ -205,6 +205,28 @@ pub fn warn_jumps_inside_updates(plan: &sinsim::MotionPlan, rate_hz: f64, subsam
     }
 }
 
+/// The seeds every command takes: those a scenario file can hold (0 to 2⁶³ − 1).
+pub fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::value_parser!(u64).range(0..=sinsim::scenario::MAX_SEED)
+}
+
+/// The text of a scenario or settings file, at most [`sinsim::scenario::MAX_SCENARIO_BYTES`] read (a
+/// device such as `/dev/zero` has no length to check beforehand); `flag` prefixes the message.
+pub fn read_settings(p: &std::path::Path, flag: &str) -> Result<String, Failure> {
+    sinsim::io::read_text(p, sinsim::scenario::MAX_SCENARIO_BYTES).map_err(|e| {
+        let m = if e.message.starts_with("larger than") {
+            format!("{}: the file is {}", e.origin, e.message)
+        } else {
+            e.to_string()
+        };
+        Failure::Input(if flag.is_empty() {
+            m
+        } else {
+            format!("{flag} {m}")
+        })
+    })
+}
+
 /// Reads and validates a scenario file, or the built-in paper scenario when `path` is `None`.
 pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure> {
     match path {
@@ -223,8 +245,7 @@ pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure
                     )));
                 }
             }
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::Input(format!("{}: cannot read: {e}", p.display())))?;
+            let text = read_settings(p, "")?;
             Ok(Scenario::from_toml_str(&text, &p.display().to_string())?)
         }
     }

@@ -34,7 +34,7 @@ pub struct McArgs {
     #[arg(long)]
     pub no_plots: bool,
     /// The seed the runs' seeds derive from, instead of the scenario's.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::seed_range())]
     pub seed: Option<u64>,
     /// Run only shard K of M (K = 0 … M−1: runs K·N/M to (K+1)·N/M − 1) and write its exact sums to
     /// --partial, for `sinsim montecarlo merge`.

@@ -563,3 +563,92 @@ fn bad_sway_segments_exit_2() {
         &["needs `period_s`"],
     );
 }
+
+/// A file without line ends (`/dev/zero`, a binary dump) is refused at its first megabyte, as IMU,
+/// GNSS, reference or scenario file, with exit 2 and the file's name, instead of reading gigabytes
+/// until the allocator aborts; a seed beyond what a scenario file holds is refused by every command at
+/// parse (it panicked in `montecarlo`); a fix file with lone carriage returns is refused, not read as
+/// one fix.
+#[test]
+fn endless_lines_and_seeds_out_of_range_are_refused_at_once() {
+    let dir = tmp("endless");
+    let out = dir.join("o");
+    let zero = "/dev/zero";
+    let mut cases: Vec<Vec<&str>> = vec![vec!["check", zero], vec!["run", zero]];
+    if Path::new(zero).exists() {
+        cases.extend([
+            vec!["nav", "--imu", zero, "--init", "30,100,0,0,0,0,0,0,0"],
+            vec![
+                "nav",
+                "--imu",
+                zero,
+                "--format",
+                "kfgins",
+                "--init",
+                "30,100,0,0,0,0,0,0,0",
+            ],
+            vec!["allan", zero],
+            vec!["fuse", "--imu", zero, "--gnss", zero],
+            vec!["diagnose", "--imu", zero, "--reference", zero],
+        ]);
+    } else {
+        skipped("no /dev/zero here");
+        cases.clear();
+    }
+    for mut args in cases {
+        if args[0] != "check" {
+            args.extend(["--out", out.to_str().unwrap()]);
+        }
+        let o = sinsim(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains("/dev/zero"), "{args:?}: {e}");
+        assert!(
+            e.contains("a line longer than 1 MiB") || e.contains("larger than 16 MiB"),
+            "{args:?}: {e}"
+        );
+        assert!(!out.exists());
+    }
+    let scenario = dir.join("s.toml");
+    fs::write(&scenario, BASE).unwrap();
+    for cmd in ["run", "montecarlo"] {
+        let o = sinsim(&[
+            cmd,
+            scenario.to_str().unwrap(),
+            "--seed",
+            "9223372036854775808",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {e}");
+        assert!(e.contains("9223372036854775807"), "{cmd}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    sinsim_ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--seed",
+        "9223372036854775807",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let cr = dir.join("cr.pos");
+    fs::write(&cr, "1 30 114 20 0.2 0.1 0.3\r2 30 114 20 0.2 0.1 0.3\r").unwrap();
+    let o = sinsim(&[
+        "fuse",
+        "--imu",
+        out.join("imu.csv").to_str().unwrap(),
+        "--gnss",
+        cr.to_str().unwrap(),
+        "--init",
+        "34,101,100,0,100,0,0,0,0",
+        "--out",
+        dir.join("cr").to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("carriage return"), "{e}");
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -21,13 +21,19 @@ pub struct SigmaOverride {
 
 /// Reads every fix of `path`.
 pub fn read(path: &Path, sigma: SigmaOverride) -> Result<Vec<GnssFix>, ReadError> {
-    let origin = path.display().to_string();
-    super::refuse_mat(path, &origin)?;
-    let text = std::fs::read_to_string(path).map_err(|e| ReadError {
-        origin: origin.clone(),
-        line: None,
-        message: super::read_failure(&e),
-    })?;
+    let (mut r, origin) = super::open_buffered(path)?;
+    // Line by line, each capped: a file without line ends is refused at once, not read whole.
+    let mut text = String::new();
+    loop {
+        let n = super::read_line_capped(&mut r, &mut text).map_err(|e| ReadError {
+            origin: origin.clone(),
+            line: Some(text.lines().count() + 1),
+            message: super::read_failure(&e),
+        })?;
+        if n == 0 {
+            break;
+        }
+    }
     parse(&text, &origin, sigma)
 }
 
@@ -98,6 +104,9 @@ pub fn parse(text: &str, origin: &str, sigma: SigmaOverride) -> Result<Vec<GnssF
         line,
         message,
     };
+    if super::cr_only(text.split('\n').next().unwrap_or("")) {
+        return Err(err(None, super::CR_ONLY.into()));
+    }
     let text = super::strip_bom(text);
     let first = text.lines().next().unwrap_or("");
     let layout = if super::finite_numbers(first.trim()).is_ok_and(|v| v.len() >= 7) {

@@ -178,8 +178,7 @@ impl<R: BufRead> ImuReader<R> {
                 let mut s = String::new();
                 while pending.len() < DETECT_LINES {
                     s.clear();
-                    let n = input
-                        .read_line(&mut s)
+                    let n = super::read_line_capped(&mut input, &mut s)
                         .map_err(|e| err(None, super::read_failure(&e)))?;
                     if n == 0 {
                         break;
@@ -293,9 +292,7 @@ impl<R: BufRead> ImuReader<R> {
             return Ok(Some((self.line_no, l)));
         }
         self.line.clear();
-        let n = self
-            .input
-            .read_line(&mut self.line)
+        let n = super::read_line_capped(&mut self.input, &mut self.line)
             .map_err(|e| self.err(None, super::read_failure(&e)))?;
         if n == 0 {
             return Ok(None);

@@ -82,10 +82,99 @@ fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
     }
 }
 
+/// The longest line a reader takes [bytes]. A row of numbers is at most a few hundred bytes; a file
+/// without line ends (a binary dump, `/dev/zero`) would otherwise be read whole, gigabytes, before the
+/// first error.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// `read_line` that refuses a line longer than [`MAX_LINE_BYTES`] before holding more of it: the
+/// error's kind is `FileTooLarge`, and [`read_failure`] says what it means.
+pub(crate) fn read_line_capped<R: std::io::BufRead>(
+    r: &mut R,
+    buf: &mut String,
+) -> std::io::Result<usize> {
+    let mut bytes: Vec<u8> = Vec::new();
+    loop {
+        let (done, used) = {
+            let avail = r.fill_buf()?;
+            if avail.is_empty() {
+                (true, 0)
+            } else {
+                match avail.iter().position(|b| *b == b'\n') {
+                    Some(i) => {
+                        bytes.extend_from_slice(&avail[..=i]);
+                        (true, i + 1)
+                    }
+                    None => {
+                        bytes.extend_from_slice(avail);
+                        (false, avail.len())
+                    }
+                }
+            }
+        };
+        r.consume(used);
+        if bytes.len() > MAX_LINE_BYTES {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::FileTooLarge,
+                format!(
+                    "a line longer than {} MiB; allowed: lines of text up to that (is it a text file?)",
+                    MAX_LINE_BYTES >> 20
+                ),
+            ));
+        }
+        if done {
+            break;
+        }
+    }
+    let n = bytes.len();
+    let text = String::from_utf8(bytes)
+        .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8"))?;
+    buf.push_str(&text);
+    Ok(n)
+}
+
+/// The whole of a text file of at most `max` bytes (a scenario, a model, a summary), refused before
+/// reading more: a device or a file of gigabytes is not one (`/dev/zero` has no length to check).
+pub fn read_text(path: &Path, max: usize) -> Result<String, ReadError> {
+    use std::io::Read;
+    let origin = path.display().to_string();
+    let err = |message: String| ReadError {
+        origin: origin.clone(),
+        line: None,
+        message,
+    };
+    let f = File::open(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    let mut bytes = Vec::new();
+    f.take(max as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| err(read_failure(&e)))?;
+    if bytes.len() > max {
+        return Err(err(format!(
+            "larger than {}; allowed: up to that",
+            if max >= 1 << 20 {
+                format!("{} MiB", max >> 20)
+            } else {
+                format!("{} bytes", max)
+            }
+        )));
+    }
+    if is_mat_file(&bytes[..bytes.len().min(16)]) {
+        return Err(err(MAT_FILE.into()));
+    }
+    String::from_utf8(bytes).map_err(|_| {
+        err(read_failure(&std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "not UTF-8",
+        )))
+    })
+}
+
 /// What a failed read says: a binary file (bytes that are not UTF-8 text) is named as one, never as
 /// "stream did not contain valid UTF-8".
 pub(crate) fn read_failure(e: &std::io::Error) -> String {
-    if e.kind() == std::io::ErrorKind::InvalidData {
+    if e.kind() == std::io::ErrorKind::FileTooLarge {
+        e.to_string()
+    } else if e.kind() == std::io::ErrorKind::InvalidData {
         "not a text file: it holds bytes that are not UTF-8 text (a binary file; the IMU, GNSS and \
          reference readers take text files: CSV or whitespace-separated columns)"
             .into()

@@ -190,8 +190,7 @@ impl<R: BufRead> ReferenceReader<R> {
             message,
         };
         let mut header = String::new();
-        let n = input
-            .read_line(&mut header)
+        let n = super::read_line_capped(&mut input, &mut header)
             .map_err(|e| err(None, super::read_failure(&e)))?;
         if n == 0 {
             return Err(err(None, "empty file".into()));
@@ -250,9 +249,7 @@ impl<R: BufRead> ReferenceReader<R> {
                 Some(l) => l,
                 None => {
                     self.line.clear();
-                    let n = self
-                        .input
-                        .read_line(&mut self.line)
+                    let n = super::read_line_capped(&mut self.input, &mut self.line)
                         .map_err(|e| self.err(None, super::read_failure(&e)))?;
                     if n == 0 {
                         if self.rows == 0 {

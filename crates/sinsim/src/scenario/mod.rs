@@ -21,6 +21,19 @@ pub use alignment::AlignmentSettings;
 pub use output::{Needs, OutputFile, OutputFormat, OutputSettings, Thinning, PAPER_TIMES_S};
 pub use parse::{too_large, MAX_RATE_HZ, MAX_SCENARIO_BYTES};
 
+/// The largest seed: a scenario file's integers are 64-bit signed, and every command and the Python API
+/// take the same range, so a seed that runs can also be written into the file that reproduces it.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// `seed`, or why it is out of range.
+pub fn check_seed(seed: u64) -> Result<u64, String> {
+    if seed <= MAX_SEED {
+        Ok(seed)
+    } else {
+        Err(format!("seed {seed}; allowed: 0 to {MAX_SEED}"))
+    }
+}
+
 use crate::fusion::FusionSettings;
 use crate::gnss::GnssSettings;
 use crate::imu::presets::Preset;
