@@ -365,12 +365,28 @@ def allan(imu: Any) -> pd.DataFrame:
     return df
 
 
+_MAX_FIX_FILE_BYTES = 1 << 30
+
+
 def _fix_text(gnss: Any) -> str:
     """The text of a fix file from a DataFrame with gnss.csv's columns, a path, or the text itself."""
     if isinstance(gnss, pd.DataFrame):
         return gnss.to_csv(index=False)
+    if isinstance(gnss, str) and not gnss.strip():
+        raise ValueError("gnss is empty; allowed: a DataFrame with gnss.csv's columns, a path, or a fix file's text")
     if isinstance(gnss, os.PathLike) or (isinstance(gnss, str) and "\n" not in gnss):
-        return pathlib.Path(gnss).read_text()
+        path = pathlib.Path(gnss)
+        if not path.is_file() and not path.exists():
+            raise ValueError(f"gnss: {path}: no such file")
+        # Read at most 1 GiB (a device such as /dev/zero has no size to check beforehand).
+        with open(path, "rb") as f:
+            data = f.read(_MAX_FIX_FILE_BYTES + 1)
+        if len(data) > _MAX_FIX_FILE_BYTES:
+            raise ValueError(f"gnss: {path}: larger than 1 GiB; allowed: up to that")
+        try:
+            return data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise ValueError(f"gnss: {path}: not a text file (bytes that are not UTF-8)") from None
     return str(gnss)
 
 

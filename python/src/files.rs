@@ -67,12 +67,7 @@ pub(crate) fn navigate<'py>(
             "init holds {x}; allowed: finite values"
         )));
     }
-    if init[1].abs() >= 90.0 {
-        return Err(value_error(format!(
-            "init lat_deg = {}; allowed: -90 < lat_deg < 90",
-            init[1]
-        )));
-    }
+    crate::check_truth_row("init", &init)?;
     let r = |d: f64| d.to_radians();
     let start = sinsim::TruthState {
         t: init[0],

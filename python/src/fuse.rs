@@ -48,8 +48,8 @@ pub(crate) fn fuse<'py>(
                 )));
             }
             let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.to_vec()).collect();
-            if let Some(k) = rows.iter().position(|r| r.iter().any(|x| !x.is_finite())) {
-                return Err(value_error(format!("truth row {k} is not finite")));
+            for (k, r) in rows.iter().enumerate() {
+                crate::check_truth_row(&format!("truth row {k}"), r)?;
             }
             if let Some(k) = rows.windows(2).position(|w| w[1][0] <= w[0][0]) {
                 return Err(value_error(format!(
@@ -84,11 +84,7 @@ pub(crate) fn fuse<'py>(
             return Err(value_error("init and align both give the start; give one"))
         }
         (Some(r), None, _) => {
-            if r.iter().any(|x| !x.is_finite()) || r[1].abs() >= 90.0 {
-                return Err(value_error(format!(
-                    "init = {r:?}; allowed: finite values with -90 < lat_deg < 90"
-                )));
-            }
+            crate::check_truth_row("init", &r)?;
             FuseStart::State(sinsim::NavState::from_truth(&truth_of(&r)))
         }
         (None, Some("gnss"), _) | (None, None, None) => FuseStart::Align(aligned),

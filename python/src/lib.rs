@@ -19,6 +19,36 @@ pub(crate) fn checked_seed(seed: Option<u64>) -> PyResult<Option<u64>> {
         .transpose()
 }
 
+/// A truth row (t, lat, lon, h, vE, vN, vU, pitch, roll, yaw; degrees) checked as `--init` is: finite,
+/// |latitude| < 90°, the height and velocity in the motion's ranges. `what` names it in the message.
+pub(crate) fn check_truth_row(what: &str, r: &[f64]) -> PyResult<()> {
+    use sinsim::motion::{MAX_HEIGHT, MAX_SPEED, MIN_HEIGHT};
+    if let Some(x) = r.iter().find(|x| !x.is_finite()) {
+        return Err(value_error(format!(
+            "{what} holds {x}; allowed: finite values"
+        )));
+    }
+    if r[1].abs() >= 90.0 {
+        return Err(value_error(format!(
+            "{what} lat_deg = {}; allowed: -90 < lat_deg < 90",
+            r[1]
+        )));
+    }
+    if !(MIN_HEIGHT..=MAX_HEIGHT).contains(&r[3]) {
+        return Err(value_error(format!(
+            "{what} h_m = {}; allowed: {MIN_HEIGHT} to {MAX_HEIGHT} m",
+            sinsim::names::shown_number(r[3])
+        )));
+    }
+    if let Some(v) = r[4..7].iter().find(|v| v.abs() > MAX_SPEED) {
+        return Err(value_error(format!(
+            "{what} velocity {} m/s; allowed: each within ±{MAX_SPEED} m/s",
+            sinsim::names::shown_number(*v)
+        )));
+    }
+    Ok(())
+}
+
 /// A Python `ValueError` with the library's message.
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())

@@ -49,6 +49,12 @@ def test_fuse_refuses_bad_input():
         sinsim.fuse(r.imu, r.gnss, CAR, align="static")
     with pytest.raises(ValueError, match="truth has no column 'yaw_deg'"):
         sinsim.fuse(r.imu, r.gnss, CAR, truth=r.truth.drop(columns="yaw_deg"))
+    bad = r.truth.copy()
+    bad.loc[3, "lat_deg"] = 95.0
+    with pytest.raises(ValueError, match="truth row 3 lat_deg = 95"):
+        sinsim.fuse(r.imu, r.gnss, CAR, truth=bad)
+    with pytest.raises(ValueError, match="gnss is empty"):
+        sinsim.fuse(r.imu, "", CAR, init=r.truth.iloc[0])
     with pytest.raises(ValueError, match="<gnss>"):
         sinsim.fuse(r.imu, "t_s,x\n1,2\n", CAR, init=r.truth.iloc[0])
 

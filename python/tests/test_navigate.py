@@ -64,6 +64,15 @@ def test_bad_increments_and_init_raise_valueerror():
         sinsim.navigate(r.imu, r.truth.iloc[0].drop("yaw_deg"))
     with pytest.raises(ValueError, match="subsamples = 9; allowed: 1 to 6"):
         sinsim.navigate(r.imu, r.truth.iloc[0], subsamples=9)
+    # A height no vehicle reaches navigated to NaN; an increment no sensor gives too.
+    high = r.truth.iloc[0].copy()
+    high["h_m"] = 1e300
+    with pytest.raises(ValueError, match="init h_m = 1e300; allowed"):
+        sinsim.navigate(r.imu, high)
+    wild = r.imu.copy()
+    wild.loc[7, "dtheta_x_rad"] = 1e300
+    with pytest.raises(ValueError, match="row 7: an angular rate of"):
+        sinsim.navigate(wild, r.truth.iloc[0])
     with pytest.raises(ValueError, match="no column 'dv_z_mps'"):
         sinsim.apply_errors(r.imu_ideal.drop(columns="dv_z_mps"), CAR)
 

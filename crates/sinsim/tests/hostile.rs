@@ -16,6 +16,39 @@ fn stream(text: &str, format: Option<ImuFileFormat>) -> Result<usize, String> {
 
 const LOG_HEAD: &str = "0 0 -90 0 0 0\n34 108 380 0 10 9.78\n0.1 0.1 0.1 125 125 125\n";
 
+/// Increments no sensor can give (a rate of 1e300 rad/s, a specific force of a million g) are refused
+/// with their line by every reader and for arrays (Python), naming the limit: they navigated to NaN.
+#[test]
+fn physically_impossible_increments_are_refused_with_their_line() {
+    let head = imu_csv::COLUMNS.join(",");
+    for (bad, what) in [
+        ("0.02,1e300,0,0,0,0,0.098", "an angular rate of"),
+        ("0.02,0,0,0,0,0,1e5", "a specific force of"),
+    ] {
+        let csv = format!("{head}\n0.01,0,0,0,0,0,0.098\n{bad}\n0.03,0,0,0,0,0,0.098\n");
+        let e = stream(&csv, Some(ImuFileFormat::Csv)).unwrap_err();
+        assert!(
+            e.starts_with("f:3:") && e.contains(what) && e.contains("allowed: up to"),
+            "{e}"
+        );
+        let kf = format!(
+            "0.01 0 0 0 0 0 0.098\n{}\n0.03 0 0 0 0 0 0.098\n",
+            bad.replace(',', " ")
+        );
+        let e = stream(&kf, Some(ImuFileFormat::KfGins)).unwrap_err();
+        assert!(e.contains(what), "{e}");
+    }
+    let rows = [
+        (0.01, [0.0, 0.0, 0.0, 0.0, 0.0, 0.098]),
+        (0.02, [1e300, 0.0, 0.0, 0.0, 0.0, 0.098]),
+    ];
+    let e = imu_csv::increments_from_rows(&rows).unwrap_err();
+    assert!(e.starts_with("row 1: an angular rate of"), "{e}");
+    // A real vehicle's worst: 2000 °/s and 50 g, read as they are.
+    let ok = format!("{head}\n0.01,0.35,0,0,0,4.9,0\n0.02,0.35,0,0,0,4.9,0\n");
+    assert_eq!(stream(&ok, None), Ok(2));
+}
+
 #[test]
 fn non_finite_values_are_refused_with_their_line() {
     for bad in ["nan 0 0 0 0 0", "0 inf 0 0 0 0", "0 0 1e400 0 0 0"] {

@@ -101,11 +101,11 @@ fn read(text: &str, format: Option<ImuFileFormat>) -> Result<Vec<ImuIncrement>, 
 
 /// Random increment rows: times with a random first step and later steps jittered within 0.7 to 1.4
 /// of it (below the 1.5 that makes a gap, which the streaming reader bridges and the whole-file
-/// parsers do not), values of any size.
+/// parsers do not), values within what a sensor can measure (the readers refuse the rest).
 fn rows() -> impl Strategy<Value = Vec<(f64, [f64; 6])>> {
     (
         1e-3f64..0.05,
-        prop::collection::vec((0.7f64..1.4, prop::array::uniform6(-1e3f64..1e3)), 2..60),
+        prop::collection::vec((0.7f64..1.4, prop::array::uniform6(-1e-3f64..1e-3)), 2..60),
     )
         .prop_map(|(step, v)| {
             let mut t = 0.0;

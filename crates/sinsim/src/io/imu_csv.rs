@@ -167,7 +167,15 @@ pub fn increments_from_rows(rows: &[(f64, [f64; 6])]) -> Result<Vec<ImuIncrement
             }
         }
     }
-    Ok(assemble(rows))
+    let out = assemble(rows);
+    if let Some((k, m)) = out
+        .iter()
+        .enumerate()
+        .find_map(|(k, s)| super::physical(s).err().map(|m| (k, m)))
+    {
+        return Err(format!("row {k}: {m}"));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

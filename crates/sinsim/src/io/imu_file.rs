@@ -713,7 +713,13 @@ impl<R: BufRead> Iterator for ImuReader<R> {
             return None;
         }
         match self.step() {
-            Ok(Some(s)) => Some(Ok(self.adjusted(s))),
+            Ok(Some(s)) => match super::physical(&s) {
+                Ok(()) => Some(Ok(self.adjusted(s))),
+                Err(m) => {
+                    self.done = true;
+                    Some(Err(self.err(Some(self.line_no), m)))
+                }
+            },
             Ok(None) => {
                 self.done = true;
                 None

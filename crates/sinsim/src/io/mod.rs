@@ -183,6 +183,36 @@ pub(crate) fn read_failure(e: &std::io::Error) -> String {
     }
 }
 
+/// The largest angular rate an increment may imply [rad/s]: 57 000 °/s, far beyond any gyro's range
+/// (MEMS gyros end at 2000–4000 °/s). A larger one is a unit mix-up or a corrupt row, and would turn
+/// the navigation into numbers without meaning (1e300 gave "pitch NaN°").
+pub const MAX_RATE_RADPS: f64 = 1e3;
+/// The largest specific force an increment may imply [m/s²]: 10 000 g, beyond shock accelerometers.
+pub const MAX_FORCE_MPS2: f64 = 1e5;
+
+/// Whether an increment implies a rate and a specific force a sensor can measure (see
+/// [`MAX_RATE_RADPS`], [`MAX_FORCE_MPS2`]); what is wrong if not.
+pub fn physical(s: &crate::records::ImuIncrement) -> Result<(), String> {
+    let (w, f) = (s.dtheta.norm() / s.dt, s.dvel.norm() / s.dt);
+    if !(w <= MAX_RATE_RADPS) {
+        return Err(format!(
+            "an angular rate of {} rad/s (Δθ/Δt at t = {} s); allowed: up to {MAX_RATE_RADPS} rad/s \
+             (57 000 °/s, beyond any gyro's range: a unit mix-up or a corrupt row?)",
+            crate::names::shown_number(w),
+            crate::names::shown_number(s.t)
+        ));
+    }
+    if !(f <= MAX_FORCE_MPS2) {
+        return Err(format!(
+            "a specific force of {} m/s² (Δv/Δt at t = {} s); allowed: up to {MAX_FORCE_MPS2} m/s² \
+             (10 000 g, beyond any accelerometer's range: a unit mix-up or a corrupt row?)",
+            crate::names::shown_number(f),
+            crate::names::shown_number(s.t)
+        ));
+    }
+    Ok(())
+}
+
 /// The longest interval a reader takes, as a multiple of the file's first interval: a longer one is a gap
 /// (a logger's dropout, a wrong time column) that would be integrated as one huge step.
 pub const MAX_GAP_FACTOR: f64 = 100.0;
