@@ -365,3 +365,27 @@ fn cr_only_line_endings_are_named() {
     assert_eq!(imu_csv::parse(&crlf, "crlf.csv").unwrap().len(), 2);
     assert_eq!(stream(&crlf, None).unwrap(), 2);
 }
+
+/// A file with a header is read by its header's names or refused: a typo in sinsim's names (it was
+/// read as KF-GINS by position, 729 m off where the right reading is 6.6 m) is refused with the headers
+/// sinsim reads; quoted names, as spreadsheets write them, are names; an explicit text format reads the
+/// rows under another tool's header by position, as asked.
+#[test]
+fn a_header_is_read_by_its_names_or_refused() {
+    let rows = "0.01,1e-4,2e-4,3e-4,0.001,0.002,0.098\n0.02,1e-4,2e-4,3e-4,0.001,0.002,0.098\n\
+                0.03,1e-4,2e-4,3e-4,0.001,0.002,0.098\n";
+    let typo =
+        format!("t_s,dtheta_x_rads,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps\n{rows}");
+    let e = stream(&typo, None).unwrap_err();
+    assert!(
+        e.contains("is a header of no format sinsim knows") && e.contains("dtheta_x_rad"),
+        "{e}"
+    );
+    let quoted = format!(
+        "\"t_s\",\"dtheta_x_rad\",\"dtheta_y_rad\",\"dtheta_z_rad\",\"dv_x_mps\",\"dv_y_mps\",\"dv_z_mps\"\n{rows}"
+    );
+    assert_eq!(stream(&quoted, None), Ok(3));
+    let other = format!("time,gx,gy,gz,ax,ay,az\n{rows}");
+    assert!(stream(&other, None).is_err());
+    assert_eq!(stream(&other, Some(ImuFileFormat::KfGins)), Ok(3));
+}

@@ -119,7 +119,7 @@ pub fn parse(text: &str, origin: &str, sigma: SigmaOverride) -> Result<Vec<GnssF
             kfgins: true,
         }
     } else {
-        let names: Vec<&str> = first.split(',').map(str::trim).collect();
+        let names: Vec<&str> = first.split(',').map(super::unquoted).collect();
         Layout::from_header(&names).map_err(|why| {
             err(
                 Some(1),

@@ -40,7 +40,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<ImuIncrement>, ReadError> {
         .next()
         .ok_or_else(|| err(None, "empty file; expected a header row".into()))?
         .1;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names: Vec<&str> = header.split(',').map(super::unquoted).collect();
     let mut index = [0usize; 7];
     for (i, col) in COLUMNS.iter().enumerate() {
         index[i] = names.iter().position(|n| n == col).ok_or_else(|| {

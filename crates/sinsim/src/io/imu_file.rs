@@ -313,7 +313,7 @@ impl<R: BufRead> ImuReader<R> {
         let Some((_, header)) = self.next_line()? else {
             return Err(self.err(None, "empty file; expected a header row".into()));
         };
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let names: Vec<&str> = header.split(',').map(super::unquoted).collect();
         let cols = super::imu_csv::COLUMNS;
         let mut index = [0usize; 7];
         for (i, col) in cols.iter().enumerate() {
@@ -353,7 +353,7 @@ impl<R: BufRead> ImuReader<R> {
         if numbers(first.trim()).is_ok() {
             return Ok(Rows::Rates { index: IN_ORDER });
         }
-        let names: Vec<&str> = first.split(',').map(str::trim).collect();
+        let names: Vec<&str> = first.split(',').map(super::unquoted).collect();
         let mut index = [0usize; 7];
         for (i, col) in NAVEGO_COLUMNS.iter().enumerate() {
             index[i] = names.iter().position(|n| n == col).ok_or_else(|| {

@@ -105,13 +105,25 @@ impl ImuFileFormat {
         };
         let names = |cols: &[&str]| {
             cols.iter()
-                .all(|c| first.split(',').any(|f| f.trim() == *c))
+                .all(|c| first.split(',').any(|f| super::unquoted(f) == *c))
         };
         if names(&super::imu_csv::COLUMNS) {
             return Ok(ImuFileFormat::Csv);
         }
         if names(&NAVEGO_COLUMNS) {
             return Ok(ImuFileFormat::Navego);
+        }
+        if super::is_header(first) {
+            // A header sinsim does not know (a typo, another tool's names): read by position it could
+            // be anything, so it is refused with the headers that are read by name.
+            return Err(format!(
+                "its first line `{}` is a header of no format sinsim knows; a header must name sinsim's \
+                 columns ({}) or NaveGo's ({}); the text formats (psins, kfgins) have none, or read one \
+                 with --format",
+                shorten(first),
+                super::imu_csv::COLUMNS.join(","),
+                NAVEGO_COLUMNS.join(",")
+            ));
         }
         let rows: Vec<Vec<f64>> = data
             .iter()
@@ -121,7 +133,6 @@ impl ImuFileFormat {
                     .map(|f| f.parse::<f64>())
                     .collect::<Result<Vec<_>, _>>()
             })
-            .skip_while(|r| r.is_err()) // a header line of another tool
             .map_while(Result::ok)
             .collect();
         if rows.len() < 3 {
@@ -176,6 +187,15 @@ impl ImuFileFormat {
             )),
         }
     }
+}
+
+/// At most 80 characters of a line, for a message.
+fn shorten(line: &str) -> String {
+    let mut s: String = line.chars().take(80).collect();
+    if line.chars().count() > 80 {
+        s.push('…');
+    }
+    s
 }
 
 /// Whether rows of 7 numbers make sense as `format`: a steadily increasing time column, and values that

@@ -246,6 +246,12 @@ pub(crate) fn finite_numbers(line: &str) -> Result<Vec<f64>, String> {
         .collect()
 }
 
+/// A header field without its surrounding spaces and quotes (`"t_s"` names `t_s`, as spreadsheets
+/// write it).
+pub(crate) fn unquoted(field: &str) -> &str {
+    field.trim().trim_matches('"').trim_matches('\'').trim()
+}
+
 /// Whether a first line is a header of names: none of its fields is a number. (A line with numbers and a
 /// typo is a bad row, not a header to skip.)
 pub(crate) fn is_header(line: &str) -> bool {

@@ -204,7 +204,7 @@ impl<R: BufRead> ReferenceReader<R> {
                 (Layout::kfgins_nav(), Some(first.to_string()))
             }
             _ => {
-                let names: Vec<&str> = first.split(',').map(str::trim).collect();
+                let names: Vec<&str> = first.split(',').map(super::unquoted).collect();
                 let layout = Layout::from_header(&names).map_err(|why| {
                     err(
                         Some(1),
