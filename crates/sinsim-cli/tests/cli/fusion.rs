@@ -672,7 +672,7 @@ fn sharded_montecarlo_merges_to_the_same_bytes() {
         &[&three[0], &three[1], &other_seed[2]],
         "belong to different Monte Carlos",
     );
-    merge_fails(&[&path], "does not start with `sinsim-mc-partial 1`");
+    merge_fails(&[&path], "does not start with `sinsim-mc-partial 2`");
     for bad in ["3/3", "a/b", "1"] {
         let args = base(&["--shard", bad, "--partial", "x.part"]);
         let o = sinsim(&args.iter().map(String::as_str).collect::<Vec<_>>());

@@ -480,6 +480,22 @@ impl McPartial {
                 )));
             }
         }
+        if !self.ranges.is_empty()
+            && !other.ranges.is_empty()
+            && (other.times.len() != self.times.len()
+                || other
+                    .times
+                    .iter()
+                    .zip(&self.times)
+                    .any(|(a, b)| a.to_bits() != b.to_bits()))
+        {
+            return Err(McMergeError(format!(
+                "the partials' statistics times differ ({} and {} times); allowed: partials of the same \
+                 Monte Carlo",
+                self.times.len(),
+                other.times.len()
+            )));
+        }
         if self.ranges.is_empty() && !other.ranges.is_empty() {
             // An empty shard's times were counted off the grid; a run's are what the runs give.
             self.times = other.times.clone();

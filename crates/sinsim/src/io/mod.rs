@@ -194,7 +194,7 @@ pub const MAX_FORCE_MPS2: f64 = 1e5;
 /// [`MAX_RATE_RADPS`], [`MAX_FORCE_MPS2`]); what is wrong if not.
 pub fn physical(s: &crate::records::ImuIncrement) -> Result<(), String> {
     let (w, f) = (s.dtheta.norm() / s.dt, s.dvel.norm() / s.dt);
-    if !(w <= MAX_RATE_RADPS) {
+    if w.is_nan() || w > MAX_RATE_RADPS {
         return Err(format!(
             "an angular rate of {} rad/s (Δθ/Δt at t = {} s); allowed: up to {MAX_RATE_RADPS} rad/s \
              (57 000 °/s, beyond any gyro's range: a unit mix-up or a corrupt row?)",
@@ -202,7 +202,7 @@ pub fn physical(s: &crate::records::ImuIncrement) -> Result<(), String> {
             crate::names::shown_number(s.t)
         ));
     }
-    if !(f <= MAX_FORCE_MPS2) {
+    if f.is_nan() || f > MAX_FORCE_MPS2 {
         return Err(format!(
             "a specific force of {} m/s² (Δv/Δt at t = {} s); allowed: up to {MAX_FORCE_MPS2} m/s² \
              (10 000 g, beyond any accelerometer's range: a unit mix-up or a corrupt row?)",
