@@ -652,3 +652,27 @@ fn endless_lines_and_seeds_out_of_range_are_refused_at_once() {
     assert!(e.contains("carriage return"), "{e}");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `check` refuses what `run` would refuse from the scenario alone: a smoother over 100 kHz fixes
+/// would keep gigabytes (it passed `check` and failed in `run`).
+#[test]
+fn check_refuses_what_run_would() {
+    let dir = tmp("check-run");
+    let s = "name = \"fast\"\n[initial]\nlat_deg = 30.0\nlon_deg = 100.0\nspeed_mps = 10.0\n[imu]\n\
+             rate_hz = 100000.0\n[gnss]\npreset = \"rtk\"\nrate_hz = 100000.0\n[fusion]\nsmoother = true\n\
+             [[segment]]\nkind = \"uniform\"\nduration_s = 60.0\n";
+    let path = dir.join("fast.toml");
+    fs::write(&path, s).unwrap();
+    for cmd in ["check", "run"] {
+        let mut args = vec![cmd, path.to_str().unwrap()];
+        let out = dir.join("o");
+        if cmd == "run" {
+            args.extend(["--out", out.to_str().unwrap()]);
+        }
+        let o = sinsim(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {e}");
+        assert!(e.contains("would keep") && e.contains("GB"), "{cmd}: {e}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -324,11 +324,14 @@ impl<'a> Simulation<'a> {
         self
     }
 
-    /// Everything [`Simulation::run`] would refuse, found without running at the IMU rate: the rate, a
-    /// scenario shorter than one sample, and a trajectory that reaches a pole (flown at 1 Hz, which
-    /// gives the same truth as any rate: the generator's truth does not depend on its rate).
+    /// Everything [`Simulation::run`] and the report would refuse, found without running at the IMU
+    /// rate: the rate, a scenario shorter than one sample, a smoother that would keep more than
+    /// [`MAX_SMOOTHER_BYTES`], and a trajectory that reaches a pole (flown at 1 Hz, which gives the same
+    /// truth as any rate: the generator's truth does not depend on its rate).
     pub fn preflight(&self) -> Result<MotionPlan, SimError> {
         let run = self.run()?;
+        // What the report refuses before writing a row: the smoother's memory at the stored rows.
+        run.check_smoother_memory(self.scenario.output.every(run.update_rate_hz()))?;
         let plan = run.plan;
         // About 1 Hz, with the last sample at the end of the run.
         let d = plan.duration();
