@@ -6,7 +6,8 @@
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout(), $($arg)*).map_err(anyhow::Error::from)?;
+        writeln!(std::io::stdout(), $($arg)*)
+            .map_err(|e| anyhow::Error::from(e).context("writing to standard output"))?;
     }};
 }
 

@@ -511,6 +511,98 @@ fn a_full_disk_names_the_file_and_leaves_nothing() {
     );
     assert!(err.contains("No space left on device"), "{err}");
     assert!(left.is_empty(), "left on the disk: {left:?}");
+    // The other writers name their file too, in words (they said only "No space left on device", and
+    // a figure's backend error was a chain of debug structures).
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let st = dir.join("st");
+    sinsim_ok(&[
+        "run",
+        examples.join("static.toml").to_str().unwrap(),
+        "--rate-hz",
+        "10",
+        "--no-plots",
+        "--out",
+        st.to_str().unwrap(),
+    ]);
+    let imu = st.join("imu.csv");
+    for (args, file) in [
+        (vec!["allan", imu.to_str().unwrap()], "allan"),
+        (
+            vec![
+                "montecarlo",
+                examples
+                    .join("car.toml")
+                    .to_str()
+                    .unwrap()
+                    .to_string()
+                    .leak(),
+                "--runs",
+                "3",
+            ],
+            "mc_stats.csv",
+        ),
+        (
+            vec![
+                "covariance",
+                examples
+                    .join("tactical-flight.toml")
+                    .to_str()
+                    .unwrap()
+                    .to_string()
+                    .leak(),
+            ],
+            "cov_stats.csv",
+        ),
+    ] {
+        let mounted = Command::new("mount")
+            .args([
+                "-t",
+                "tmpfs",
+                "-o",
+                "size=64k",
+                "tmpfs",
+                mnt.to_str().unwrap(),
+            ])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(mounted);
+        let out = mnt.join("o");
+        let mut all = args.clone();
+        all.extend(["--out", out.to_str().unwrap()]);
+        let o = sinsim(&all);
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        let left: Vec<_> = fs::read_dir(&mnt).unwrap().collect();
+        let _ = Command::new("umount").arg(&mnt).status();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("{}", out.display())) && err.contains(file),
+            "{args:?}: {err}"
+        );
+        assert!(
+            err.contains("No space left on device") && !err.contains("Error("),
+            "{err}"
+        );
+        assert!(left.is_empty(), "{args:?} left: {left:?}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Standard output that cannot be written (`/dev/full`): exit 1, saying that standard output failed.
+#[test]
+fn a_failed_standard_output_is_said() {
+    let Ok(full) = fs::OpenOptions::new().write(true).open("/dev/full") else {
+        skipped("no /dev/full here");
+        return;
+    };
+    let dir = tmp("devfull");
+    let o = Command::new(env!("CARGO_BIN_EXE_sinsim"))
+        .args(["example"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("writing to standard output"), "{err}");
     fs::remove_dir_all(&dir).unwrap();
 }
 

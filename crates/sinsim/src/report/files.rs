@@ -50,10 +50,15 @@ pub struct MemoryTable {
     pub columns: Vec<Vec<f64>>,
 }
 
+/// An error writing `path`, with its name: a full disk says which file met it.
+fn io_named(e: std::io::Error, path: &Path) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("writing {}: {e}", path.display()))
+}
+
 /// A file of a [`StagedDir`]: on disk, or bytes kept in memory under its name.
 pub enum Output {
-    /// A file on disk.
-    File(File),
+    /// A file on disk, and the name it will have (for messages).
+    File(File, PathBuf),
     /// Bytes for the memory output.
     Memory {
         /// The file's name.
@@ -74,7 +79,7 @@ impl Drop for Output {
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         match self {
-            Output::File(f) => f.write(buf),
+            Output::File(f, path) => f.write(buf).map_err(|e| io_named(e, path)),
             Output::Memory { bytes, .. } => {
                 bytes.extend_from_slice(buf);
                 Ok(buf.len())
@@ -84,7 +89,7 @@ impl Write for Output {
 
     fn flush(&mut self) -> std::io::Result<()> {
         match self {
-            Output::File(f) => f.flush(),
+            Output::File(f, path) => f.flush().map_err(|e| io_named(e, path)),
             Output::Memory { name, bytes, to } => {
                 let mut m = to.lock().unwrap_or_else(|e| e.into_inner());
                 m.files.insert(name.clone(), bytes.clone());
@@ -157,9 +162,9 @@ impl StagedDir {
         }
         let tmp = self.dir.join(format!(".partial.{name}"));
         let fin = self.dir.join(name);
-        let f = File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        self.files.push((tmp, fin));
-        Ok(BufWriter::with_capacity(1 << 16, Output::File(f)))
+        let f = File::create(&tmp).with_context(|| format!("cannot write {}", fin.display()))?;
+        self.files.push((tmp, fin.clone()));
+        Ok(BufWriter::with_capacity(1 << 16, Output::File(f, fin)))
     }
 
     /// Registers `name` and returns the temporary path to write it at, for writers that take a path.
@@ -424,6 +429,8 @@ impl TableWriter {
 /// A write error of file `name` that says which file it was.
 fn named(name: &str, e: ReportError) -> ReportError {
     match e {
+        // The file's own writer names it already (with its directory).
+        ReportError::Write(m) if m.starts_with("writing ") => ReportError::Write(m),
         ReportError::Write(m) => ReportError::Write(format!("writing {name}: {m}")),
         other => other,
     }

@@ -89,11 +89,21 @@ pub trait Context<T> {
     fn with_context<D: fmt::Display>(self, what: impl FnOnce() -> D) -> Result<T>;
 }
 
+/// `what: e`, unless `e` already says which file it was writing (a file's own writer names it).
+fn with_what(what: impl fmt::Display, e: impl fmt::Display) -> ReportError {
+    let e = e.to_string();
+    if e.starts_with("writing ") {
+        ReportError::Write(e)
+    } else {
+        ReportError::Write(format!("{what}: {e}"))
+    }
+}
+
 impl<T, E: fmt::Display> Context<T> for std::result::Result<T, E> {
     fn context(self, what: impl fmt::Display) -> Result<T> {
-        self.map_err(|e| ReportError::Write(format!("{what}: {e}")))
+        self.map_err(|e| with_what(what, e))
     }
     fn with_context<D: fmt::Display>(self, what: impl FnOnce() -> D) -> Result<T> {
-        self.map_err(|e| ReportError::Write(format!("{}: {e}", what())))
+        self.map_err(|e| with_what(what(), e))
     }
 }

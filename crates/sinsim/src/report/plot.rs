@@ -15,6 +15,24 @@ fn register_font() {
     });
 }
 
+/// A figure that could not be drawn into `path` (a staged `.partial.` name is shown as the final one),
+/// in words: the operating system's message where the backend wraps one (a full disk), not a chain of
+/// debug structures.
+pub(crate) fn figure_error(path: &Path, e: &dyn std::fmt::Debug) -> ReportError {
+    let shown = match path.file_name().and_then(|n| n.to_str()) {
+        Some(n) if n.starts_with(".partial.") => path.with_file_name(&n[".partial.".len()..]),
+        _ => path.to_path_buf(),
+    };
+    let debug = format!("{e:?}");
+    // plotters keeps the io::Error's text as `error: "…"` deep inside its error types.
+    let reason = debug
+        .split_once("error: \"")
+        .and_then(|(_, rest)| rest.split_once('"'))
+        .map(|(m, _)| m.to_string())
+        .unwrap_or(debug);
+    ReportError::Write(format!("drawing {}: {reason}", shown.display()))
+}
+
 /// Line colours for up to three series (x, y, z).
 pub const AXIS_COLOURS: [RGBColor; 3] = [
     RGBColor(214, 39, 40),
@@ -62,8 +80,7 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 /// Draws the panels side by side into a PNG of `width`×`height` pixels.
 pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) -> Result<()> {
     let root = png_area(path, (width, height))?;
-    root.fill(&WHITE)
-        .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
+    root.fill(&WHITE).map_err(|e| figure_error(path, &e))?;
     let areas = root.split_evenly((1, panels.len()));
     for (area, p) in areas.iter().zip(panels) {
         let xs = p.series.iter().flat_map(|(_, pts)| pts.iter().map(|q| q.0));
@@ -77,7 +94,7 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .x_label_area_size(45)
             .y_label_area_size(80)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
+            .map_err(|e| figure_error(path, &e))?;
         chart
             .configure_mesh()
             .x_desc(p.x_label)
@@ -87,7 +104,7 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
             .draw()
-            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
+            .map_err(|e| figure_error(path, &e))?;
         for (i, (name, pts)) in p.series.iter().enumerate() {
             let colour = AXIS_COLOURS[i % AXIS_COLOURS.len()];
             let pts: Vec<(f64, f64)> = pts
@@ -97,14 +114,14 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
                 .collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?
+                .map_err(|e| figure_error(path, &e))?
                 .label(name.as_str())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
                 });
             chart
                 .draw_series(pts.iter().map(|&q| Circle::new(q, 2, colour.filled())))
-                .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
+                .map_err(|e| figure_error(path, &e))?;
         }
         chart
             .configure_series_labels()
@@ -113,10 +130,9 @@ pub fn loglog_png(path: &Path, panels: &[LogLogPanel], width: u32, height: u32) 
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
             .draw()
-            .map_err(|e| ReportError::Write(format!("drawing {}: {e}", path.display())))?;
+            .map_err(|e| figure_error(path, &e))?;
     }
-    root.present()
-        .map_err(|e| ReportError::Write(format!("writing {}: {e}", path.display())))?;
+    root.present().map_err(|e| figure_error(path, &e))?;
     Ok(())
 }
 
@@ -185,8 +201,9 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
+    path: &Path,
 ) -> Result<()> {
-    let err = |e: &dyn std::fmt::Debug| ReportError::Write(format!("drawing a figure: {e:?}"));
+    let err = |e: &dyn std::fmt::Debug| figure_error(path, e);
     let pts = || {
         p.series
             .iter()
@@ -295,15 +312,16 @@ fn draw_all<DB: DrawingBackend>(
     title: &str,
     panels: &[Panel],
     rows: usize,
+    path: &Path,
 ) -> Result<()> {
-    let err = |e: &dyn std::fmt::Debug| ReportError::Write(format!("drawing a figure: {e:?}"));
+    let err = |e: &dyn std::fmt::Debug| figure_error(path, e);
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 24))
         .map_err(|e| err(&e))?;
     let cols = panels.len().div_ceil(rows);
     for (area, p) in root.split_evenly((rows, cols)).iter().zip(panels) {
-        draw_panel(area, p)?;
+        draw_panel(area, p, path)?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
@@ -318,12 +336,13 @@ pub fn figure(
     rows: usize,
     size: (u32, u32),
 ) -> Result<()> {
-    draw_all(png_area(png, size)?, title, panels, rows)?;
+    draw_all(png_area(png, size)?, title, panels, rows, png)?;
     draw_all(
         SVGBackend::new(svg, size).into_drawing_area(),
         title,
         panels,
         rows,
+        svg,
     )?;
     Ok(())
 }
