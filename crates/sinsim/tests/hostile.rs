@@ -44,6 +44,11 @@ fn physically_impossible_increments_are_refused_with_their_line() {
     ];
     let e = imu_csv::increments_from_rows(&rows).unwrap_err();
     assert!(e.starts_with("row 1: an angular rate of"), "{e}");
+    // Huge numbers in messages in exponent form, not three hundred digits.
+    let far =
+        format!("{head}\n0.01,0,0,0,0,0,0.098\n0.02,0,0,0,0,0,0.098\n1e300,0,0,0,0,0,0.098\n");
+    let e = stream(&far, None).unwrap_err();
+    assert!(e.contains("1e300") && e.len() < 400, "{e}");
     // A real vehicle's worst: 2000 °/s and 50 g, read as they are.
     let ok = format!("{head}\n0.01,0.35,0,0,0,4.9,0\n0.02,0.35,0,0,0,4.9,0\n");
     assert_eq!(stream(&ok, None), Ok(2));

@@ -196,7 +196,11 @@ pub fn parse(text: &str, origin: &str, sigma: SigmaOverride) -> Result<Vec<GnssF
             if time <= p.t {
                 return Err(err(
                     Some(n + 1),
-                    format!("time {time} s does not increase (previous fix {} s)", p.t),
+                    format!(
+                        "time {} s does not increase (previous fix {} s)",
+                        crate::names::shown_number(time),
+                        crate::names::shown_number(p.t)
+                    ),
                 ));
             }
         }

@@ -159,7 +159,9 @@ pub fn increments_from_rows(rows: &[(f64, [f64; 6])]) -> Result<Vec<ImuIncrement
             let prev = rows[k - 1].0;
             if *t <= prev {
                 return Err(format!(
-                    "row {k}: time {t} s does not increase (previous row {prev} s)"
+                    "row {k}: time {} s does not increase (previous row {} s)",
+                    crate::names::shown_number(*t),
+                    crate::names::shown_number(prev)
                 ));
             }
             if let Some(m) = super::gap(*t, t - prev, first) {

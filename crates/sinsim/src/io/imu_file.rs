@@ -609,7 +609,11 @@ impl<R: BufRead> ImuReader<R> {
         };
         if let Some((p, _, _)) = self.prev {
             if t <= p {
-                let m = format!("time {t} s does not increase (previous row {p} s)");
+                let m = format!(
+                    "time {} s does not increase (previous row {} s)",
+                    shown_number(t),
+                    shown_number(p)
+                );
                 return Err(self.err(Some(self.line_no), m));
             }
         }

@@ -222,9 +222,12 @@ pub const MAX_GAP_FACTOR: f64 = 100.0;
 pub(crate) fn gap(t: f64, dt: f64, first: f64) -> Option<String> {
     (dt > MAX_GAP_FACTOR * first).then(|| {
         format!(
-            "a gap of {dt} s before t = {t} s, {:.0} times the first interval ({first} s); allowed: intervals up \
-             to {MAX_GAP_FACTOR} times the first (split the file at the gap)",
-            dt / first
+            "a gap of {} s before t = {} s, {} times the first interval ({} s); allowed: intervals up to \
+             {MAX_GAP_FACTOR} times the first (split the file at the gap)",
+            crate::names::shown_number(dt),
+            crate::names::shown_number(t),
+            crate::names::shown_number((dt / first).round()),
+            crate::names::shown_number(first)
         )
     })
 }

@@ -308,7 +308,11 @@ impl<R: BufRead> ReferenceReader<R> {
                 if t <= p {
                     return Err(self.err(
                         Some(self.line_no),
-                        format!("time {t} s does not increase (previous row {p} s)"),
+                        format!(
+                            "time {} s does not increase (previous row {} s)",
+                            crate::names::shown_number(t),
+                            crate::names::shown_number(p)
+                        ),
                     ));
                 }
             }
