@@ -19,6 +19,24 @@ pub fn imu(
     seed: Option<u64>,
     options: &ImuOptions,
 ) -> Result<(), Failure> {
+    // Only a regular file is replaced: writing through a link, or over a FIFO or a device (as root
+    // `--out /dev/null` would replace the device), is not what the user meant.
+    if let Ok(m) = std::fs::symlink_metadata(out) {
+        let t = m.file_type();
+        if !t.is_file() {
+            let kind = if t.is_symlink() {
+                "a symbolic link"
+            } else if t.is_dir() {
+                "a directory"
+            } else {
+                "a special file (a FIFO, socket or device)"
+            };
+            return Err(Failure::Input(format!(
+                "--out {}: it is {kind}; allowed: a regular file (replaced) or a new name",
+                out.display()
+            )));
+        }
+    }
     let scenario = load_scenario(Some(scenario))?;
     let mut reader = options.open(input)?;
     let seed = seed.unwrap_or(scenario.seed);

@@ -768,3 +768,65 @@ fn check_refuses_what_run_would() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `imu --out PATH` replaces a regular file only: a symbolic link, a directory or a FIFO at PATH is
+/// refused (exit 2) and left as it was.
+#[test]
+fn imu_out_replaces_only_a_regular_file() {
+    let dir = tmp("imu-out");
+    let scenario = dir.join("s.toml");
+    fs::write(&scenario, BASE).unwrap();
+    let run = dir.join("run");
+    sinsim_ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let ideal = run.join("imu_ideal.csv");
+    let target = dir.join("target.csv");
+    fs::write(&target, "keep").unwrap();
+    let link = dir.join("link.csv");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let fifo = dir.join("fifo.csv");
+    let made_fifo = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut outs = vec![(dir.clone(), "a directory")];
+    if link.exists() {
+        outs.push((link.clone(), "a symbolic link"));
+    }
+    if made_fifo {
+        outs.push((fifo.clone(), "a special file"));
+    }
+    for (out, kind) in outs {
+        let o = sinsim(&[
+            "imu",
+            ideal.to_str().unwrap(),
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(kind), "{e}");
+    }
+    assert_eq!(fs::read_to_string(&target).unwrap(), "keep");
+    // A regular file is replaced.
+    let plain = dir.join("plain.csv");
+    fs::write(&plain, "old").unwrap();
+    sinsim_ok(&[
+        "imu",
+        ideal.to_str().unwrap(),
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    assert!(fs::read_to_string(&plain).unwrap().starts_with("t_s,"));
+    fs::remove_dir_all(&dir).unwrap();
+}
