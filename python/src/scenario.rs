@@ -167,9 +167,42 @@ pub(crate) fn to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py
     })
 }
 
-/// A Python object as a TOML value; `at` names the key in messages.
+/// The deepest nesting a scenario's tables take: a scenario nests four levels (`[imu.gyro]` holds
+/// arrays); a list that holds itself, or a structure thousands deep, would overflow the stack.
+const MAX_DEPTH: usize = 32;
+/// The most values a scenario's tables hold: 100 000 segments of ten keys; an endless iterable
+/// (`itertools.count()`) would grow until the interpreter aborts.
+const MAX_VALUES: usize = 2_000_000;
+
+/// A Python object as a TOML value; `at` names the key in messages. Nesting deeper than 32 levels
+/// (a list that holds itself) and more than two million values (an endless iterator) are refused.
 pub(crate) fn from_py(o: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+    let mut budget = MAX_VALUES;
+    from_py_within(o, at, 0, &mut budget)
+}
+
+fn from_py_within(
+    o: &Bound<'_, PyAny>,
+    at: &str,
+    depth: usize,
+    budget: &mut usize,
+) -> PyResult<toml::Value> {
     use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
+    if depth > MAX_DEPTH {
+        return Err(value_error(format!(
+            "`{}`: nested deeper than {MAX_DEPTH} levels (a list or dict that holds itself?); a scenario \
+             nests at most four",
+            short(at)
+        )));
+    }
+    if *budget == 0 {
+        return Err(value_error(format!(
+            "`{}`: more than {MAX_VALUES} values (an endless iterator?); a scenario of 100 000 segments \
+             holds about a million",
+            short(at)
+        )));
+    }
+    *budget -= 1;
     if o.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(o.extract()?));
     }
@@ -197,7 +230,7 @@ pub(crate) fn from_py(o: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
             } else {
                 format!("{at}.{key}")
             };
-            t.insert(key, from_py(&v, &inner)?);
+            t.insert(key, from_py_within(&v, &inner, depth + 1, budget)?);
         }
         return Ok(toml::Value::Table(t));
     }
@@ -208,7 +241,12 @@ pub(crate) fn from_py(o: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
     if let Ok(items) = o.try_iter() {
         let mut a = Vec::new();
         for (i, x) in items.enumerate() {
-            a.push(from_py(&x?, &format!("{at}[{i}]"))?);
+            a.push(from_py_within(
+                &x?,
+                &format!("{at}[{i}]"),
+                depth + 1,
+                budget,
+            )?);
         }
         return Ok(toml::Value::Array(a));
     }
@@ -216,4 +254,13 @@ pub(crate) fn from_py(o: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
         "`{at}`: {} has no TOML form; allowed: numbers, strings, booleans, lists and dicts",
         o.get_type().name()?
     )))
+}
+
+/// A key path for a message: its first 80 characters.
+fn short(at: &str) -> String {
+    let mut s: String = at.chars().take(80).collect();
+    if at.chars().count() > 80 {
+        s.push('…');
+    }
+    s
 }

@@ -156,3 +156,23 @@ def test_progress_is_reported_and_an_exception_in_it_stops_the_run():
     runs = []
     sinsim.montecarlo(CAR, runs=3, progress=lambda k, n: runs.append((k, n)))
     assert sorted(runs) == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_scenarios_from_hostile_python_objects_raise_value_errors():
+    """A list that holds itself, a structure 200 000 deep and an endless iterator killed the interpreter
+    (a stack overflow, an allocation that never ends); they are refused with a ValueError."""
+    import itertools
+
+    loop = []
+    loop.append(loop)
+    with pytest.raises(ValueError, match="nested deeper than 32 levels"):
+        sinsim.Scenario.from_dict({"initial": {"lat_deg": loop}})
+    deep = []
+    for _ in range(200_000):
+        deep = [deep]
+    with pytest.raises(ValueError, match="nested deeper"):
+        sinsim.Scenario.from_dict({"initial": {"lat_deg": deep}})
+    with pytest.raises(ValueError, match="nested deeper"):
+        sinsim.Scenario.example("car").replace(initial={"lat_deg": deep})
+    with pytest.raises(ValueError, match="endless iterator"):
+        sinsim.Scenario.from_dict({"segment": itertools.count()})

@@ -60,6 +60,10 @@ pub fn imu(
                 .with_context(|| format!("writing {}", out.display()))?;
             count += 1;
         }
+        // A signal that came while the last read waited.
+        if interrupt.pending() {
+            anyhow::bail!("interrupted");
+        }
         csv.finish()
             .with_context(|| format!("writing {}", out.display()))?;
         std::fs::rename(&tmp, out).with_context(|| format!("cannot write {}", out.display()))?;

@@ -1,46 +1,54 @@
-//! SIGINT and SIGTERM for the commands that write as they go (`run`, `nav`, `imu`): the first signal asks
-//! the command to stop at its next check, remove what it wrote and exit 130 (SIGINT) or 143 (SIGTERM); a
-//! second one ends the process at once.
+//! SIGINT, SIGTERM, SIGHUP and SIGQUIT for the commands that write as they go (`run`, `nav`, `imu`,
+//! `fuse`, `gnss`): the first signal asks the command to stop at its next check, remove what it wrote
+//! and exit 128 + the signal's number (130, 143, 129, 131); a second one ends the process at once. The
+//! commands check as they go and once more when their input ends, so a signal that came while a read
+//! waited (a FIFO that stalls) is not lost.
 
 use crate::Failure;
-use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+/// The signals caught, with their names and exit codes, in the order a failure reports them.
+const SIGNALS: [(i32, &str, u8); 4] = [
+    (SIGTERM, "SIGTERM", 143),
+    (SIGHUP, "SIGHUP", 129),
+    (SIGQUIT, "SIGQUIT", 131),
+    (SIGINT, "SIGINT", 130),
+];
+
 /// The flags set by the signals.
 pub struct Interrupt {
-    int: Arc<AtomicBool>,
-    term: Arc<AtomicBool>,
+    flags: [Arc<AtomicBool>; 4],
 }
 
 impl Interrupt {
-    /// Catches SIGINT and SIGTERM from now on (where the system has them).
+    /// Catches the signals from now on (where the system has them).
     pub fn install() -> Self {
-        let (int, term) = (
-            Arc::new(AtomicBool::new(false)),
-            Arc::new(AtomicBool::new(false)),
-        );
-        for (sig, flag, code) in [(SIGINT, &int, 130), (SIGTERM, &term, 143)] {
+        let flags: [Arc<AtomicBool>; 4] = std::array::from_fn(|_| Arc::new(AtomicBool::new(false)));
+        for ((sig, _, code), flag) in SIGNALS.iter().zip(&flags) {
             // The second signal finds the flag set and exits; the first only sets it.
-            let _ = signal_hook::flag::register_conditional_shutdown(sig, code, Arc::clone(flag));
-            let _ = signal_hook::flag::register(sig, Arc::clone(flag));
+            let _ = signal_hook::flag::register_conditional_shutdown(
+                *sig,
+                i32::from(*code),
+                Arc::clone(flag),
+            );
+            let _ = signal_hook::flag::register(*sig, Arc::clone(flag));
         }
-        Self { int, term }
+        Self { flags }
     }
 
     /// Whether a signal asked to stop.
     pub fn pending(&self) -> bool {
-        self.int.load(Ordering::Relaxed) || self.term.load(Ordering::Relaxed)
+        self.flags.iter().any(|f| f.load(Ordering::Relaxed))
     }
 
     /// The failure to return when a signal asked to stop (`None` when none did).
     pub fn failure(&self) -> Option<Failure> {
-        if self.term.load(Ordering::Relaxed) {
-            Some(Failure::Interrupted("SIGTERM", 143))
-        } else if self.int.load(Ordering::Relaxed) {
-            Some(Failure::Interrupted("SIGINT", 130))
-        } else {
-            None
-        }
+        SIGNALS
+            .iter()
+            .zip(&self.flags)
+            .find(|(_, f)| f.load(Ordering::Relaxed))
+            .map(|((_, name, code), _)| Failure::Interrupted(name, *code))
     }
 }

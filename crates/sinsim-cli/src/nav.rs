@@ -453,6 +453,10 @@ pub fn nav(a: NavArgs) -> Result<(), Failure> {
         prev = cur;
     }
     drop(samples);
+    // A signal that came while the last read waited.
+    if let Some(f) = interrupt.failure() {
+        return Err(f);
+    }
     crate::imu_input::warn_gaps(&reader.bridged(), &a.imu);
     if updates == 0 {
         return Err(Failure::Input(format!(

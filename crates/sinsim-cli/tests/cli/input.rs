@@ -231,15 +231,16 @@ fn imu_error_keys_through_the_cli() {
     );
 }
 
-/// SIGINT and SIGTERM stop a run that writes as it goes: exit 130 and 143, a line on stderr, and nothing
-/// left of this run — neither the partial files nor the directories it created for them.
+/// SIGINT, SIGTERM, SIGHUP and SIGQUIT stop a run that writes as it goes: exit 130, 143, 129 and 131, a
+/// line on stderr, and nothing left of this run — neither the partial files nor the directories it
+/// created for them (HUP and QUIT left `.partial.*` files and the directory).
 #[test]
 fn interrupts_stop_and_remove_the_partial_output() {
     if !Path::new("/bin/kill").exists() && !Path::new("/usr/bin/kill").exists() {
         skipped("no kill command");
         return;
     }
-    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+    for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129), ("QUIT", 131)] {
         let dir = tmp(&format!("interrupt-{signal}"));
         // Two hours at 1 kHz: seconds of work, so the signal comes mid-run.
         let scen = write(
@@ -283,6 +284,67 @@ fn interrupts_stop_and_remove_the_partial_output() {
         );
         fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+/// A SIGINT while `nav` waits for its input (a FIFO whose writer stalls) is not lost when the input
+/// then ends: exit 130 and nothing written (it carried on and exited 0 with full outputs).
+#[test]
+fn a_signal_during_a_stalled_read_is_not_lost() {
+    let dir = tmp("fifo-signal");
+    let fifo = dir.join("imu.csv");
+    if !Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        skipped("no mkfifo here");
+        return;
+    }
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_sinsim"))
+        .args([
+            "nav",
+            "--imu",
+            fifo.to_str().unwrap(),
+            "--format",
+            "csv",
+            "--init",
+            "30,100,0,0,0,0,0,0,0",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut w = fs::OpenOptions::new().write(true).open(&fifo).unwrap();
+    use std::io::Write as _;
+    let mut text =
+        "t_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps\n".to_string();
+    for k in 1..=100 {
+        text += &format!("{},0,0,0,0,0,0.0980665\n", k as f64 * 0.01);
+    }
+    w.write_all(text.as_bytes()).unwrap();
+    w.flush().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let mut rest = String::new();
+    for k in 101..=200 {
+        rest += &format!("{},0,0,0,0,0,0.0980665\n", k as f64 * 0.01);
+    }
+    let _ = w.write_all(rest.as_bytes());
+    drop(w);
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(!out.exists(), "nothing written");
+    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Bad output paths and absurd work are bad arguments (exit 2, one line); a failing run removes every

@@ -51,29 +51,29 @@ pub(crate) fn is_mat_file(head: &[u8]) -> bool {
     head.starts_with(b"MATLAB ") || head.starts_with(b"\x89HDF\r\n\x1a\n")
 }
 
-/// Refuses a MAT-file at `path` with [`MAT_FILE`]'s conversion (other files pass).
-pub(crate) fn refuse_mat(path: &Path, origin: &str) -> Result<(), ReadError> {
-    use std::io::Read;
-    let mut head = [0u8; 16];
-    let n = File::open(path)
-        .and_then(|mut f| f.read(&mut head))
-        .unwrap_or(0);
-    if is_mat_file(&head[..n]) {
-        return Err(ReadError {
-            origin: origin.to_string(),
-            line: None,
-            message: MAT_FILE.into(),
-        });
-    }
-    Ok(())
-}
-
 /// Opens `path` for buffered reading, with its name for messages.
+/// A MAT-file is refused with [`MAT_FILE`]'s conversion, judged by the first bytes the reader holds
+/// (not by opening the file again, which would take them from a FIFO or a pipe).
 fn open_buffered(path: &Path) -> Result<(BufReader<File>, String), ReadError> {
+    use std::io::BufRead;
     let origin = path.display().to_string();
-    refuse_mat(path, &origin)?;
     match File::open(path) {
-        Ok(f) => Ok((BufReader::with_capacity(1 << 16, f), origin)),
+        Ok(f) => {
+            let mut r = BufReader::with_capacity(1 << 16, f);
+            let head = r.fill_buf().map_err(|e| ReadError {
+                origin: origin.clone(),
+                line: None,
+                message: read_failure(&e),
+            })?;
+            if is_mat_file(&head[..head.len().min(16)]) {
+                return Err(ReadError {
+                    origin,
+                    line: None,
+                    message: MAT_FILE.into(),
+                });
+            }
+            Ok((r, origin))
+        }
         Err(e) => Err(ReadError {
             origin,
             line: None,

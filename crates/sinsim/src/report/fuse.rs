@@ -378,6 +378,10 @@ fn fuse_into(
             return Err(ReportError::Cancelled);
         }
     }
+    // Once more at the end: a cancel that came while the last read waited.
+    if !progress(count) {
+        return Err(ReportError::Cancelled);
+    }
     if updates == 0 {
         return Err(ReportError::Input(format!(
             "{}: fewer IMU samples after the start ({} s) than one navigation update ({} sub-samples)",
