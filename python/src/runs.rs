@@ -137,6 +137,9 @@ pub(crate) fn montecarlo_part<'py>(
     if m == 0 || k >= m {
         return Err(value_error(format!("shard {k}/{m}; allowed: 0 <= k < m")));
     }
+    if runs < 2 {
+        return Err(value_error(format!("runs = {runs}; allowed: at least 2")));
+    }
     let mut s = Scenario::from_toml_str(toml, origin).map_err(value_error)?;
     if let Some(seed) = seed {
         s.seed = seed;

@@ -66,3 +66,10 @@ def test_dask_local_cluster_gives_the_same_statistics():
         for key in ("fused", "nees", "nis"):
             pd.testing.assert_frame_equal(on_dask.attrs[key], local.attrs[key], check_exact=True)
         assert on_dask.attrs["summary"]["runs"] == 6
+
+
+def test_parts_that_cannot_make_statistics_raise_value_errors():
+    """A Monte Carlo of fewer than two runs, as a part or merged, is refused (it raised PanicException)."""
+    toml = sinsim.Scenario.example("car").to_toml()
+    with pytest.raises(ValueError, match="runs = 0; allowed: at least 2"):
+        sinsim._sinsim.montecarlo_part(toml, "car", 0, 0, 1)

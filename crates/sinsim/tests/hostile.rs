@@ -49,6 +49,14 @@ fn physically_impossible_increments_are_refused_with_their_line() {
         format!("{head}\n0.01,0,0,0,0,0,0.098\n0.02,0,0,0,0,0,0.098\n1e300,0,0,0,0,0,0.098\n");
     let e = stream(&far, None).unwrap_err();
     assert!(e.contains("1e300") && e.len() < 400, "{e}");
+    // NaveGo's rates have the gap check of every reader (a 1e4 s gap ended in a NaN row).
+    let navego = "t_s,fb_x_mps2,fb_y_mps2,fb_z_mps2,wb_x_radps,wb_y_radps,wb_z_radps\n\
+                  0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0,0,0\n1e4,0,0,-9.8,0,0,0\n";
+    let e = stream(navego, None).unwrap_err();
+    assert!(
+        e.starts_with("f:5:") && e.contains("missing samples"),
+        "{e}"
+    );
     // A real vehicle's worst: 2000 °/s and 50 g, read as they are.
     let ok = format!("{head}\n0.01,0.35,0,0,0,4.9,0\n0.02,0.35,0,0,0,4.9,0\n");
     assert_eq!(stream(&ok, None), Ok(2));

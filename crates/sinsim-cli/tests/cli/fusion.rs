@@ -696,3 +696,50 @@ fn summary_at(dir: &Path) -> serde_json::Value {
         serde_json::from_str(&fs::read_to_string(dir.join("mc_summary.json")).unwrap()).unwrap();
     j["at_times"].clone()
 }
+
+/// A `[fusion.noise]` value no sensor has (1e300) is refused by `check` (it passed, and `run` failed
+/// with exit 1); an outage that runs past the end of the run reports the filter's 3σ at the end (it
+/// printed NaN), with a warning.
+#[test]
+fn absurd_noise_and_an_outage_past_the_end() {
+    let dir = tmp("noise-outage");
+    let path = write(
+        &dir,
+        &aided(
+            "preset = \"rtk\"\nrate_hz = 10.0\n",
+            "[fusion.noise]\narw_dpsh = 1e300",
+        ),
+    );
+    let o = sinsim(&["check", &path]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("`arw_dpsh` = 1e300 is out of range") && e.contains("at most 1000000"),
+        "{e}"
+    );
+    // BASE lasts 7 s: an outage from 5 to 20 s runs past its end.
+    let path = write(
+        &dir,
+        &aided(
+            "preset = \"rtk\"\nrate_hz = 10.0\noutages = [[5.0, 20.0]]",
+            "",
+        ),
+    );
+    let out = dir.join("o");
+    let o = sinsim_ok(&["run", &path, "--no-plots", "--out", out.to_str().unwrap()]);
+    let (text, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(err.contains("runs past the run's end"), "{err}");
+    assert!(!text.contains("NaN"), "{text}");
+    let s = summary_json(&out);
+    let d = &s["fusion"]["filter"]["outages"][0];
+    assert!(
+        d["end_sigma_horizontal_m"]
+            .as_f64()
+            .is_some_and(|x| x > 0.0),
+        "{d}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}

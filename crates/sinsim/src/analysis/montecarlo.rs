@@ -526,6 +526,12 @@ impl McPartial {
                 self.runs_total, self.runs_total
             )));
         }
+        if self.sums.n < 2 {
+            return Err(McMergeError(format!(
+                "the partials hold {} runs; allowed: at least 2 (a standard deviation needs two)",
+                self.sums.n
+            )));
+        }
         let tot = self.sums;
         let n = tot.n as f64;
         let (mean, std) = mean_std(&tot.s1, &tot.s2, n);

@@ -1,6 +1,9 @@
 //! The aiding tables `[gnss]`, `[fusion]` and `[fusion.noise]`: from the file's keys to settings, with
 //! messages that name the key and what is allowed, and back.
 
+/// The largest value of a `[fusion.noise]` key, in the key's own unit.
+const MAX_NOISE_VALUE: f64 = 1e6;
+
 use super::explain::{shown, suggestion};
 use super::raw::{RawFusion, RawGnss};
 use crate::fusion::{FusionSettings, NOISE_KEYS};
@@ -193,12 +196,15 @@ pub(super) fn fusion(r: &RawFusion) -> Result<FusionSettings, String> {
                 suggestion(key, &names)
             ));
         };
-        let ok = v.is_finite() && (*v > 0.0 || (k.zero_ok && *v == 0.0));
+        // Beyond 1e6 in the keys' own units (°/h, µg, s, ppm) no sensor is described: 278 °/s of
+        // bias, 1000 g, eleven days, a scale error of 100 %.
+        let ok = v.is_finite() && (*v > 0.0 || (k.zero_ok && *v == 0.0)) && *v <= MAX_NOISE_VALUE;
         if !ok {
             return Err(format!(
-                "[fusion.noise] `{key}` = {} is out of range; allowed: {}",
+                "[fusion.noise] `{key}` = {} is out of range; allowed: {} and at most {}",
                 shown_number(*v),
-                if k.zero_ok { ">= 0" } else { "> 0" }
+                if k.zero_ok { ">= 0" } else { "> 0" },
+                shown_number(MAX_NOISE_VALUE)
             ));
         }
         *(k.field)(&mut s.noise) = Some(v * k.unit);
