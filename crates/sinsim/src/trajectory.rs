@@ -45,6 +45,22 @@ impl std::error::Error for TrajectoryError {}
 /// sin(ωt) over a step h with relative error about (ωh)⁶/2 016 000: below 1e-14 at ωh = 0.05.
 const MAX_ANGLE_PER_STEP: f64 = 0.05;
 
+/// The Gauss–Legendre steps the generator takes over `phases` whatever its rate: each phase's
+/// duration over its longest step (a sway's is a 200th of its period) or its fastest rotation's
+/// 0.05 rad. A run at rate r takes about max(this, duration·r) steps, and flying a plan at 1 Hz (the
+/// pole check of `preflight`) about this many: the work of a fast sway, which the sample count does
+/// not see.
+pub fn quadrature_steps(phases: &[crate::motion::Phase]) -> f64 {
+    phases
+        .iter()
+        .map(|p| {
+            let d = p.end() - p.t0;
+            (d * p.max_rate() / MAX_ANGLE_PER_STEP).max(d / p.max_step())
+        })
+        .filter(|x| !x.is_nan())
+        .sum()
+}
+
 /// Largest |latitude| [deg] the generator accepts.
 pub const MAX_LAT_DEG: f64 = 89.99;
 

@@ -388,7 +388,7 @@ fn bad_output_paths_work_ceilings_and_the_seed() {
         );
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
-        assert!(err.contains("IMU samples; allowed: at most 1e10"), "{err}");
+        assert!(err.contains("integration steps; allowed: at most 1e10"), "{err}");
     }
     assert!(!dir.join("endless").exists());
     // A phase of 1e308 s is refused by the planner already.
@@ -890,5 +890,27 @@ fn imu_out_replaces_only_a_regular_file() {
         plain.to_str().unwrap(),
     ]);
     assert!(fs::read_to_string(&plain).unwrap().starts_with("t_s,"));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A sway of 0.01 s periods takes 20 000 integration steps a second at any rate: the work ceiling
+/// counts them (a long one passed it and `check` then ran for hours), and `check` refuses at once.
+#[test]
+fn the_work_ceiling_counts_a_fast_sway() {
+    let dir = tmp("sway-work");
+    let s = "name = \"sway\"\n[initial]\nlat_deg = 30.0\nlon_deg = 100.0\n[imu]\nrate_hz = 100.0\n\
+             [[segment]]\nkind = \"sway\"\nduration_s = 1000000.0\namplitude_deg = [1.0, 0.0, 0.0]\n\
+             period_s = [0.01, 1.0, 1.0]\n";
+    let path = dir.join("sway.toml");
+    fs::write(&path, s).unwrap();
+    let started = std::time::Instant::now();
+    let o = sinsim(&["check", path.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("integration steps") && e.contains("2.000e10"),
+        "{e}"
+    );
+    assert!(started.elapsed().as_secs() < 30, "refused at once");
     fs::remove_dir_all(&dir).unwrap();
 }

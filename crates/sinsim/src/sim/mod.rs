@@ -50,8 +50,10 @@ use std::fmt;
 pub const MAX_SAMPLES: f64 = 1e10;
 
 /// Refuses a run of `duration_s` at `rate_hz` that would take more than [`MAX_SAMPLES`] samples.
-fn within_work(origin: &str, duration_s: f64, rate_hz: f64) -> Result<(), SimError> {
-    let samples = duration_s * rate_hz;
+fn within_work(origin: &str, duration_s: f64, rate_hz: f64, steps: f64) -> Result<(), SimError> {
+    // The integration steps count as samples: a sway of 0.01 s periods takes 20 000 steps a second at
+    // any rate.
+    let samples = (duration_s * rate_hz).max(steps);
     if samples.is_nan() || samples > MAX_SAMPLES {
         return Err(SimError::TooMuchWork {
             origin: origin.to_string(),
@@ -222,8 +224,9 @@ impl fmt::Display for SimError {
                 };
                 write!(
                     f,
-                    "{origin}: the run would take {n} IMU samples; allowed: at most {allowed:.0e} \
-                     (about an hour of work; shorten the scenario or lower the rate)"
+                    "{origin}: the run would take {n} IMU samples or integration steps; allowed: at most \
+                     {allowed:.0e} (about an hour of work; shorten the scenario, lower the rate, or \
+                     lengthen a sway's periods)"
                 )
             }
             SimError::TooMuchMemory {
@@ -354,7 +357,12 @@ impl<'a> Simulation<'a> {
             });
         }
         let plan = s.plan()?;
-        within_work(&s.origin, plan.duration(), r)?;
+        within_work(
+            &s.origin,
+            plan.duration(),
+            r,
+            crate::trajectory::quadrature_steps(&plan.phases),
+        )?;
         let generator = TruthGenerator::new(&plan, r);
         if generator.sample_count() == 0 {
             return Err(SimError::TooShort {
@@ -497,7 +505,12 @@ impl Run {
             .plan
             .plan_from(from, segments)
             .map_err(|e| SimError::Scenario(ScenarioError::from_motion(&self.origin, e)))?;
-        within_work(&self.origin, tail.end(), self.rate_hz())?;
+        within_work(
+            &self.origin,
+            tail.end(),
+            self.rate_hz(),
+            crate::trajectory::quadrature_steps(tail.phases()),
+        )?;
         self.generator
             .splice(&tail)
             .map_err(|message| SimError::Continue {
