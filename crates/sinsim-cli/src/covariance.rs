@@ -175,8 +175,8 @@ pub fn run(a: &CovArgs) -> Result<(), Failure> {
     csv.finish()?;
     let mut files = vec!["cov_stats.csv"];
     if !a.no_plots {
-        let png = dir.staged_path("cov.png");
-        let svg = dir.staged_path("cov.svg");
+        let png = dir.staged_path("cov.png")?;
+        let svg = dir.staged_path("cov.svg")?;
         let title = match &an.mc {
             Some(mc) => format!(
                 "{}: linear covariance σ and Monte Carlo σ ({} runs)",

@@ -3,10 +3,15 @@
 //! and exit 128 + the signal's number (130, 143, 129, 131); a second one ends the process at once. The
 //! commands check as they go and once more when their input ends, so a signal that came while a read
 //! waited (a FIFO that stalls) is not lost.
+//!
+//! The commands that compute first and write at the end (`allan`, `align`, `diagnose`, `montecarlo`,
+//! `covariance`, `validate`) use [`install_for_staged`] instead: a thread takes the signals and ends the
+//! process at once while nothing is on disk, or makes the writers fail and clean up when they have
+//! begun; either way nothing is left behind.
 
 use crate::Failure;
 use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// The signals caught, with their names and exit codes, in the order a failure reports them.
@@ -51,4 +56,40 @@ impl Interrupt {
             .find(|(_, f)| f.load(Ordering::Relaxed))
             .map(|((_, name, code), _)| Failure::Interrupted(name, *code))
     }
+}
+
+/// The index in [`SIGNALS`] of the signal the staged-output thread took, plus one (0: none).
+static STAGED_SIGNAL: AtomicUsize = AtomicUsize::new(0);
+
+/// Catches the signals for a command whose outputs are all [`sinsim::report::files::StagedDir`]s.
+pub fn install_for_staged() {
+    let Ok(mut signals) = signal_hook::iterator::Signals::new(SIGNALS.map(|(sig, _, _)| sig))
+    else {
+        return;
+    };
+    std::thread::spawn(move || {
+        for sig in signals.forever() {
+            let Some(i) = SIGNALS.iter().position(|(s, _, _)| *s == sig) else {
+                continue;
+            };
+            let (_, name, code) = SIGNALS[i];
+            if STAGED_SIGNAL.swap(i + 1, Ordering::SeqCst) != 0 {
+                // A second signal: stop now.
+                std::process::exit(i32::from(code));
+            }
+            sinsim::report::files::cancel_outputs(|| {
+                eprintln!("interrupted by {name}: stopped; nothing had been written");
+                std::process::exit(i32::from(code));
+            });
+        }
+    });
+}
+
+/// The failure to report when the staged-output thread took a signal and the writers stopped.
+pub fn staged_failure() -> Option<Failure> {
+    let i = STAGED_SIGNAL.load(Ordering::SeqCst);
+    (i > 0 && sinsim::report::files::outputs_cancelled()).then(|| {
+        let (_, name, code) = SIGNALS[i - 1];
+        Failure::Interrupted(name, code)
+    })
 }

@@ -254,6 +254,17 @@ pub fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, Failure
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(
+        cli.command,
+        Command::Allan { .. }
+            | Command::Align(_)
+            | Command::Diagnose(_)
+            | Command::Montecarlo(_)
+            | Command::Covariance(_)
+            | Command::Validate(_)
+    ) {
+        interrupt::install_for_staged();
+    }
     let result = match cli.command {
         Command::Run {
             scenario,
@@ -306,6 +317,8 @@ fn main() -> ExitCode {
         Command::Example { name } => example(name.as_deref()),
         Command::Bench { scenario, repeat } => bench::bench(scenario.as_deref(), repeat),
     };
+    // A writer that failed because a signal cancelled it reports the signal, not its own error.
+    let result = result.map_err(|e| interrupt::staged_failure().unwrap_or(e));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(msg)) => {

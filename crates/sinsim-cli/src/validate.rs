@@ -709,8 +709,8 @@ pub fn validate(a: &ValidateArgs) -> Result<(), Failure> {
     let mut fig_dir = StagedDir::create(&a.out.join("validation"))?;
     let mut names = Vec::new();
     for (stem, panels, title, rows, size) in &figs {
-        let png = fig_dir.staged_path(&format!("{stem}.png"));
-        let svg = fig_dir.staged_path(&format!("{stem}.svg"));
+        let png = fig_dir.staged_path(&format!("{stem}.png"))?;
+        let svg = fig_dir.staged_path(&format!("{stem}.svg"))?;
         figure(&png, &svg, title, panels, *rows, *size)?;
         names.push(format!("validation/{stem}.png"));
     }

@@ -388,7 +388,10 @@ fn bad_output_paths_work_ceilings_and_the_seed() {
         );
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
-        assert!(err.contains("integration steps; allowed: at most 1e10"), "{err}");
+        assert!(
+            err.contains("integration steps; allowed: at most 1e10"),
+            "{err}"
+        );
     }
     assert!(!dir.join("endless").exists());
     // A phase of 1e308 s is refused by the planner already.
@@ -912,5 +915,79 @@ fn the_work_ceiling_counts_a_fast_sway() {
         "{e}"
     );
     assert!(started.elapsed().as_secs() < 30, "refused at once");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The commands that compute first and write at the end stop on a signal too, leaving nothing: a Monte
+/// Carlo stopped mid-way exits 130 without the output directory it would have made (it left an empty
+/// one), and `allan` stopped while its input stalls exits 143 the same way.
+#[test]
+fn computing_commands_stop_on_a_signal_and_leave_nothing() {
+    if !Path::new("/bin/kill").exists() && !Path::new("/usr/bin/kill").exists() {
+        skipped("no kill command");
+        return;
+    }
+    let kill = |signal: &str, child: &std::process::Child| {
+        let sent = Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(sent.success());
+    };
+    let dir = tmp("interrupt-mc");
+    let out = dir.join("nest").join("mc");
+    let child = Command::new(env!("CARGO_BIN_EXE_sinsim"))
+        .args(["montecarlo", "--runs", "100000", "--no-plots", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    kill("INT", &child);
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted by SIGINT"), "{err}");
+    assert!(!dir.join("nest").exists(), "the directories are left");
+
+    let fifo = dir.join("imu.csv");
+    if !Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        skipped("no mkfifo here");
+        return;
+    }
+    let out = dir.join("allan");
+    let child = Command::new(env!("CARGO_BIN_EXE_sinsim"))
+        .args([
+            "allan",
+            fifo.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut w = fs::OpenOptions::new().write(true).open(&fifo).unwrap();
+    use std::io::Write as _;
+    let mut text =
+        "t_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps\n".to_string();
+    for k in 1..=100 {
+        text += &format!("{},0,0,0,0,0,0.0980665\n", k as f64 * 0.01);
+    }
+    w.write_all(text.as_bytes()).unwrap();
+    w.flush().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    kill("TERM", &child);
+    let o = child.wait_with_output().unwrap();
+    drop(w);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(143), "{err}");
+    assert!(!out.exists(), "the output directory is left");
     fs::remove_dir_all(&dir).unwrap();
 }

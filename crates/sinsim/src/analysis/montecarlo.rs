@@ -368,7 +368,8 @@ pub fn monte_carlo_part(
     assert!(every >= 1 && range.end <= runs_total);
     let plan = scenario.plan()?;
     // A sway's integration steps count as samples, as for one run.
-    let per_run = (plan.duration() * rate_hz).max(crate::trajectory::quadrature_steps(&plan.phases));
+    let per_run =
+        (plan.duration() * rate_hz).max(crate::trajectory::quadrature_steps(&plan.phases));
     let runs = range.end - range.start;
     if runs as f64 * per_run > crate::sim::MAX_MONTE_CARLO_SAMPLES {
         return Err(SimError::TooMuchWork {

@@ -142,8 +142,8 @@ pub fn write_align(a: &Alignment, inputs: &AlignInputs, out: &Path) -> Result<Ve
 
 fn draw(dir: &mut StagedDir, a: &Alignment, inputs: &AlignInputs) -> Result<Vec<String>> {
     let panels = align_panels(a, inputs);
-    let png = dir.staged_path("align.png");
-    let svg = dir.staged_path("align.svg");
+    let png = dir.staged_path("align.png")?;
+    let svg = dir.staged_path("align.svg")?;
     let name = Path::new(&inputs.imu_file.0)
         .file_name()
         .map_or(inputs.imu_file.0.clone(), |n| {

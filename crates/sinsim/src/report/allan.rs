@@ -267,7 +267,7 @@ pub fn write_allan(
         });
     }
     files.push("allan.png".into());
-    let staged = dir.staged_path("allan.png");
+    let staged = dir.staged_path("allan.png")?;
     loglog_png(
         &staged,
         &[

@@ -95,8 +95,8 @@ pub fn write_diagnose(
     let mut dir = StagedDir::create(out)?;
     let mut files = vec!["diagnose.json".to_string()];
     if inputs.figures {
-        let png = dir.staged_path("diagnose.png");
-        let svg = dir.staged_path("diagnose.svg");
+        let png = dir.staged_path("diagnose.png")?;
+        let svg = dir.staged_path("diagnose.svg")?;
         let name = Path::new(inputs.imu_file.0)
             .file_name()
             .map_or(inputs.imu_file.0.to_string(), |n| {

@@ -175,8 +175,8 @@ impl FigureSeries {
                        panels: Vec<Panel>,
                        rows: usize,
                        size| {
-            let png = dir.staged_path(&format!("{stem}.png"));
-            let svg = dir.staged_path(&format!("{stem}.svg"));
+            let png = dir.staged_path(&format!("{stem}.png"))?;
+            let svg = dir.staged_path(&format!("{stem}.svg"))?;
             written.push(format!("{stem}.png"));
             written.push(format!("{stem}.svg"));
             figure(&png, &svg, &title, &panels, rows, size)

@@ -13,7 +13,39 @@ use std::collections::BTreeMap;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+
+/// Set once the process is asked to stop (a signal): staged files then refuse to be written or
+/// committed, so what they wrote is removed.
+static CANCELLED: AtomicBool = AtomicBool::new(false);
+
+/// How many [`StagedDir`]s have something on disk; held while one puts something there, so a stop
+/// request sees either nothing written or a writer that will fail and clean up.
+static ON_DISK: Mutex<usize> = Mutex::new(0);
+
+/// Asks every staged output to stop. When none has anything on disk, `when_idle` runs at once, with
+/// new outputs held back until it returns (a program that exits there leaves nothing behind); otherwise
+/// the writers fail at their next write or commit and remove what they wrote.
+///
+/// A program calls this from its signal handling thread: the output of a command that computes for an
+/// hour and then writes is then clean whenever the signal comes.
+pub fn cancel_outputs(when_idle: impl FnOnce()) {
+    let on_disk = ON_DISK.lock().unwrap_or_else(|e| e.into_inner());
+    CANCELLED.store(true, Ordering::SeqCst);
+    if *on_disk == 0 {
+        when_idle();
+    }
+}
+
+/// Whether [`cancel_outputs`] was called.
+pub fn outputs_cancelled() -> bool {
+    CANCELLED.load(Ordering::SeqCst)
+}
+
+fn interrupted() -> ReportError {
+    ReportError::Cancelled
+}
 
 /// An output directory whose files are written under temporary names and renamed into place by
 /// [`StagedDir::commit`]. Dropped without a commit, it removes what it wrote (and the directory, if it
@@ -24,6 +56,8 @@ use std::sync::{Arc, Mutex};
 /// package): the same code writes both, so the tables are the files' contents.
 pub struct StagedDir {
     dir: PathBuf,
+    /// Whether the directory has been made (at the first file) and counts in the files on disk.
+    on_disk: bool,
     /// The directories this run created (the output directory and any missing parents), innermost first.
     created: Vec<PathBuf>,
     files: Vec<(PathBuf, PathBuf)>,
@@ -79,7 +113,15 @@ impl Drop for Output {
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         match self {
-            Output::File(f, path) => f.write(buf).map_err(|e| io_named(e, path)),
+            Output::File(f, path) => {
+                if outputs_cancelled() {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::Interrupted,
+                        "interrupted",
+                    ));
+                }
+                f.write(buf).map_err(|e| io_named(e, path))
+            }
             Output::Memory { bytes, .. } => {
                 bytes.extend_from_slice(buf);
                 Ok(buf.len())
@@ -100,8 +142,9 @@ impl Write for Output {
 }
 
 impl StagedDir {
-    /// Opens (creating if needed, with its missing parents) the directory `dir`. A `dir` that exists and
-    /// is not a directory is a [`ReportError::BadOutput`].
+    /// An output into the directory `dir` (made, with its missing parents, when the first file is
+    /// written, so a run stopped before it writes leaves no empty directory; whether it can be made is
+    /// checked now). A `dir` that exists and is not a directory is a [`ReportError::BadOutput`].
     pub fn create(dir: &Path) -> Result<Self> {
         if dir.exists() && !dir.is_dir() {
             return Err(ReportError::BadOutput(format!(
@@ -117,8 +160,12 @@ impl StagedDir {
         }
         fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+        for d in &created {
+            let _ = fs::remove_dir(d);
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
+            on_disk: false,
             created,
             files: Vec::new(),
             committed: false,
@@ -130,6 +177,7 @@ impl StagedDir {
     pub fn memory() -> Self {
         Self {
             dir: PathBuf::new(),
+            on_disk: false,
             created: Vec::new(),
             files: Vec::new(),
             committed: false,
@@ -162,16 +210,38 @@ impl StagedDir {
         }
         let tmp = self.dir.join(format!(".partial.{name}"));
         let fin = self.dir.join(name);
-        let f = File::create(&tmp).with_context(|| format!("cannot write {}", fin.display()))?;
+        let f = self.on_disk_do(|| {
+            File::create(&tmp).with_context(|| format!("cannot write {}", fin.display()))
+        })?;
         self.files.push((tmp, fin.clone()));
         Ok(BufWriter::with_capacity(1 << 16, Output::File(f, fin)))
     }
 
+    /// Makes the directory (the first time) and runs `put`, which puts something in it, unless the
+    /// outputs were cancelled; both under the lock [`cancel_outputs`] takes.
+    fn on_disk_do<T>(&mut self, put: impl FnOnce() -> Result<T>) -> Result<T> {
+        let mut on_disk = ON_DISK.lock().unwrap_or_else(|e| e.into_inner());
+        if outputs_cancelled() {
+            return Err(interrupted());
+        }
+        if !self.on_disk {
+            fs::create_dir_all(&self.dir).with_context(|| {
+                format!("cannot create output directory {}", self.dir.display())
+            })?;
+            self.on_disk = true;
+            *on_disk += 1;
+        }
+        put()
+    }
+
     /// Registers `name` and returns the temporary path to write it at, for writers that take a path.
-    pub fn staged_path(&mut self, name: &str) -> PathBuf {
+    pub fn staged_path(&mut self, name: &str) -> Result<PathBuf> {
         let tmp = self.dir.join(format!(".partial.{name}"));
+        if self.memory.is_none() {
+            self.on_disk_do(|| Ok(()))?;
+        }
         self.files.push((tmp.clone(), self.dir.join(name)));
-        tmp
+        Ok(tmp)
     }
 
     /// The final path of `name`.
@@ -179,22 +249,34 @@ impl StagedDir {
         self.dir.join(name)
     }
 
-    /// Renames every file into place.
+    /// Renames every file into place (all of them, or none when the outputs were cancelled).
     pub fn commit(mut self) -> Result<()> {
-        for (tmp, fin) in &self.files {
-            fs::rename(tmp, fin)
-                .with_context(|| format!("cannot move {} to {}", tmp.display(), fin.display()))?;
+        if self.on_disk {
+            let mut on_disk = ON_DISK.lock().unwrap_or_else(|e| e.into_inner());
+            if outputs_cancelled() {
+                return Err(interrupted());
+            }
+            for (tmp, fin) in &self.files {
+                fs::rename(tmp, fin).with_context(|| {
+                    format!("cannot move {} to {}", tmp.display(), fin.display())
+                })?;
+            }
+            self.committed = true;
+            self.on_disk = false;
+            *on_disk -= 1;
+        } else {
+            self.committed = true;
         }
-        self.committed = true;
         Ok(())
     }
 }
 
 impl Drop for StagedDir {
     fn drop(&mut self) {
-        if self.committed {
+        if self.committed || !self.on_disk {
             return;
         }
+        let mut on_disk = ON_DISK.lock().unwrap_or_else(|e| e.into_inner());
         for (tmp, _) in &self.files {
             let _ = fs::remove_file(tmp);
         }
@@ -202,6 +284,7 @@ impl Drop for StagedDir {
         for d in &self.created {
             let _ = fs::remove_dir(d);
         }
+        *on_disk -= 1;
     }
 }
 

@@ -487,8 +487,8 @@ pub(super) fn draw(
         panel("Vertical position error", "[m]", v),
         panel("Yaw error", "[°]", y),
     ];
-    let png = dir.staged_path("fusion.png");
-    let svg = dir.staged_path("fusion.svg");
+    let png = dir.staged_path("fusion.png")?;
+    let svg = dir.staged_path("fusion.svg")?;
     figure(
         &png,
         &svg,

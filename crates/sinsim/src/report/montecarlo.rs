@@ -279,8 +279,8 @@ pub fn write_montecarlo(
             p("Roll", "error [°]", 1, deg),
             p("Yaw", "error [°]", 2, deg),
         ];
-        let png = dir.staged_path("mc.png");
-        let svg = dir.staged_path("mc.svg");
+        let png = dir.staged_path("mc.png")?;
+        let svg = dir.staged_path("mc.svg")?;
         figure(
             &png,
             &svg,
@@ -323,8 +323,8 @@ pub fn write_montecarlo(
                 equal_axes: false,
                 shaded: Vec::new(),
             };
-            let png = dir.staged_path("nees.png");
-            let svg = dir.staged_path("nees.svg");
+            let png = dir.staged_path("nees.png")?;
+            let svg = dir.staged_path("nees.svg")?;
             figure(
                 &png,
                 &svg,
