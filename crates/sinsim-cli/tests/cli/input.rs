@@ -906,7 +906,6 @@ fn the_work_ceiling_counts_a_fast_sway() {
              period_s = [0.01, 1.0, 1.0]\n";
     let path = dir.join("sway.toml");
     fs::write(&path, s).unwrap();
-    let started = std::time::Instant::now();
     let o = sinsim(&["check", path.to_str().unwrap()]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{e}");
@@ -914,7 +913,22 @@ fn the_work_ceiling_counts_a_fast_sway() {
         e.contains("integration steps") && e.contains("2.000e10"),
         "{e}"
     );
-    assert!(started.elapsed().as_secs() < 30, "refused at once");
+    // Under the ceiling, `check` does not fly a sway that never leaves its place (2e9 steps, most of
+    // an hour, before), and still refuses a start beyond the pole limit.
+    let s = s.replace("1000000.0", "100000.0");
+    fs::write(&path, &s).unwrap();
+    let o = sinsim(&["check", path.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    fs::write(&path, s.replace("30.0", "89.995")).unwrap();
+    let o = sinsim(&["check", path.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("latitude 89.9950° at t = 0 s"), "{e}");
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -336,6 +336,17 @@ impl<'a> Simulation<'a> {
         // What the report refuses before writing a row: the smoother's memory at the stored rows.
         run.check_smoother_memory(self.scenario.output.every(run.update_rate_hz()))?;
         let plan = run.plan;
+        // A plan that never moves along the ground (static and sway segments) keeps its start's
+        // latitude, which the scenario checked: no need to fly it (a long fast sway would take as
+        // long as the run).
+        if plan.distance() == 0.0 {
+            let lat_deg = plan.lat0.to_degrees();
+            if lat_deg.abs() > crate::trajectory::MAX_LAT_DEG {
+                let e = TrajectoryError::NearPole { t: 0.0, lat_deg };
+                return Err(trajectory_error(&self.scenario.origin, &plan, e));
+            }
+            return Ok(plan);
+        }
         // About 1 Hz, with the last sample at the end of the run.
         let d = plan.duration();
         for sample in TruthGenerator::new(&plan, d.ceil().max(1.0) / d) {
