@@ -1,6 +1,7 @@
 //! Hostile input for the readers: non-finite values, gaps, times that go back, out-of-range positions,
 //! byte-order marks, a typo in a first line — each refused with its line, or read as meant — and random
-//! mutations of valid files, on which the streaming reader and the whole-file parser never panic and agree.
+//! mutations of valid files, on which the streaming reader and the whole-file parser never panic and agree,
+//! of the shipped scenarios and of Monte Carlo partials.
 
 use proptest::prelude::*;
 use sinsim::io::imu_file::{ImuFileFormat, ImuReader};
@@ -256,9 +257,23 @@ proptest! {
 }
 
 /// The values and line edits the scenario mutations draw from.
-const HOSTILE: [&str; 13] = [
-    "1e308", "-1e308", "nan", "inf", "-inf", "0", "-1", "1e-320", "\"x\"", "[1, 2]", "1e9", "DROP",
+const HOSTILE: [&str; 16] = [
+    "1e308",
+    "-1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "0",
+    "-1",
+    "1e-320",
+    "\"x\"",
+    "[1, 2]",
+    "1e9",
+    "DROP",
     "DOUBLE",
+    "9223372036854775808",
+    "1e300",
+    "0.01",
 ];
 
 fn check_mutated(example: &str, edits: &[(usize, &str)]) -> Result<(), TestCaseError> {
@@ -401,4 +416,82 @@ fn a_header_is_read_by_its_names_or_refused() {
     let other = format!("time,gx,gy,gz,ax,ay,az\n{rows}");
     assert!(stream(&other, None).is_err());
     assert_eq!(stream(&other, Some(ImuFileFormat::KfGins)), Ok(3));
+}
+
+/// Two shards of a small Monte Carlo with fixes (runs 0–1 and 2–3), as partial files' bytes.
+fn two_shards() -> &'static (Vec<u8>, Vec<u8>) {
+    use std::sync::OnceLock;
+    static SHARDS: OnceLock<(Vec<u8>, Vec<u8>)> = OnceLock::new();
+    SHARDS.get_or_init(|| {
+        let s = sinsim::scenario::Scenario::from_toml_str(
+            "seed = 3\n[initial]\nlat_deg = 30\nlon_deg = 100\nspeed_mps = 10\n[imu]\npreset = \"tactical\"\n\
+             [gnss]\npreset = \"spp\"\nrate_hz = 1\n[fusion]\n[[segment]]\nkind = \"uniform\"\nduration_s = 5\n",
+            "mc.toml",
+        )
+        .unwrap();
+        let part = |r: std::ops::Range<u64>| {
+            let p = sinsim::analysis::montecarlo::monte_carlo_part(&s, 20.0, 4, r, 10, &|| {})
+                .unwrap();
+            sinsim::report::mc_partial::partial_bytes(&p)
+        };
+        (part(0..2), part(2..4))
+    })
+}
+
+/// Replaces a partial's trailing CRC-32 by that of its (edited) contents, as a forger would.
+fn with_fresh_crc(mut bytes: Vec<u8>) -> Vec<u8> {
+    if bytes.len() >= 4 {
+        bytes.truncate(bytes.len() - 4);
+        let crc = crc32fast::hash(&bytes);
+        bytes.extend_from_slice(&crc.to_le_bytes());
+    }
+    bytes
+}
+
+proptest! {
+    #![proptest_config(fixed(150))]
+
+    /// Random edits of a Monte Carlo partial — a header number replaced by an absurd value or bytes of
+    /// the body overwritten, with the checksum made to match (a forged or buggy writer) or not (a
+    /// damaged file) — never panic: the reader or the merge refuses them with the file's name, or the
+    /// merged statistics are finite.
+    #[test]
+    fn mutated_partials_are_refused_or_merge_finite(
+        header_edit in prop::option::of((0usize..40, prop::sample::select(vec![
+            "0", "1", "-1", "2", "4", "1e300", "18446744073709551615", "[]", "[[0, 9]]", "null", "\"x\"",
+            "[0.0, 0.5, 0.5]", "[1e308]",
+        ]))),
+        body_edits in prop::collection::vec((0usize..100_000, any::<u8>()), 0..3),
+        fresh_crc in any::<bool>(),
+    ) {
+        use sinsim::report::mc_partial::partial_from_bytes;
+        let (a, b) = two_shards();
+        let mut bytes = a.clone();
+        let head_end = bytes.iter().enumerate().filter(|(_, c)| **c == b'\n').nth(1).unwrap().0;
+        if let Some((pick, value)) = header_edit {
+            // Replace the pick-th JSON value of the header (after a ':').
+            let head = String::from_utf8(bytes[..head_end].to_vec()).unwrap();
+            let colons: Vec<usize> = head.match_indices(':').map(|(i, _)| i).collect();
+            let at = colons[pick % colons.len()] + 1;
+            let end = head[at..].find([',', '}']).map_or(head.len(), |e| at + e);
+            let edited = format!("{}{}{}", &head[..at], value, &head[end..]);
+            bytes.splice(..head_end, edited.into_bytes());
+        }
+        for (pos, byte) in body_edits {
+            let len = bytes.len();
+            bytes[pos % len] = byte;
+        }
+        if fresh_crc {
+            bytes = with_fresh_crc(bytes);
+        }
+        let Ok(mut p) = partial_from_bytes(&bytes, "part-0.bin") else { return Ok(()) };
+        let other = partial_from_bytes(b, "part-1.bin").unwrap();
+        if p.merge(&other).is_err() {
+            return Ok(());
+        }
+        if let Ok(stats) = p.finish() {
+            let all = stats.mean.iter().chain(&stats.std).flatten();
+            prop_assert!(all.copied().all(f64::is_finite) || stats.runs == 0);
+        }
+    }
 }
