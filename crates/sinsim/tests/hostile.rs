@@ -1,7 +1,7 @@
 //! Hostile input for the readers: non-finite values, gaps, times that go back, out-of-range positions,
 //! byte-order marks, a typo in a first line — each refused with its line, or read as meant — and random
-//! mutations of valid files, on which the streaming reader and the whole-file parser never panic and agree,
-//! of the shipped scenarios and of Monte Carlo partials.
+//! mutations of valid IMU files (the streaming reader and the whole-file parser never panic and agree), of
+//! the shipped scenarios and of Monte Carlo partials.
 
 use proptest::prelude::*;
 use sinsim::io::imu_file::{ImuFileFormat, ImuReader};
