@@ -401,7 +401,7 @@ fn the_selected_segment_is_marked_from_its_start_to_its_end() {
 }
 
 /// *Examples* opens the built-in scenarios without a file (so *Save* asks for a name), asks before
-/// replacing unsaved changes, and Ctrl+Z brings the replaced draft back.
+/// replacing unsaved changes, and the opened example is the bottom of the undo history.
 #[test]
 fn examples_open_from_the_menu_and_ask_over_unsaved_changes() {
     let mut h = harness(SinsimApp::default());
@@ -437,9 +437,80 @@ fn examples_open_from_the_menu_and_ask_over_unsaved_changes() {
         sinsim_gui::draft::Draft::from_toml(include_str!("../../../examples/ship.toml"), "ship")
             .unwrap();
     assert_eq!(h.state().draft, ship);
+    assert!(!h.state().history.can_undo());
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run_steps(1);
-    assert_eq!(h.state().draft.name, "my-car");
+    assert_eq!(h.state().draft, ship);
+}
+
+/// Undo cannot go back past the opened file (it showed the built-in scenario while *File* still named
+/// the file, and *Save* then replaced the file with it); *Save* asks before replacing a file changed on
+/// disk since it was opened, or a file this scenario did not come from, and writes nothing on *Cancel*.
+#[test]
+fn undo_stops_at_the_opened_file_and_save_asks_before_replacing_changes() {
+    let dir = std::env::temp_dir().join(format!("sinsim-gui-overwrite-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("paper.toml");
+    let paper = include_str!("../../../examples/paper.toml");
+    std::fs::write(&path, paper).unwrap();
+    let mut h = harness(SinsimApp::open_path(path.to_str().unwrap()));
+    settle(&mut h);
+    assert!(!h.state().history.can_undo(), "Undo enabled at start");
+    let opened = h.state().draft.clone();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft, opened);
+    // An edit, undone: back to the file, no further.
+    retype(&mut h, "Name", "edited");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run_steps(1);
+    assert_eq!(h.state().draft, opened);
+    // Someone else changes the file; Save asks, Cancel writes nothing.
+    retype(&mut h, "Name", "mine");
+    std::fs::write(&path, paper.replace("paper", "theirs")).unwrap();
+    settle(&mut h);
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    h.get_by_label_contains("changed on disk since it was opened");
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    assert!(std::fs::read_to_string(&path).unwrap().contains("theirs"));
+    // Asked again, Replace writes; saving again after that asks nothing.
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    h.get_by_label("Replace").click();
+    h.run_steps(3);
+    assert!(
+        h.state().status.starts_with("saved"),
+        "{}",
+        h.state().status
+    );
+    assert!(std::fs::read_to_string(&path)
+        .unwrap()
+        .contains("name = \"mine\""));
+    retype(&mut h, "Seed", "9");
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    assert!(h.state().confirm.is_none());
+    assert!(
+        h.state().status.starts_with("saved"),
+        "{}",
+        h.state().status
+    );
+    // Another existing file in File: asked too.
+    let other = dir.join("other.toml");
+    std::fs::write(&other, "not mine").unwrap();
+    retype(&mut h, "File", other.to_str().unwrap());
+    settle(&mut h);
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    h.get_by_label_contains("is not the file this scenario was opened from");
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "not mine");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Saving to a file clears the "(unsaved)" mark, and the file is the draft's scenario.

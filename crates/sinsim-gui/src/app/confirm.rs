@@ -16,6 +16,8 @@ pub enum Confirm {
     /// Open a file that arrived whole (dropped on the window, or uploaded in a browser) over the
     /// editor's unsaved changes: its name and text.
     Received(String, String),
+    /// Save over a file that is not the one opened or saved, or that changed on disk: why it asks.
+    Overwrite(String),
 }
 
 impl SinsimApp {
@@ -112,6 +114,7 @@ impl SinsimApp {
             Some(Confirm::Open) => self.open(),
             Some(Confirm::Example(name)) => self.open_example(name),
             Some(Confirm::Received(name, text)) => self.open_received(&name, &text),
+            Some(Confirm::Overwrite(_)) => self.save_now(),
             _ => {}
         }
     }
@@ -155,7 +158,8 @@ impl SinsimApp {
             Confirm::Open => (
                 "Open over unsaved changes?",
                 format!(
-                    "Opening {} replaces the editor's unsaved changes (Ctrl+Z brings them back).",
+                    "Opening {} replaces the editor's unsaved changes (the opened file starts a new \
+                     undo history).",
                     self.path
                 ),
                 "Open anyway",
@@ -163,18 +167,20 @@ impl SinsimApp {
             Confirm::Received(name, _) => (
                 "Open over unsaved changes?",
                 format!(
-                    "Opening {name} replaces the editor's unsaved changes (Ctrl+Z brings them back)."
+                    "Opening {name} replaces the editor's unsaved changes (the opened file starts a \
+                     new undo history)."
                 ),
                 "Open anyway",
             ),
             Confirm::Example(name) => (
                 "Open over unsaved changes?",
                 format!(
-                    "Opening the example {name} replaces the editor's unsaved changes (Ctrl+Z brings \
-                     them back)."
+                    "Opening the example {name} replaces the editor's unsaved changes (it starts a \
+                     new undo history)."
                 ),
                 "Open anyway",
             ),
+            Confirm::Overwrite(why) => ("Replace the file?", why.clone(), "Replace"),
         };
         let mut answer = None;
         egui::Modal::new(egui::Id::unique("confirm")).show(ui.ctx(), |ui| {

@@ -102,6 +102,9 @@ pub struct SinsimApp {
     pub history: History,
     /// The draft as last opened or saved (the editor has unsaved changes when it differs).
     pub saved: Draft,
+    /// The file last opened or saved and its text then: *Save* asks before replacing a file that is not
+    /// this one as it was (another file, or this one changed on disk since).
+    disk: Option<(String, String)>,
     /// An action waiting for the user's confirmation.
     pub confirm: Option<Confirm>,
     /// The next edit is structural (a step of its own in the history).
@@ -142,6 +145,7 @@ impl SinsimApp {
         Self {
             history: History::new(&draft),
             saved: draft.clone(),
+            disk: None,
             confirm: None,
             structural: false,
             clock: 0.0,
@@ -391,6 +395,7 @@ impl SinsimApp {
                 let path = self.path.clone();
                 if self.load(&text, &path) {
                     self.status = format!("opened {path}");
+                    self.disk = Some((path, text));
                 }
             }
         }
@@ -402,6 +407,8 @@ impl SinsimApp {
         if self.load(text, name) {
             self.path = name.to_string();
             self.status = format!("opened {name}");
+            // A dropped file's name may not be a path here: Save asks before writing at it.
+            self.disk = None;
         }
     }
 
@@ -441,12 +448,14 @@ impl SinsimApp {
         };
         if self.load(text, &format!("examples/{name}.toml")) {
             self.path.clear();
+            self.disk = None;
             self.status = format!("opened the example {name}; Save asks for a file name");
         }
     }
 
-    /// Puts the scenario `text` into the editor (a step of the undo history); false, with the library's
-    /// message in the status line, when it is not a scenario.
+    /// Puts the scenario `text` into the editor as the bottom of a new undo history (undo cannot go back
+    /// past it to a draft that *File* does not name); false, with the library's message in the status
+    /// line, when it is not a scenario.
     fn load(&mut self, text: &str, origin: &str) -> bool {
         match Draft::from_toml(text, origin) {
             Err(e) => {
@@ -456,7 +465,7 @@ impl SinsimApp {
             Ok(d) => {
                 self.draft = d;
                 self.saved = self.draft.clone();
-                self.history.record(&self.draft, self.clock, false);
+                self.history = History::new(&self.draft);
                 self.selected = None;
                 self.result = None;
                 self.mc = None;
@@ -468,16 +477,47 @@ impl SinsimApp {
     }
 
     /// Saves the draft to `self.path` as the CLI's scenario TOML (in a browser: as a download of that
-    /// name).
+    /// name), asking first when that replaces a file other than the one opened or saved, or one changed
+    /// on disk since.
     pub fn save(&mut self) {
         if self.path.trim().is_empty() {
             self.status = "not saved: type a file name in File first".into();
             return;
         }
+        if let Some(why) = self.overwrite_question() {
+            self.confirm = Some(Confirm::Overwrite(why));
+            return;
+        }
+        self.save_now();
+    }
+
+    /// Why saving at `self.path` would replace what the user may not mean to (`None`: it would not).
+    fn overwrite_question(&self) -> Option<String> {
+        if cfg!(target_arch = "wasm32") {
+            return None;
+        }
+        let on_disk = std::fs::read(&self.path).ok()?;
+        match &self.disk {
+            Some((p, text)) if *p == self.path => (on_disk != text.as_bytes()).then(|| {
+                format!(
+                    "{} changed on disk since it was opened or saved here; saving replaces those                      changes.",
+                    self.path
+                )
+            }),
+            _ => Some(format!(
+                "{} exists and is not the file this scenario was opened from or saved to; saving                  replaces it.",
+                self.path
+            )),
+        }
+    }
+
+    /// Saves without asking.
+    pub(super) fn save_now(&mut self) {
         match self.draft.to_toml() {
             Err(e) => self.status = format!("not saved: {e}"),
             Ok(text) => {
                 let p = PathBuf::from(&self.path);
+                let text_written = text.clone();
                 #[cfg(not(target_arch = "wasm32"))]
                 let written = std::fs::write(&p, text).map_err(|e| e.to_string());
                 #[cfg(target_arch = "wasm32")]
@@ -489,6 +529,7 @@ impl SinsimApp {
                 self.status = match written {
                     Ok(()) => {
                         self.saved = self.draft.clone();
+                        self.disk = Some((self.path.clone(), text_written));
                         format!("saved {}", p.display())
                     }
                     Err(e) => format!("cannot write {}: {e}", p.display()),
