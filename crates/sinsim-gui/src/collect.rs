@@ -5,7 +5,7 @@
 
 use crate::jobs::{AlignSeries, ErrorCurves, FusedSeries, Series, SimResult, POINTS};
 use sinsim::scenario::Scenario;
-use sinsim::sim::{Recorder, Run, Step};
+use sinsim::sim::{Recorder, Run, RunTallies, Step};
 use sinsim::{Geodetic, NavError, SegmentKind, TruthState};
 
 /// Builds a [`SimResult`] from a run's steps.
@@ -18,9 +18,9 @@ pub struct Collector {
     subsamples: u64,
     /// Whether the thinning doubles when the points reach `2 · POINTS` (a growing flight).
     adaptive: bool,
-    /// Whether the run's smoother is fed the plotted updates (a run of known length with a smoother;
-    /// a live flight never ends, so it has none).
-    smooth: bool,
+    /// The run's numbers, tallied at every update as `summary.json`'s (a run of known length with a
+    /// filter; the smoother keeps the stored rows and smooths them at the end).
+    tallies: Option<RunTallies>,
 }
 
 fn push3(s: &mut [Series; 3], t: f64, v: [f64; 3]) {
@@ -49,7 +49,7 @@ impl Collector {
     /// run's last sample too (a run of known length: its plots end where it ends). With `every` = 0
     /// the thinning starts at 1 and doubles whenever the points reach their bound (a flight that
     /// grows).
-    pub fn new(run: &Run, scenario: &Scenario, every: u64, keep_last: bool) -> Self {
+    pub fn new(run: &mut Run, scenario: &Scenario, every: u64, keep_last: bool) -> Self {
         let adaptive = every == 0;
         let every = every.max(1);
         let subsamples = scenario.nav.config.subsamples as u64;
@@ -91,7 +91,14 @@ impl Collector {
             every,
             subsamples,
             adaptive,
-            smooth: !adaptive && run.has_smoother(),
+            tallies: (!adaptive && run.has_fusion()).then(|| {
+                let outages = scenario
+                    .gnss
+                    .as_ref()
+                    .map(|g| g.outages.clone())
+                    .unwrap_or_default();
+                RunTallies::new(run, &outages, scenario.output.every(run.update_rate_hz()))
+            }),
         }
     }
 
@@ -100,10 +107,10 @@ impl Collector {
         [e, n]
     }
 
-    /// Leaves the smoother out (a run kept over a window only: the plots take the smoother's curves
-    /// from the whole run).
+    /// Leaves the tallies and the smoother out (a run kept over a window only: the numbers and the
+    /// smoother's curves are the whole run's).
     pub fn without_smoother(mut self) -> Self {
-        self.smooth = false;
+        self.tallies = None;
         self
     }
 
@@ -121,18 +128,21 @@ impl Collector {
     pub fn step(&mut self, run: &mut Run, step: &Step) -> bool {
         let deg = 180.0 / std::f64::consts::PI;
         let kept = self.rec.record(step);
+        if let Some(t) = self.tallies.as_mut() {
+            // The smoother keeps the plotted updates too, for its curves beside the filter's.
+            t.step(run, step, kept.update.is_some() && kept.error.is_some());
+        }
         let r = &mut self.r;
         if let Some(f) = r.fused.as_mut() {
             f.fixes += u64::from(step.fix().is_some());
+            if let Some(fu) = step.fused() {
+                f.numbers.end_horizontal_m = Some(NavError::new(&fu.nav, &fu.truth).horizontal);
+            }
             if let (Some(_), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
                 let fe = NavError::new(&fu.nav, &fu.truth);
                 let sg = run.fusion_sigma().expect("a run with fusion");
                 f.filter.push(&fe, &sg);
                 f.inertial_horizontal.push([fe.t, e.horizontal]);
-                // The smoother keeps an epoch at each plotted update and smooths it at the end.
-                if self.smooth {
-                    run.fusion_mark_output(fu.truth);
-                }
             }
         }
         let s = &step.sample;
@@ -214,14 +224,24 @@ impl Collector {
     pub fn finish(self, run: &mut Run) -> SimResult {
         let mut r = self.r;
         r.table = Some(self.rec.finish().table);
-        if self.smooth {
-            if let Some(f) = r.fused.as_mut() {
+        if let (Some(t), Some(f)) = (self.tallies, r.fused.as_mut()) {
+            let plotted: Vec<f64> = f.filter.horizontal.iter().map(|p| p[0]).collect();
+            let (filter, smoother) = t.finish(run);
+            f.numbers.filter = Some(filter);
+            if let Some((tally, epochs)) = smoother {
+                // The curves at the filter's plotted times (the epochs kept for them).
                 let mut c = ErrorCurves::default();
-                for row in run.fusion_smooth() {
+                for (row, _) in epochs.iter().filter(|(r, stored)| {
+                    !*stored
+                        || plotted
+                            .binary_search_by(|t| t.total_cmp(&r.truth.t))
+                            .is_ok()
+                }) {
                     let e = NavError::new(&row.nav, &row.truth);
                     c.push(&e, &sinsim::fusion::sigma_of(&row.p, &row.nav));
                 }
                 f.smoothed = Some(c);
+                f.numbers.smoother = Some(tally);
             }
         }
         r

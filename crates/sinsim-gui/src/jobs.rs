@@ -211,6 +211,20 @@ pub struct FusedSeries {
     pub outages: Vec<[f64; 2]>,
     /// Fixes the receiver produced.
     pub fixes: u64,
+    /// The run's numbers, from every update (not from the plotted points, which thinning and zooming
+    /// change): the same as `summary.json`'s.
+    pub numbers: FusionNumbers,
+}
+
+/// A GNSS/INS run's numbers as the library tallies them (see [`sinsim::sim::RunTallies`]).
+#[derive(Debug, Clone, Default)]
+pub struct FusionNumbers {
+    /// The filter's RMS errors and outage drifts, over every update.
+    pub filter: Option<sinsim::sim::FusionTally>,
+    /// The smoother's, over the stored rows (once the run has ended, with a smoother).
+    pub smoother: Option<sinsim::sim::FusionTally>,
+    /// The filter's horizontal error at the last update [m].
+    pub end_horizontal_m: Option<f64>,
 }
 
 /// Why a background job gave no result.
@@ -279,7 +293,8 @@ fn stepped_run(scenario: Scenario, window: Option<(f64, f64)>) -> Stepper<SimRes
                             ((in_window / POINTS).max(1), last)
                         }
                     };
-                    let mut c = Collector::new(&run, &scenario, every, window.is_none());
+                    let mut run = run;
+                    let mut c = Collector::new(&mut run, &scenario, every, window.is_none());
                     if window.is_some() {
                         c = c.without_smoother();
                     }

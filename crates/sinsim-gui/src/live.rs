@@ -192,8 +192,8 @@ impl Flight {
             None => {
                 let mut s = self.base.clone();
                 s.segments = f.segments;
-                let r = Simulation::new(&s).run().map_err(|e| e.to_string())?;
-                let col = Collector::new(&r, &s, 0, false);
+                let mut r = Simulation::new(&s).run().map_err(|e| e.to_string())?;
+                let col = Collector::new(&mut r, &s, 0, false);
                 self.run = Some((r, col));
             }
             Some((r, _)) => r

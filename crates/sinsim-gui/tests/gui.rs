@@ -659,3 +659,64 @@ fn zoomed_in_the_plots_show_every_sample() {
     };
     assert_eq!(outside(&shown), outside(&base));
 }
+
+/// The GNSS/INS tab's numbers are the run's (the library's tallies over every update, as in
+/// `summary.json`), not the plotted points': they read 0.812 m, then 1.586 m after a Ctrl+wheel zoom
+/// spliced a full-rate stretch into the curves. Here they equal `summary.json`'s of the same scenario
+/// (`fusion.filter.rms_with_gnss`, `…smoother_errors…`, the pure inertial error at the end) and do not
+/// change when the view zooms in and the stretch in view is run again.
+#[test]
+fn the_fusion_numbers_are_the_runs_not_the_plots() {
+    let mut h = example("car-gnss");
+    settle(&mut h);
+    h.get_by_label("GNSS/INS").click();
+    h.run_steps(2);
+    // What the tab says (the label shown is this text).
+    let said = |h: &Harness<'static, SinsimApp>| {
+        let app = h.state();
+        let r = app.shown().unwrap();
+        let text = sinsim_gui::app::fusion_numbers(
+            r.fused.as_ref().unwrap(),
+            r.table.as_ref().map(|t| t.last.horizontal),
+        );
+        h.get_by_label(&text);
+        text
+    };
+    let before = said(&h);
+    // The library's summary of the same scenario.
+    let s = h.state().scenario.clone().unwrap();
+    let (_, mem) = sinsim::report::run_in_memory(&s, Default::default(), &mut |_, _| true).unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&mem.files["summary.json"]).unwrap();
+    let f = &summary["fusion"];
+    let filtered = f["filter"]["rms_with_gnss"]["horizontal_m"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        before.contains(&format!("with GNSS {filtered:.3} m filtered")),
+        "{before} vs {filtered}"
+    );
+    if let Some(smoothed) = f["smoother_errors"]["rms_with_gnss"]["horizontal_m"].as_f64() {
+        assert!(
+            before.contains(&format!("{smoothed:.3} m smoothed")),
+            "{before}"
+        );
+    }
+    let inertial = summary["final"]["pos_horizontal_m"].as_f64().unwrap();
+    assert!(
+        before.contains(&format!("{inertial:.3} m pure inertial")),
+        "{before}"
+    );
+    // Zoom in on the horizontal error plot; the stretch in view is run again at full rate.
+    h.event(egui::Event::PointerMoved(egui::pos2(900.0, 250.0)));
+    for _ in 0..6 {
+        h.event(egui::Event::Zoom(2.0));
+        h.run_steps(1);
+    }
+    h.run_steps(4);
+    let ctx = h.ctx.clone();
+    h.state_mut().wait_for_zoom(&ctx);
+    h.run_steps(2);
+    assert!(h.state().detail.is_some(), "the zoom ran the stretch again");
+    let after = said(&h);
+    assert_eq!(before, after);
+}

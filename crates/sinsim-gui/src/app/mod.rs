@@ -18,7 +18,7 @@ pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
 pub use link::LINK_KEYS;
 pub use outages::OutageDrag;
-pub use plots::imu_error;
+pub use plots::{fusion_numbers, imu_error};
 pub use table::{cell, csv as table_csv, rows as table_rows};
 pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};
 

@@ -478,7 +478,15 @@ impl SinsimApp {
                 // Parsed only while drawing: the field's text is what a drag edits.
                 let outages = self.draw_outages.then(|| self.draft_outages()).flatten();
                 let draw = outages.as_deref().map(|o| (o, &mut self.outage_drag));
-                let edit = fusion_plots(ui, r.fused.as_ref(), nees.is_some(), &view, draw);
+                let inertial_end = r.table.as_ref().map(|t| t.last.horizontal);
+                let edit = fusion_plots(
+                    ui,
+                    r.fused.as_ref(),
+                    inertial_end,
+                    nees.is_some(),
+                    &view,
+                    draw,
+                );
                 if let Some((m, c)) = nees {
                     nees_plot(ui, m, c);
                 }
@@ -627,6 +635,42 @@ fn nees_plot(
         });
 }
 
+/// The GNSS/INS tab's numbers in words, from the run's tallies (the same as `summary.json`'s, whatever
+/// the plots show): the horizontal error at the end, fused and pure inertial (`inertial_end`), and the
+/// horizontal RMS with GNSS and inside outages, filtered and smoothed.
+pub fn fusion_numbers(f: &crate::jobs::FusedSeries, inertial_end: Option<f64>) -> String {
+    let m = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.3} m"));
+    let n = &f.numbers;
+    let mut text = format!(
+        "{} GNSS fixes; errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the end: {} \
+         fused, {} pure inertial",
+        f.fixes,
+        m(n.end_horizontal_m),
+        m(inertial_end)
+    );
+    let rms = |t: &Option<sinsim::sim::FusionTally>, outages: bool| {
+        t.as_ref().and_then(|t| {
+            if outages {
+                t.in_outages.rms()
+            } else {
+                t.with_gnss.rms()
+            }
+            .map(|r| r.horizontal_m)
+        })
+    };
+    for (outages, what) in [(false, "with GNSS"), (true, "in outages")] {
+        let filtered = rms(&n.filter, outages);
+        if filtered.is_none() {
+            continue;
+        }
+        text.push_str(&format!("; horizontal RMS {what} {} filtered", m(filtered)));
+        if n.smoother.is_some() {
+            text.push_str(&format!(", {} smoothed", m(rms(&n.smoother, outages))));
+        }
+    }
+    text
+}
+
 /// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), the
 /// smoother's beside them when the scenario has one, outages shaded, and the pure inertial solution's
 /// final error in words (on the plot it would dwarf the filter's).
@@ -636,6 +680,7 @@ fn nees_plot(
 fn fusion_plots(
     ui: &mut egui::Ui,
     f: Option<&crate::jobs::FusedSeries>,
+    inertial_end: Option<f64>,
     room_for_nees: bool,
     view: &std::cell::Cell<Option<(f64, f64)>>,
     mut draw: Option<(&[[f64; 2]], &mut Option<super::OutageDrag>)>,
@@ -648,25 +693,7 @@ fn fusion_plots(
         return None;
     };
     let mut edit = None;
-    let last = |s: &Series| s.last().map_or(0.0, |p| p[1]);
-    let mut text = format!(
-        "{} GNSS fixes; errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the end: \
-         {:.3} m fused, {:.3} m pure inertial",
-        f.fixes,
-        last(&f.filter.horizontal),
-        last(&f.inertial_horizontal)
-    );
-    if let Some(s) = &f.smoothed {
-        let rms = |c: &Series| {
-            (c.iter().map(|p| p[1] * p[1]).sum::<f64>() / c.len().max(1) as f64).sqrt()
-        };
-        text.push_str(&format!(
-            "; horizontal RMS {:.3} m filtered, {:.3} m smoothed",
-            rms(&f.filter.horizontal),
-            rms(&s.horizontal)
-        ));
-    }
-    ui.label(text);
+    ui.label(fusion_numbers(f, inertial_end));
     let n = if room_for_nees { 4.0 } else { 3.0 };
     let third = (ui.available_height() / n - 8.0).max(90.0);
     let grey = Color32::from_gray(200).gamma_multiply(0.35);

@@ -11,9 +11,9 @@ use super::Result;
 use crate::fusion::{model, sigma_of, FusedSigma, FusionStats, SensorEstimates};
 use crate::imu::units::{DEG_PER_HOUR, MICRO_G, PPM};
 use crate::names::Named;
-use crate::records::{NavError, NavState, TruthState};
+use crate::records::{NavError, NavState};
 use crate::scenario::{OutputFile, Scenario};
-use crate::sim::{FusionTally, OutageDrift, Rms, Run, Step};
+use crate::sim::{FusionTally, OutageDrift, Rms, Run, RunTallies, Step};
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
 
@@ -89,8 +89,7 @@ pub(super) struct FusionOutput {
     gnss: Option<(TableWriter, bool)>,
     fused: Option<TableWriter>,
     fused_errors: Option<TableWriter>,
-    tally: Option<FusionTally>,
-    update_dt: f64,
+    tally: Option<RunTallies>,
     curves: Option<Curves>,
     every_row: u64,
     rows: u64,
@@ -109,12 +108,13 @@ fn open(
 
 impl FusionOutput {
     /// Opens the aiding files `s` writes; `rows` is the number of stored update rows (for the
-    /// figure's decimation).
+    /// figure's decimation), every `row_every`-th update.
     pub(super) fn open(
         dir: &mut StagedDir,
         s: &Scenario,
         run: &mut Run,
         rows: u64,
+        row_every: u64,
         figures: bool,
     ) -> Result<Self> {
         let velocity = s
@@ -140,9 +140,10 @@ impl FusionOutput {
             gnss,
             fused,
             fused_errors,
-            tally: has_fusion
-                .then(|| FusionTally::new(&s.gnss.as_ref().expect("fusion has gnss").outages)),
-            update_dt: 1.0 / run.update_rate_hz(),
+            tally: has_fusion.then(|| {
+                let outages = &s.gnss.as_ref().expect("fusion has gnss").outages;
+                RunTallies::new(run, outages, row_every)
+            }),
             curves: (has_fusion && figures).then(Curves::default),
             every_row: (rows / POINTS).max(1),
             rows: 0,
@@ -154,18 +155,16 @@ impl FusionOutput {
                 scale_factors: scales.then_some(([0.0; 3], [0.0; 3])),
                 ..SensorEstimates::default()
             };
-            out.row(run, &nav, &truth, &NavError::new(&nav, &truth), &start)?;
+            out.row(run, &nav, &NavError::new(&nav, &truth), &start)?;
         }
         Ok(out)
     }
 
-    /// A stored row of the filter (and an epoch of the smoother) at the last step, whose error against
-    /// `truth` is `error`.
+    /// A stored row of the filter at the last step, whose error against the truth is `error`.
     fn row(
         &mut self,
         run: &mut Run,
         nav: &NavState,
-        truth: &TruthState,
         error: &NavError,
         sensors: &SensorEstimates,
     ) -> Result<()> {
@@ -186,7 +185,6 @@ impl FusionOutput {
             }
         }
         self.rows += 1;
-        run.fusion_mark_output(*truth);
         Ok(())
     }
 
@@ -198,17 +196,14 @@ impl FusionOutput {
         let Some(f) = step.fused() else {
             return Ok(());
         };
-        // Every update counts in the tally; its error serves the stored row as well.
-        let e = NavError::new(&f.nav, &f.truth);
+        // Every update counts in the tally (the smoother keeps the stored rows).
         if let Some(tally) = self.tally.as_mut() {
-            let sigma = tally.wants_sigma(f.nav.t, self.update_dt).then(|| {
-                let s = run.fusion_sigma().expect("has fusion");
-                s.position[0].hypot(s.position[1])
-            });
-            tally.record(&e, sigma);
+            let row = tally.step(run, step, false);
+            debug_assert_eq!(row, stored, "the tallies' rows are the stored rows");
         }
         if stored {
-            self.row(run, &f.nav, &f.truth, &e, &f.sensors)?;
+            let e = NavError::new(&f.nav, &f.truth);
+            self.row(run, &f.nav, &e, &f.sensors)?;
         }
         Ok(())
     }
@@ -234,21 +229,17 @@ impl FusionOutput {
                 files.push(format!("{}.{ext}", file.name()));
             }
         }
-        let Some(mut tally) = self.tally else {
+        let Some(tallies) = self.tally else {
             return Ok((files, None));
         };
-        // A run that ends inside an outage: its last epoch is the outage's last, and the σ there is
-        // the filter's final one (the tally asks for it only before an outage's end).
-        if let Some(d) = tally.drifts.last_mut() {
-            if d.end_sigma_horizontal_m.is_nan() {
-                let sigma = run.fusion_sigma().expect("has fusion");
-                d.end_sigma_horizontal_m = sigma.position[0].hypot(sigma.position[1]);
-            }
-        }
         let outages = &s.gnss.as_ref().expect("fusion has gnss").outages;
         // The smoother: its backward pass, then its rows in time order.
-        let smoothed = run.fusion_smooth();
-        let mut smoothed_tally = FusionTally::new(outages);
+        let (tally, smoother) = tallies.finish(run);
+        // Every epoch the smoother kept is a stored row here.
+        let (smoother, smoothed): (_, Vec<_>) = match smoother {
+            Some((t, rows)) => (Some(t), rows.into_iter().map(|(r, _)| r).collect()),
+            None => (None, Vec::new()),
+        };
         let mut smoothed_curves = (figures && !smoothed.is_empty()).then(Curves::default);
         let scales = s.fusion.as_ref().is_some_and(|f| f.states == model::SCALES);
         let mut sw = open(dir, s, OutputFile::Smoothed, &fused_columns(scales))?;
@@ -268,8 +259,6 @@ impl FusionOutput {
             if let Some(w) = sew.as_mut() {
                 w.row(&fused_error_row(&e, &sigma))?;
             }
-            let h = sigma.position[0].hypot(sigma.position[1]);
-            smoothed_tally.record(&e, Some(h));
             if let Some(c) = smoothed_curves.as_mut() {
                 if (k as u64).is_multiple_of(every) {
                     c.add(&e, &sigma);
@@ -288,7 +277,6 @@ impl FusionOutput {
         if let Some(c) = &self.curves {
             files.extend(draw(dir, &s.name, c, smoothed_curves.as_ref(), outages)?);
         }
-        let smoother = (!smoothed.is_empty()).then_some(smoothed_tally);
         let summary = summary_json(s, run, &tally, smoother.as_ref());
         let result = FusionResult {
             stats: run.fusion_stats().expect("has fusion"),

@@ -150,6 +150,7 @@ fn run_into(
         scenario,
         &mut run,
         stored_updates,
+        update_every,
         options.figures,
     )?;
     // The figures show what the files hold: with thinned series, the IMU rates of the thinned rows (the

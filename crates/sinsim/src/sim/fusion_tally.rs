@@ -141,3 +141,91 @@ impl FusionTally {
         }
     }
 }
+
+/// The filter's and the smoother's error tallies of one run, kept as `summary.json` keeps them: the
+/// filter's at every update, the smoother's at the stored rows (the start and every `row_every`-th
+/// update). A window or a program that plots thinned points takes its numbers from here, so they do
+/// not depend on what is plotted; it may have the smoother keep other epochs too (its plotted ones),
+/// which do not count in the numbers.
+#[derive(Debug, Clone)]
+pub struct RunTallies {
+    filter: FusionTally,
+    update_dt: f64,
+    row_every: u64,
+    k_update: u64,
+    /// For each epoch the smoother keeps, in order: whether it is a stored row.
+    stored: Vec<bool>,
+}
+
+/// A smoothed epoch and whether it is a stored row (else an epoch kept only for the caller).
+pub type SmoothedEpoch = (crate::fusion::SmoothedRow, bool);
+
+/// What [`RunTallies::finish`] gives: the filter's tally, and with a smoother its tally (over the
+/// stored rows) and every epoch it kept.
+pub type FinishedTallies = (FusionTally, Option<(FusionTally, Vec<SmoothedEpoch>)>);
+
+impl RunTallies {
+    /// Tallies for `run` (which has a filter) with GNSS outages `outages`, whose stored rows are
+    /// every `row_every`-th update (`[output]`'s thinning); the smoother keeps the row at the start.
+    pub fn new(run: &mut super::Run, outages: &[[f64; 2]], row_every: u64) -> Self {
+        run.fusion_mark_output(run.nav_start_truth());
+        Self {
+            filter: FusionTally::new(outages),
+            update_dt: 1.0 / run.update_rate_hz(),
+            row_every: row_every.max(1),
+            k_update: 0,
+            stored: vec![true],
+        }
+    }
+
+    /// Takes in one step; returns whether its update is a stored row (the smoother keeps it). With
+    /// `keep`, the smoother keeps the step's update even when it is not one (an epoch to plot).
+    pub fn step(&mut self, run: &mut super::Run, step: &super::Step, keep: bool) -> bool {
+        if step.update.is_some() {
+            self.k_update += 1;
+        }
+        let Some(f) = step.fused() else {
+            return false;
+        };
+        let e = NavError::new(&f.nav, &f.truth);
+        let sigma = self.filter.wants_sigma(f.nav.t, self.update_dt).then(|| {
+            let s = run.fusion_sigma().expect("a run with a filter");
+            s.position[0].hypot(s.position[1])
+        });
+        self.filter.record(&e, sigma);
+        let stored = step.update.is_some() && self.k_update.is_multiple_of(self.row_every);
+        if stored || (keep && step.update.is_some()) {
+            run.fusion_mark_output(f.truth);
+            if run.has_smoother() {
+                self.stored.push(stored);
+            }
+        }
+        stored
+    }
+
+    /// The filter's tally and, when the run has a smoother, the smoother's over the stored rows with
+    /// every epoch it kept (its backward pass runs here).
+    pub fn finish(mut self, run: &mut super::Run) -> FinishedTallies {
+        // A run that ends inside an outage: its last epoch is the outage's last, and the σ there is
+        // the filter's final one (the tally asks for it only before an outage's end).
+        if let Some(d) = self.filter.drifts.last_mut() {
+            if d.end_sigma_horizontal_m.is_nan() {
+                let sigma = run.fusion_sigma().expect("a run with a filter");
+                d.end_sigma_horizontal_m = sigma.position[0].hypot(sigma.position[1]);
+            }
+        }
+        let rows = run.fusion_smooth();
+        if rows.is_empty() {
+            return (self.filter, None);
+        }
+        debug_assert_eq!(rows.len(), self.stored.len(), "one flag per kept epoch");
+        let mut smoother = FusionTally::new(&self.filter.outages);
+        for (r, _) in rows.iter().zip(&self.stored).filter(|(_, s)| **s) {
+            let e = NavError::new(&r.nav, &r.truth);
+            let sigma = crate::fusion::sigma_of(&r.p, &r.nav);
+            smoother.record(&e, Some(sigma.position[0].hypot(sigma.position[1])));
+        }
+        let epochs = rows.into_iter().zip(self.stored).collect();
+        (self.filter, Some((smoother, epochs)))
+    }
+}

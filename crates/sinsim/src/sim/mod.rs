@@ -29,7 +29,9 @@ mod recorder;
 mod start;
 
 pub use aiding::FusedUpdate;
-pub use fusion_tally::{FusionTally, OutageDrift, Rms, RmsSums};
+pub use fusion_tally::{
+    FinishedTallies, FusionTally, OutageDrift, Rms, RmsSums, RunTallies, SmoothedEpoch,
+};
 pub use recorder::{ErrorTable, Record, Recorder, RunSummary, TableRow, TABLE_ROWS};
 pub use start::AlignedStart;
 
