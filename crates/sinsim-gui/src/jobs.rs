@@ -605,11 +605,13 @@ impl McJob {
 }
 
 impl ExportJob {
-    /// Starts writing `scenario` (whose file text is `toml`) into `dir`.
+    /// Starts writing `scenario` (whose file text is `toml`) into `dir`; once the run has succeeded,
+    /// the files of `earlier` (an earlier run's, found there) that it did not write are removed.
     pub fn start(
         scenario: Scenario,
         toml: String,
         dir: PathBuf,
+        earlier: Vec<String>,
         repaint: impl Fn() + Send + 'static,
     ) -> Self {
         let work = move |cancel: &AtomicBool, done: &AtomicU64| {
@@ -624,11 +626,32 @@ impl ExportJob {
             match r {
                 Ok(report) => {
                     let path = report.dir.join("scenario.toml");
-                    std::fs::write(&path, toml)
-                        .map_err(|e| {
-                            JobError::Failed(format!("cannot write {}: {e}", path.display()))
-                        })
-                        .map(|()| format!("exported to {}", report.dir.display()))
+                    std::fs::write(&path, toml).map_err(|e| {
+                        JobError::Failed(format!("cannot write {}: {e}", path.display()))
+                    })?;
+                    let stale: Vec<&String> = earlier
+                        .iter()
+                        .filter(|f| *f != "scenario.toml" && !report.files.contains(f))
+                        .collect();
+                    for f in &stale {
+                        let p = report.dir.join(f);
+                        std::fs::remove_file(&p).map_err(|e| {
+                            JobError::Failed(format!("cannot remove {}: {e}", p.display()))
+                        })?;
+                    }
+                    Ok(if stale.is_empty() {
+                        format!("exported to {}", report.dir.display())
+                    } else {
+                        format!(
+                            "exported to {}; removed the earlier run's {}",
+                            report.dir.display(),
+                            stale
+                                .iter()
+                                .map(|s| s.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )
+                    })
                 }
                 Err(ReportError::Cancelled) => Err(JobError::Cancelled),
                 Err(e) => Err(JobError::failed(e)),

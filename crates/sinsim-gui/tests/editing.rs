@@ -594,7 +594,12 @@ fn the_file_dialog_opens_saves_and_chooses_the_export_directory() {
     h.run_steps(2);
     h.get_by_label("Export here").click();
     h.run_steps(3);
+    // The folder holds the two scenario files: asked first, and they stay.
+    h.get_by_label_contains("2 other entries are left as they are");
+    h.get_by_label("Export anyway").click();
+    h.run_steps(3);
     h.state_mut().wait_for_export();
+    assert!(root.join("flights/copy.toml").is_file());
     assert!(
         h.state().export_dir.ends_with("flights"),
         "{}",
@@ -1067,4 +1072,69 @@ fn the_filters_aids_from_the_editor() {
         aided < alone / 3.0,
         "horizontal 3σ at the end of the first outage: {aided} m aided, {alone} m GNSS alone"
     );
+}
+
+/// Export into a folder that holds another scenario's export asks first, then leaves one run's files:
+/// paper exported over car-gnss's left car-gnss's `fused.csv`, `gnss.csv`, `smoothed*.csv` and
+/// `fusion.png` beside paper's `summary.json`. Files that are not a run's stay; *Cancel* writes nothing.
+#[test]
+fn export_over_an_earlier_run_leaves_one_runs_files() {
+    let dir = std::env::temp_dir().join(format!("sinsim-gui-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let earlier = [
+        "fused.csv",
+        "gnss.csv",
+        "smoothed.csv",
+        "smoothed_errors.csv",
+        "fusion.png",
+        "truth.csv",
+        "summary.json",
+    ];
+    for f in earlier {
+        std::fs::write(dir.join(f), "car-gnss").unwrap();
+    }
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let mut h = example("paper");
+    settle(&mut h);
+    h.state_mut().export_dir = dir.to_string_lossy().into_owned();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    h.get_by_label_contains("It holds 7 files of an earlier run");
+    h.get_by_label_contains("1 other entry is left as it is");
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    h.state_mut().wait_for_export();
+    assert!(!dir.join("imu.csv").exists(), "Cancel exported");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("summary.json")).unwrap(),
+        "car-gnss"
+    );
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    h.get_by_label("Export anyway").click();
+    h.run_steps(3);
+    h.state_mut().wait_for_export();
+    let status = h.state().status.clone();
+    assert!(status.contains("removed the earlier run's"), "{status}");
+    for f in [
+        "fused.csv",
+        "gnss.csv",
+        "smoothed.csv",
+        "smoothed_errors.csv",
+        "fusion.png",
+    ] {
+        assert!(!dir.join(f).exists(), "{f} of the earlier run is left");
+    }
+    // The new run's own files replaced the earlier ones of the same names.
+    assert_ne!(
+        std::fs::read_to_string(dir.join("truth.csv")).unwrap(),
+        "car-gnss"
+    );
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(summary.contains("\"name\": \"paper"), "{}", &summary[..200]);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

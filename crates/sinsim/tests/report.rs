@@ -91,3 +91,33 @@ fn summary_and_rows_agree_with_the_stream() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `run_output_names` holds every name a run writes: runs with GNSS, a filter, a smoother and the
+/// figures, in both formats, write nothing outside it (a window that clears an earlier run's files by
+/// this list would otherwise leave some behind).
+#[test]
+fn every_file_a_run_writes_is_a_run_output_name() {
+    let names = sinsim::report::run_output_names();
+    for format in ["csv", "parquet"] {
+        let text = include_str!("../../../examples/car-gnss.toml")
+            .replace("[output]", &format!("[output]\nformat = \"{format}\""));
+        let s = Scenario::from_toml_str(&text, "car-gnss.toml").unwrap();
+        let dir =
+            std::env::temp_dir().join(format!("sinsim-names-{format}-{}", std::process::id()));
+        let options = RunOptions {
+            figures: true,
+            rate_hz: Some(20.0),
+            ..RunOptions::default()
+        };
+        let r = write_run(&s, options, &dir, &mut |_, _| true).unwrap();
+        let on_disk: Vec<String> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(on_disk.len() >= 15, "{on_disk:?}");
+        for f in on_disk.iter().chain(&r.files) {
+            assert!(names.contains(f), "{f} is not in run_output_names");
+        }
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

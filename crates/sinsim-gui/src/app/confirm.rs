@@ -18,6 +18,14 @@ pub enum Confirm {
     Received(String, String),
     /// Save over a file that is not the one opened or saved, or that changed on disk: why it asks.
     Overwrite(String),
+    /// Export into a directory that is not empty: the files of an earlier run there (replaced, and
+    /// removed where the new run does not write them) and how many other entries (left alone).
+    Export {
+        /// The earlier run's files.
+        earlier: Vec<String>,
+        /// Other entries.
+        others: usize,
+    },
 }
 
 impl SinsimApp {
@@ -115,6 +123,7 @@ impl SinsimApp {
             Some(Confirm::Example(name)) => self.open_example(name),
             Some(Confirm::Received(name, text)) => self.open_received(&name, &text),
             Some(Confirm::Overwrite(_)) => self.save_now(),
+            Some(Confirm::Export { earlier, .. }) => self.confirm_export(earlier),
             _ => {}
         }
     }
@@ -181,6 +190,11 @@ impl SinsimApp {
                 "Open anyway",
             ),
             Confirm::Overwrite(why) => ("Replace the file?", why.clone(), "Replace"),
+            Confirm::Export { earlier, others } => (
+                "Export into a folder that is not empty?",
+                export_text(&self.export_dir, earlier, *others),
+                "Export anyway",
+            ),
         };
         let mut answer = None;
         egui::Modal::new(egui::Id::unique("confirm")).show(ui.ctx(), |ui| {
@@ -201,4 +215,28 @@ impl SinsimApp {
             None => {}
         }
     }
+}
+
+/// The question before exporting into `dir`, which holds an earlier run's `earlier` files and `others`
+/// other entries.
+fn export_text(dir: &str, earlier: &[String], others: usize) -> String {
+    let mut t = format!("{dir} is not empty.");
+    if !earlier.is_empty() {
+        t.push_str(&format!(
+            " It holds {} file{} of an earlier run ({}): the export replaces them and removes those \
+             this scenario does not write, so the folder holds one run's files.",
+            earlier.len(),
+            if earlier.len() == 1 { "" } else { "s" },
+            earlier.join(", ")
+        ));
+    }
+    if others > 0 {
+        t.push_str(&format!(
+            " {others} other entr{} {} left as {}.",
+            if others == 1 { "y" } else { "ies" },
+            if others == 1 { "is" } else { "are" },
+            if others == 1 { "it is" } else { "they are" }
+        ));
+    }
+    t
 }

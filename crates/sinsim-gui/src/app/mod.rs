@@ -309,15 +309,41 @@ impl SinsimApp {
             self.status = "not exported: the scenario is not valid".into();
             return;
         }
+        let dir = PathBuf::from(&self.export_dir);
+        match export_contents(&dir) {
+            Err(e) => {
+                self.status = format!("not exported: {e}");
+                return;
+            }
+            Ok((earlier, others)) if !earlier.is_empty() || others > 0 => {
+                self.confirm = Some(Confirm::Export { earlier, others });
+                return;
+            }
+            Ok(_) => {}
+        }
+        self.export_now(text, Vec::new());
+    }
+
+    /// Exports without asking; after a successful run, removes the files of `earlier` the new run did
+    /// not write.
+    pub(super) fn export_now(&mut self, text: String, earlier: Vec<String>) {
         let scenario = self.scenario.clone().expect("validated");
         let dir = PathBuf::from(&self.export_dir);
         self.status = format!("exporting to {} …", dir.display());
         let ctx = self.repaint.clone();
-        self.export_job = Some(ExportJob::start(scenario, text, dir, move || {
+        self.export_job = Some(ExportJob::start(scenario, text, dir, earlier, move || {
             if let Some(c) = &ctx {
                 c.request_repaint();
             }
         }));
+    }
+
+    /// Exports after the user agreed to replace an earlier run's files.
+    pub(super) fn confirm_export(&mut self, earlier: Vec<String>) {
+        match self.draft.to_toml() {
+            Ok(text) if self.validate() => self.export_now(text, earlier),
+            _ => self.status = "not exported: the scenario is not valid".into(),
+        }
     }
 
     /// Blocks until a running export finishes (for tests and scripted use).
@@ -671,4 +697,31 @@ impl eframe::App for SinsimApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         SinsimApp::ui(self, ui);
     }
+}
+
+/// What the directory `dir` holds: the files of an earlier run (the names a run writes, and the
+/// window's `scenario.toml`) and how many other entries (both empty when it does not exist).
+fn export_contents(dir: &std::path::Path) -> Result<(Vec<String>, usize), String> {
+    if !dir.exists() {
+        return Ok((Vec::new(), 0));
+    }
+    if !dir.is_dir() {
+        return Err(format!("{} exists and is not a directory", dir.display()));
+    }
+    let names = sinsim::report::run_output_names();
+    let mut earlier = Vec::new();
+    let mut others = 0;
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let file = e.file_type().is_ok_and(|t| t.is_file());
+        if file && (names.contains(&name) || name == "scenario.toml") {
+            earlier.push(name);
+        } else {
+            others += 1;
+        }
+    }
+    earlier.sort();
+    Ok((earlier, others))
 }

@@ -27,7 +27,7 @@ pub use fuse::{
     fuse_in_memory, write_fuse, FuseInputs, FuseReport, FuseStart, ImuFileInfo, Reference, Stream,
 };
 pub use fusion::FusionResult;
-pub use run::{run_in_memory, write_run, RunOptions, RunReport};
+pub use run::{run_in_memory, run_output_names, write_run, RunOptions, RunReport};
 
 use std::fmt;
 

@@ -53,6 +53,27 @@ pub struct RunReport {
 /// How often [`write_run`] reports progress, in samples.
 const PROGRESS_EVERY: u64 = 4096;
 
+/// Every file name `sinsim run` may write into its directory, whatever the scenario: each series in
+/// each format, `summary.json` and the figures. A program that writes a run into a directory that
+/// holds an earlier one removes these names (and only these) that the new run did not write, so the
+/// directory does not mix two scenarios' files.
+pub fn run_output_names() -> Vec<String> {
+    let mut names: Vec<String> = OutputFile::ALL
+        .iter()
+        .flat_map(|(stem, _)| {
+            crate::scenario::OutputFormat::ALL
+                .iter()
+                .map(move |(ext, _)| format!("{stem}.{ext}"))
+        })
+        .collect();
+    names.push("summary.json".into());
+    for stem in ["trajectory", "imu", "errors", "fusion"] {
+        names.push(format!("{stem}.png"));
+        names.push(format!("{stem}.svg"));
+    }
+    names
+}
+
 /// Runs `scenario` and writes its files into `out` (created if missing; files of the same names are
 /// replaced only when the whole run succeeded). `progress(done, total)` is called every few thousand
 /// samples; returning `false` cancels the run, and nothing is left behind.
