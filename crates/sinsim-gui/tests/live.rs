@@ -185,3 +185,32 @@ fn live_starts_at_the_chosen_speed_and_clears_the_monte_carlo() {
         h.state().status
     );
 }
+
+/// *Replace the segments* of a flight from a scenario with a static `[alignment]` (ship-align: 300 s
+/// moored, then under way) gives a valid scenario: the flight starts under way, so the alignment,
+/// which needs the vehicle at rest, is turned off and the status says so (the scenario was invalid at
+/// once, "…at rest for -0 s only…").
+#[test]
+fn replacing_the_segments_drops_an_alignment_they_cannot_hold() {
+    let text = sinsim_gui::examples::example("ship-align").unwrap();
+    let draft = Draft::from_toml(text, "ship-align.toml").unwrap();
+    assert!(draft.align.on);
+    let mut h = harness(SinsimApp::new(draft), 1.0 / 30.0);
+    settle(&mut h);
+    retype(&mut h, "at", "5");
+    h.get_by_label("Live").click();
+    h.run_steps(20);
+    h.get_by_label("Stop live").click();
+    h.run_steps(3);
+    h.get_by_label("Replace the segments").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(!app.draft.align.on);
+    assert!(
+        app.status.contains("alignment turned off"),
+        "{}",
+        app.status
+    );
+    assert!(!format!("{:?}", app.error).contains("-0"));
+}

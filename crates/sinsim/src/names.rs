@@ -43,12 +43,26 @@ pub trait Named: Sized + Copy + PartialEq + 'static {
 }
 
 /// A number as a message shows it: plainly between 1e-4 and 1e9, else in exponent form (1e-320, 1e308),
-/// never as hundreds of digits.
+/// never as hundreds of digits, and zero as 0 (never "-0", which a sum of rounded terms can give).
 pub fn shown_number(x: f64) -> String {
+    let x = x + 0.0;
     let a = x.abs();
     if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
         format!("{x}")
     } else {
         format!("{x:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown_number;
+
+    #[test]
+    fn numbers_are_shown_short_and_zero_without_a_sign() {
+        assert_eq!(shown_number(-0.0), "0");
+        assert_eq!(shown_number(0.25), "0.25");
+        assert_eq!(shown_number(1e300), "1e300");
+        assert_eq!(shown_number(-2e-9), "-2e-9");
     }
 }

@@ -2,6 +2,7 @@
 //! worker thread (`crate::live`), and the speed, heading and height read out.
 
 use super::SinsimApp;
+use crate::draft::DraftError;
 use crate::live::{Live, COMMANDS};
 use egui::RichText;
 
@@ -100,7 +101,57 @@ impl SinsimApp {
         self.path.clear();
         self.selected = None;
         self.edited_at = Some(f64::NEG_INFINITY);
+        if let Some(note) = self.fit_to_new_segments() {
+            self.status.push_str(&format!("; {note}"));
+        }
         self.validate();
+    }
+
+    /// Adapts, or drops, what the recorded segments cannot satisfy, and says what it did: a static
+    /// `[alignment]` needs the vehicle at rest for its window, which a flight started in motion does
+    /// not give (the scenario was invalid at once).
+    fn fit_to_new_segments(&mut self) -> Option<String> {
+        if self.validate() || !self.draft.align.on {
+            return None;
+        }
+        // Only when the alignment is what fails: without it the scenario holds.
+        let mut without = self.draft.clone();
+        without.align.on = false;
+        if without
+            .scenario()
+            .and_then(|s| s.plan().map_err(DraftError::Scenario))
+            .is_err()
+        {
+            return None;
+        }
+        let old = self.draft.align.clone();
+        // A static window that the recorded rest at the start can still hold (at least 10 s).
+        let rest: f64 = self
+            .draft
+            .segments
+            .iter()
+            .take_while(|s| s.kind == "static" || s.kind == "sway")
+            .filter_map(|s| {
+                s.values
+                    .get("duration_s")
+                    .and_then(|v| v.parse::<f64>().ok())
+            })
+            .sum();
+        if old.method != "gnss" && rest >= 10.0 {
+            self.draft.align.duration_s = format!("{}", rest.floor());
+            if self.validate() {
+                return Some(format!(
+                    "the alignment window is now {} s, the rest the flight starts with",
+                    rest.floor()
+                ));
+            }
+        }
+        self.draft.align = crate::align_draft::AlignDraft { on: false, ..old };
+        Some(
+            "alignment turned off: the flight does not start at rest long enough for it (tick it \
+             again with method gnss, or add a static segment first)"
+                .into(),
+        )
     }
 
     pub(super) fn live_bar(&mut self, ui: &mut egui::Ui) {
