@@ -3,16 +3,30 @@
 # OUTDIR/sinsim-gui_bg.wasm and OUTDIR/sinsim-gui.js. Serve OUTDIR as static files, e.g.
 #   python3 -m http.server -d OUTDIR 8080     and open http://localhost:8080
 # Installs what it needs if absent: the wasm32-unknown-unknown target (rustup) and wasm-bindgen-cli at
-# the version Cargo.lock uses (cargo install, from crates.io).
+# the version Cargo.lock uses (cargo install, from crates.io). The wasm file is read from the target
+# directory cargo builds into (`cargo metadata`: CARGO_TARGET_DIR or build.target-dir count);
+# `scripts/build-web.sh --wasm-path` prints where that is and builds nothing.
 set -euo pipefail
 
 if [ $# -ne 1 ]; then
-    echo "usage: scripts/build-web.sh OUTDIR" >&2
+    echo "usage: scripts/build-web.sh OUTDIR   (or --wasm-path)" >&2
     exit 2
 fi
 out=$1
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
+
+target_dir=$(cargo metadata --format-version 1 --no-deps \
+    | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
+if [ -z "$target_dir" ]; then
+    echo "build-web.sh: cargo metadata gave no target directory" >&2
+    exit 1
+fi
+wasm="$target_dir/wasm32-unknown-unknown/web/sinsim-gui.wasm"
+if [ "$out" = "--wasm-path" ]; then
+    echo "$wasm"
+    exit 0
+fi
 
 if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
     rustup target add wasm32-unknown-unknown
@@ -27,8 +41,7 @@ fi
 
 cargo build -p sinsim-gui --profile web --target wasm32-unknown-unknown
 mkdir -p "$out"
-wasm-bindgen --target web --no-typescript --out-dir "$out" \
-    target/wasm32-unknown-unknown/web/sinsim-gui.wasm
+wasm-bindgen --target web --no-typescript --out-dir "$out" "$wasm"
 cat > "$out/index.html" <<'HTML'
 <!DOCTYPE html>
 <html lang="en">

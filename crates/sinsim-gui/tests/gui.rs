@@ -720,3 +720,24 @@ fn the_fusion_numbers_are_the_runs_not_the_plots() {
     let after = said(&h);
     assert_eq!(before, after);
 }
+
+/// `scripts/build-web.sh` reads the wasm file from the target directory cargo builds into: with
+/// `CARGO_TARGET_DIR` set (as users and CI caches do) it read `target/…` and failed with "No such file".
+#[test]
+fn the_web_build_reads_cargos_target_directory() {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scripts/build-web.sh");
+    let elsewhere = std::env::temp_dir().join("sinsim-elsewhere-target");
+    let o = std::process::Command::new("bash")
+        .args([script, "--wasm-path"])
+        .env("CARGO_TARGET_DIR", &elsewhere)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let path = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        path.trim(),
+        elsewhere
+            .join("wasm32-unknown-unknown/web/sinsim-gui.wasm")
+            .to_string_lossy()
+    );
+}
