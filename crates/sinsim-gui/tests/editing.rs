@@ -943,6 +943,11 @@ fn drag(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to
     h.run_steps(1);
     h.event(button(p0, true));
     h.run_steps(1);
+    drag_on(h, y, from, to);
+}
+
+/// The rest of a drag whose button is down at `from`: moves to `to` and releases.
+fn drag_on(h: &mut egui_kittest::Harness<'static, SinsimApp>, y: f32, from: f32, to: f32) {
     for k in 1..=5 {
         let x = from + (to - from) * k as f32 / 5.0;
         h.event(egui::Event::PointerMoved(egui::pos2(x, y)));
@@ -975,13 +980,33 @@ fn outages_are_drawn_on_the_time_axis() {
         .as_ref()
         .unwrap()
         .fixes;
-    let (x0, x1, y) = (830.0, 900.0, 200.0);
-    drag(&mut h, y, x0, x1);
+    // From 200 s to 250 s on the horizontal error plot (where its transform puts them).
+    let t = egui_plot::PlotMemory::load(&h.ctx, sinsim_gui::app::plot_id("fused_h"))
+        .unwrap()
+        .transform();
+    let (x0, x1) = (
+        t.position_from_point_x(200.0),
+        t.position_from_point_x(250.0),
+    );
+    let y = t.frame().center().y;
+    // As a hand does it: the first few pixels in the frame the button goes down.
+    h.event(egui::Event::PointerMoved(egui::pos2(x0, y)));
+    h.run_steps(1);
+    h.event(button(egui::pos2(x0, y), true));
+    h.event(egui::Event::PointerMoved(egui::pos2(x0 + 9.0, y)));
+    h.run_steps(1);
+    drag_on(&mut h, y, x0 + 9.0, x1);
     let o = sinsim_gui::aiding_draft::parse_outages(&h.state().draft.aiding.outages).unwrap();
     assert_eq!(o.len(), 4, "{o:?}");
     let [a, b] = o[1];
     assert!(180.0 < a && a < b && b < 300.0 && b - a > 20.0, "{o:?}");
     assert_eq!((a.fract(), b.fract()), (0.0, 0.0), "whole seconds: {o:?}");
+    // It starts where the button was pressed, not where the drag was recognised a few pixels on
+    // (pressing at 400 s gave 403–439 s), and ends where it was released.
+    assert!(
+        (a - 200.0).abs() <= 1.0 && (b - 250.0).abs() <= 1.0,
+        "{o:?}"
+    );
     // The fixes the scenario before the edit made inside the new outage.
     let inside = sinsim::sim::Simulation::new(&before)
         .run()

@@ -741,3 +741,92 @@ fn the_web_build_reads_cargos_target_directory() {
             .to_string_lossy()
     );
 }
+
+/// The plot named `name`'s memory: its bounds and its plot area on screen.
+fn plot_memory(h: &Harness<'static, SinsimApp>, name: &str) -> egui_plot::PlotMemory {
+    egui_plot::PlotMemory::load(&h.ctx, sinsim_gui::app::plot_id(name))
+        .unwrap_or_else(|| panic!("no plot {name}"))
+}
+
+/// Ctrl+wheel zooms time only (it zoomed y too, leaving one 3σ line in view), the plain wheel pans in
+/// time and stops at the run's ends (it panned into empty time), a double click resets the view; and
+/// stacked plots' areas start at the same pixel (their time axes were offset by up to 14 px, so the
+/// outage boxes and the shared cursor did not line up).
+#[test]
+fn time_zoom_and_pan_stay_on_time_and_inside_the_run() {
+    // Frames of 1/20 s, so that two clicks fall within a double click's 0.3 s.
+    let text = sinsim_gui::examples::example("car-gnss").unwrap();
+    let draft = Draft::from_toml(text, "car-gnss.toml").unwrap();
+    let mut h = common::harness_dt(SinsimApp::new(draft), 0.05);
+    h.run_steps(20);
+    h.state_mut().wait_for_simulation();
+    h.run_steps(2);
+    h.get_by_label("IMU").click();
+    h.run_steps(3);
+    let duration = h.state().result.as_ref().unwrap().duration_s;
+    let gyro = plot_memory(&h, "gyro");
+    let accel = plot_memory(&h, "accel");
+    let (g, a) = (
+        gyro.transform().frame().left(),
+        accel.transform().frame().left(),
+    );
+    assert!((g - a).abs() < 0.5, "plot areas start at {g} and {a}");
+    let y_before = gyro.bounds().range_y();
+    let centre = gyro.transform().frame().center();
+    h.event(egui::Event::PointerMoved(centre));
+    for _ in 0..3 {
+        h.event(egui::Event::Zoom(2.0));
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    let zoomed = plot_memory(&h, "gyro");
+    let x = zoomed.bounds().range_x();
+    assert!(x.end() - x.start() < 0.3 * duration, "time zoomed to {x:?}");
+    assert_eq!(zoomed.bounds().range_y(), y_before, "y kept its fit");
+    // Pan far to the right with the wheel: the view stops at the run's end, its width kept.
+    let width = x.end() - x.start();
+    for _ in 0..60 {
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(-400.0, 0.0),
+            modifiers: Modifiers::NONE,
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Wheel,
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    let (a, b) = h.state().view.unwrap();
+    assert!(
+        b <= 1.05 * duration + 1e-6,
+        "panned to {a}..{b} past the end {duration}"
+    );
+    assert!(
+        (b - a - width).abs() < 1e-6 * duration,
+        "the width changed: {}",
+        b - a
+    );
+    // A double click resets to the whole run.
+    for pressed in [true, false, true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: centre,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        h.step();
+    }
+    h.run_steps(3);
+    let (a, b) = h.state().view.unwrap();
+    assert!(b - a > 0.9 * duration, "after a double click: {a}..{b}");
+}
+
+/// A view is moved, not resized, into the run's limits; one wider than the run is the whole run.
+#[test]
+fn views_are_clamped_to_the_run() {
+    use sinsim_gui::app::clamped_view;
+    assert_eq!(clamped_view((10.0, 20.0), (0.0, 100.0)), (10.0, 20.0));
+    assert_eq!(clamped_view((95.0, 125.0), (0.0, 100.0)), (70.0, 100.0));
+    assert_eq!(clamped_view((-30.0, -10.0), (0.0, 100.0)), (0.0, 20.0));
+    assert_eq!(clamped_view((-50.0, 300.0), (0.0, 100.0)), (0.0, 100.0));
+}

@@ -18,7 +18,7 @@ pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
 pub use link::LINK_KEYS;
 pub use outages::OutageDrag;
-pub use plots::{fusion_numbers, imu_error};
+pub use plots::{clamped_view, fusion_numbers, imu_error, plot_id};
 pub use table::{cell, csv as table_csv, rows as table_rows};
 pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};
 

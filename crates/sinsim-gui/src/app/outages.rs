@@ -45,7 +45,14 @@ pub fn outage_input(
     let response = p.response().clone();
     let now = pointer_time(p);
     if response.drag_started() {
-        if let Some((t, per_px)) = now {
+        // Where the button went down: the drag is recognised only some pixels later.
+        let origin = p.ctx().input(|i| i.pointer.press_origin()).map(|o| {
+            let per_px = p.transform().dvalue_dpos()[0].abs();
+            let step = snap_step(per_px);
+            let x = p.transform().value_from_position(o).x;
+            ((x / step).round() * step, per_px)
+        });
+        if let Some((t, per_px)) = origin.or(now) {
             let near = outages
                 .iter()
                 .enumerate()

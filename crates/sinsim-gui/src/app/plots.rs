@@ -126,9 +126,16 @@ pub fn tick_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f
     }
 }
 
+/// The egui id of the plot named `name` ("gyro", "fused_h", …), for reading its memory (bounds, plot
+/// area) in tests and scripts.
+pub fn plot_id(name: &str) -> egui::Id {
+    egui::Id::unique(("sinsim-plot", name))
+}
+
 /// A plot with the 1-2-5 grid ([`grid_125`]) and its tick labels ([`tick_label`]) on both axes.
 fn plot(id: &str) -> Plot<'_> {
     Plot::new(id)
+        .id(plot_id(id))
         .grid_spacing(GRID_MIN_PX..=300.0)
         .x_grid_spacer(grid_125(LABEL_PX[0]))
         .y_grid_spacer(grid_125(LABEL_PX[1]))
@@ -136,13 +143,68 @@ fn plot(id: &str) -> Plot<'_> {
         .y_axis_formatter(tick_label)
 }
 
+/// Width [points] of every time plot's y axis, so that stacked plots' time axes line up (their tick
+/// labels differ in length: "0.001" beside "2000").
+pub const Y_AXIS_PX: f32 = 64.0;
+
 /// A plot over time: its time axis and cursor linked with every other plot over time, so that zooming
-/// or panning one moves them all and the cursor shows the same instant in each.
+/// or panning one moves them all and the cursor shows the same instant in each. The wheel with Ctrl
+/// (or a pinch) zooms time only, the y axis keeping its fit; the plain wheel pans in time, within the
+/// run ([`clamp_time`]); a double click resets the view. All y axes have one width, so the plot areas
+/// of stacked plots start at the same pixel.
 fn timed(id: &str) -> Plot<'_> {
     let group = egui::Id::unique("sinsim-time-axis");
     plot(id)
         .link_axis(group, [true, false])
         .link_cursor(group, [true, false])
+        .allow_zoom([true, false])
+        .allow_scroll([true, false])
+        .allow_double_click_reset(true)
+        .y_axis_min_width(Y_AXIS_PX)
+}
+
+/// The margin egui_plot's automatic bounds leave on each side, as a fraction of the data's span.
+const AUTO_MARGIN: f64 = 0.05;
+
+/// Keeps a time plot's view inside the run, `0` to `duration` [s] with the automatic margin: a pan
+/// past either end stops there, and a view wider than the run is the whole run. Returns the view.
+pub fn clamp_time(p: &mut egui_plot::PlotUi, duration: f64) -> (f64, f64) {
+    let x = p.plot_bounds().range_x();
+    let (a, b) = (*x.start(), *x.end());
+    let Some((lo, hi)) = time_limits(duration) else {
+        return (a, b);
+    };
+    // A double click shows the whole run (egui_plot's own reset is undone by the linked axes).
+    let (c, d) = if p.response().double_clicked() {
+        (lo, hi)
+    } else {
+        clamped_view((a, b), (lo, hi))
+    };
+    if (c, d) != (a, b) {
+        p.set_plot_bounds_x(c..=d);
+    }
+    (c, d)
+}
+
+/// The widest view of a run of `duration` [s] (`None` for an empty run).
+fn time_limits(duration: f64) -> Option<(f64, f64)> {
+    (duration.is_finite() && duration > 0.0)
+        .then(|| (-AUTO_MARGIN * duration, (1.0 + AUTO_MARGIN) * duration))
+}
+
+/// `view` moved (not resized) to lie inside `limits`, or `limits` when it is wider.
+pub fn clamped_view(view: (f64, f64), limits: (f64, f64)) -> (f64, f64) {
+    let (a, b) = view;
+    let (lo, hi) = limits;
+    if b - a >= hi - lo {
+        (lo, hi)
+    } else if a < lo {
+        (lo, lo + (b - a))
+    } else if b > hi {
+        (hi - (b - a), hi)
+    } else {
+        (a, b)
+    }
 }
 
 /// The smallest magnitude a log-scale plot shows for these series: a millionth of their largest (so
@@ -242,9 +304,9 @@ impl SinsimApp {
         let span = self.selected_span();
         // The time axes' visible range, read off the plots over time as they are drawn (all share it).
         let view = std::cell::Cell::new(None);
+        let duration = r.duration_s;
         let mark = |p: &mut egui_plot::PlotUi| {
-            let x = p.plot_bounds().range_x();
-            view.set(Some((*x.start(), *x.end())));
+            view.set(Some(clamp_time(p, duration)));
             if let Some((a, b)) = span {
                 p.vline(VLine::new("selected segment", a).color(SELECTED).width(1.5));
                 p.vline(VLine::new("", b).color(SELECTED).width(1.5));
@@ -482,7 +544,7 @@ impl SinsimApp {
                 let edit = fusion_plots(
                     ui,
                     r.fused.as_ref(),
-                    inertial_end,
+                    (inertial_end, r.duration_s),
                     nees.is_some(),
                     &view,
                     draw,
@@ -680,7 +742,7 @@ pub fn fusion_numbers(f: &crate::jobs::FusedSeries, inertial_end: Option<f64>) -
 fn fusion_plots(
     ui: &mut egui::Ui,
     f: Option<&crate::jobs::FusedSeries>,
-    inertial_end: Option<f64>,
+    (inertial_end, duration): (Option<f64>, f64),
     room_for_nees: bool,
     view: &std::cell::Cell<Option<(f64, f64)>>,
     mut draw: Option<(&[[f64; 2]], &mut Option<super::OutageDrag>)>,
@@ -737,8 +799,7 @@ fn fusion_plots(
         }
         let bottom = if two_sided { -top } else { 0.0 };
         plot.show(ui, |p| {
-            let x = p.plot_bounds().range_x();
-            view.set(Some((*x.start(), *x.end())));
+            view.set(Some(clamp_time(p, duration)));
             // Drawing: the editor's outages (what is edited); otherwise the run's.
             let shaded = draw.as_ref().map_or(&f.outages[..], |(o, _)| o);
             for [a, b] in shaded {
