@@ -830,3 +830,49 @@ fn views_are_clamped_to_the_run() {
     assert_eq!(clamped_view((-30.0, -10.0), (0.0, 100.0)), (0.0, 20.0));
     assert_eq!(clamped_view((-50.0, 300.0), (0.0, 100.0)), (0.0, 100.0));
 }
+
+/// Hovering a plot over time reads out, beside the pointer, the time, the segment flown then (from the
+/// library's plan), and the nearest point's value of each series with its unit (docs/gui.md says so;
+/// nothing was shown).
+#[test]
+fn hovering_a_plot_reads_out_time_segment_and_values() {
+    let mut h = example("car-gnss");
+    settle(&mut h);
+    h.get_by_label("IMU").click();
+    h.run_steps(3);
+    let gyro = plot_memory(&h, "gyro");
+    let at = gyro.transform().frame().center();
+    let t = gyro.transform().value_from_position(at).x;
+    h.event(egui::Event::PointerMoved(at));
+    h.run_steps(2);
+    let plan = h.state().plan.clone().unwrap();
+    let seg = plan
+        .segments
+        .iter()
+        .position(|s| s.t_start <= t && t < s.t_end)
+        .unwrap();
+    let kind = plan.segments[seg].kind.name();
+    h.get_by_label_contains(&format!("segment {} ({kind})", seg + 1));
+    // The nearest plotted point of the measured x gyro, found by a plain scan.
+    let r = h.state().shown().unwrap();
+    let p = r.gyro_measured[0]
+        .iter()
+        .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+        .unwrap();
+    let expected =
+        sinsim_gui::app::readout_text(&r, t, &[("x measured", &r.gyro_measured[0])], "°/s");
+    let line = expected.lines().nth(1).unwrap().to_string();
+    assert!(
+        line.starts_with("x measured: ") && line.ends_with(" °/s"),
+        "{line}"
+    );
+    let shown: f64 = line["x measured: ".len()..line.len() - " °/s".len()]
+        .parse()
+        .unwrap();
+    assert!(
+        (shown - p[1]).abs() <= 1e-3 * p[1].abs().max(1e-3),
+        "{shown} vs {}",
+        p[1]
+    );
+    h.get_by_label_contains(&line);
+}

@@ -5,10 +5,12 @@
 mod confirm;
 mod editor;
 mod file_dialog;
+mod fusion_tab;
 mod link;
 mod live_bar;
 mod outages;
 mod plots;
+mod readout;
 mod segments;
 mod table;
 mod top_bar;
@@ -16,9 +18,11 @@ mod zoom;
 
 pub use confirm::Confirm;
 pub use file_dialog::{FileDialog, Purpose};
+pub use fusion_tab::fusion_numbers;
 pub use link::LINK_KEYS;
 pub use outages::OutageDrag;
-pub use plots::{clamped_view, fusion_numbers, imu_error, plot_id};
+pub use plots::{clamped_view, imu_error, plot_id};
+pub use readout::readout_text;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};
 

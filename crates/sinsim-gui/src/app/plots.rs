@@ -1,6 +1,7 @@
 //! The plot tabs: trajectory, attitude and velocity, IMU, errors (with Monte Carlo envelopes), the
 //! GNSS/INS filter's errors with 3σ, Table 2.
 
+use super::fusion_tab::{fusion_plots, nees_plot};
 use super::{SinsimApp, Tab};
 use crate::jobs::Series;
 use egui::Color32;
@@ -152,7 +153,7 @@ pub const Y_AXIS_PX: f32 = 64.0;
 /// (or a pinch) zooms time only, the y axis keeping its fit; the plain wheel pans in time, within the
 /// run ([`clamp_time`]); a double click resets the view. All y axes have one width, so the plot areas
 /// of stacked plots start at the same pixel.
-fn timed(id: &str) -> Plot<'_> {
+pub(super) fn timed(id: &str) -> Plot<'_> {
     let group = egui::Id::unique("sinsim-time-axis");
     plot(id)
         .link_axis(group, [true, false])
@@ -222,7 +223,7 @@ pub fn log_floor<'a>(series: impl IntoIterator<Item = &'a Series>) -> f64 {
 /// Highlight colour of the selected segment on every plot.
 const SELECTED: Color32 = Color32::from_rgb(255, 200, 40);
 
-const AXES: [Color32; 3] = [
+pub(super) const AXES: [Color32; 3] = [
     Color32::from_rgb(220, 60, 60),
     Color32::from_rgb(40, 160, 70),
     Color32::from_rgb(50, 100, 220),
@@ -313,10 +314,14 @@ impl SinsimApp {
             }
         };
         // `log`: the floor of a log-scale plot (see [`log_floor`]); `None` draws the values as they are.
+        // `unit`: of the values, for the hover readout.
         let lines = |plot_ui: &mut egui_plot::PlotUi,
                      names: [&str; 3],
                      s: &[Series; 3],
-                     log: Option<f64>| {
+                     log: Option<f64>,
+                     unit: &str| {
+            let named: Vec<(&str, &Series)> = names.iter().copied().zip(s.iter()).collect();
+            super::readout::readout(plot_ui, r, &named, unit);
             for ((name, series), colour) in names.iter().zip(s).zip(AXES) {
                 let pts: PlotPoints = series
                     .iter()
@@ -379,6 +384,7 @@ impl SinsimApp {
                     .y_axis_label("height [m]")
                     .show(ui, |p| {
                         p.line(Line::new("height", PlotPoints::from(r.height.clone())));
+                        super::readout::readout(p, r, &[("height", &r.height)], "m");
                         for t in &r.boundary_times {
                             p.vline(VLine::new("", *t).color(Color32::from_gray(70)));
                         }
@@ -391,7 +397,7 @@ impl SinsimApp {
                     .legend(Legend::default())
                     .y_axis_label("attitude [°]")
                     .show(ui, |p| {
-                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, None);
+                        lines(p, ["pitch", "roll", "yaw"], &r.attitude, None, "°");
                         mark(p);
                     });
                 timed("velocity")
@@ -400,7 +406,7 @@ impl SinsimApp {
                     .x_axis_label("time [s]")
                     .y_axis_label("velocity [m/s]")
                     .show(ui, |p| {
-                        lines(p, ["east", "north", "up"], &r.velocity, None);
+                        lines(p, ["east", "north", "up"], &r.velocity, None, "m/s");
                         mark(p);
                     });
             }
@@ -412,7 +418,7 @@ impl SinsimApp {
                     .y_axis_label("gyro error [°/h]")
                     .show(ui, |p| {
                         let e = imu_error(&r.gyro_measured, &r.gyro_ideal, 3600.0);
-                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None, "°/h");
                         mark(p);
                     });
                 timed("accel_error")
@@ -422,39 +428,42 @@ impl SinsimApp {
                     .y_axis_label("accelerometer error [mg]")
                     .show(ui, |p| {
                         let e = imu_error(&r.accel_measured, &r.accel_ideal, 1.0 / MILLI_G);
-                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None);
+                        lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None, "mg");
                         mark(p);
                     });
             }
             Tab::Imu => {
                 // Measured solid, ideal dashed and lighter: the two are told apart where they overlap.
-                let both =
-                    |p: &mut egui_plot::PlotUi, measured: &[Series; 3], ideal: &[Series; 3]| {
-                        lines(
-                            p,
-                            ["x measured", "y measured", "z measured"],
-                            measured,
-                            None,
+                let both = |p: &mut egui_plot::PlotUi,
+                            measured: &[Series; 3],
+                            ideal: &[Series; 3],
+                            unit: &str| {
+                    lines(
+                        p,
+                        ["x measured", "y measured", "z measured"],
+                        measured,
+                        None,
+                        unit,
+                    );
+                    for ((name, series), colour) in ["x ideal", "y ideal", "z ideal"]
+                        .iter()
+                        .zip(ideal)
+                        .zip(AXES)
+                    {
+                        p.line(
+                            Line::new(*name, PlotPoints::from(series.clone()))
+                                .color(colour.gamma_multiply(0.6))
+                                .width(2.0)
+                                .style(LineStyle::dashed_dense()),
                         );
-                        for ((name, series), colour) in ["x ideal", "y ideal", "z ideal"]
-                            .iter()
-                            .zip(ideal)
-                            .zip(AXES)
-                        {
-                            p.line(
-                                Line::new(*name, PlotPoints::from(series.clone()))
-                                    .color(colour.gamma_multiply(0.6))
-                                    .width(2.0)
-                                    .style(LineStyle::dashed_dense()),
-                            );
-                        }
-                    };
+                    }
+                };
                 timed("gyro")
                     .height(half)
                     .legend(Legend::default())
                     .y_axis_label("angular rate [°/s] (x right, y forward, z up)")
                     .show(ui, |p| {
-                        both(p, &r.gyro_measured, &r.gyro_ideal);
+                        both(p, &r.gyro_measured, &r.gyro_ideal, "°/s");
                         mark(p);
                     });
                 timed("accel")
@@ -463,7 +472,7 @@ impl SinsimApp {
                     .x_axis_label("time [s]")
                     .y_axis_label("specific force [m/s²]")
                     .show(ui, |p| {
-                        both(p, &r.accel_measured, &r.accel_ideal);
+                        both(p, &r.accel_measured, &r.accel_ideal, "m/s²");
                         mark(p);
                     });
             }
@@ -526,7 +535,7 @@ impl SinsimApp {
                     plot.show(ui, |p| {
                         // One floor for the run and its envelopes, computed only for a log scale.
                         let floor = log.then(|| log_floor(series.iter()));
-                        lines(p, names, series, floor);
+                        lines(p, names, series, floor, u);
                         envelopes(p, c0, scale, floor);
                         mark(p);
                     });
@@ -540,15 +549,7 @@ impl SinsimApp {
                 // Parsed only while drawing: the field's text is what a drag edits.
                 let outages = self.draw_outages.then(|| self.draft_outages()).flatten();
                 let draw = outages.as_deref().map(|o| (o, &mut self.outage_drag));
-                let inertial_end = r.table.as_ref().map(|t| t.last.horizontal);
-                let edit = fusion_plots(
-                    ui,
-                    r.fused.as_ref(),
-                    (inertial_end, r.duration_s),
-                    nees.is_some(),
-                    &view,
-                    draw,
-                );
+                let edit = fusion_plots(ui, r, nees.is_some(), &view, draw);
                 if let Some((m, c)) = nees {
                     nees_plot(ui, m, c);
                 }
@@ -647,197 +648,6 @@ pub fn inside(values: impl Iterator<Item = f64>, (lo, hi): (f64, f64)) -> f64 {
     } else {
         k as f64 / n as f64
     }
-}
-
-/// The Monte Carlo's NEES (position, velocity, attitude, 3 degrees of freedom each) averaged over the
-/// runs, with the 95 % band an honest covariance keeps it in (χ²(3N)/N quantiles).
-fn nees_plot(
-    ui: &mut egui::Ui,
-    m: &sinsim::analysis::montecarlo::McStats,
-    c: &sinsim::analysis::montecarlo::Consistency,
-) {
-    let band = sinsim::analysis::montecarlo::Consistency::band(m.runs, 3, 0.95);
-    let share = |k: usize| 100.0 * inside(c.nees.iter().map(|v| v[k]), band);
-    ui.label(format!(
-        "NEES of {} runs, 95 % band {:.2}–{:.2}: inside {:.0} % (position), {:.0} % (velocity), {:.0} % \
-         (attitude)",
-        m.runs,
-        band.0,
-        band.1,
-        share(0),
-        share(1),
-        share(2)
-    ));
-    timed("nees")
-        .height((ui.available_height() - 8.0).max(90.0))
-        .legend(Legend::default())
-        .x_axis_label("time [s]")
-        .y_axis_label("mean NEES")
-        .show(ui, |p| {
-            for (k, (name, colour)) in ["position", "velocity", "attitude"]
-                .iter()
-                .zip(AXES)
-                .enumerate()
-            {
-                let pts: PlotPoints = m
-                    .times
-                    .iter()
-                    .zip(&c.nees)
-                    .map(|(t, v)| [*t, v[k]])
-                    .collect();
-                p.line(Line::new(*name, pts).color(colour));
-            }
-            for (name, y) in [("95 % band", band.0), ("", band.1)] {
-                p.hline(
-                    egui_plot::HLine::new(name, y)
-                        .color(Color32::from_gray(160))
-                        .style(LineStyle::dashed_loose()),
-                );
-            }
-        });
-}
-
-/// The GNSS/INS tab's numbers in words, from the run's tallies (the same as `summary.json`'s, whatever
-/// the plots show): the horizontal error at the end, fused and pure inertial (`inertial_end`), and the
-/// horizontal RMS with GNSS and inside outages, filtered and smoothed.
-pub fn fusion_numbers(f: &crate::jobs::FusedSeries, inertial_end: Option<f64>) -> String {
-    let m = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.3} m"));
-    let n = &f.numbers;
-    let mut text = format!(
-        "{} GNSS fixes; errors with ±3σ (dashed); grey: GNSS outages. Horizontal error at the end: {} \
-         fused, {} pure inertial",
-        f.fixes,
-        m(n.end_horizontal_m),
-        m(inertial_end)
-    );
-    let rms = |t: &Option<sinsim::sim::FusionTally>, outages: bool| {
-        t.as_ref().and_then(|t| {
-            if outages {
-                t.in_outages.rms()
-            } else {
-                t.with_gnss.rms()
-            }
-            .map(|r| r.horizontal_m)
-        })
-    };
-    for (outages, what) in [(false, "with GNSS"), (true, "in outages")] {
-        let filtered = rms(&n.filter, outages);
-        if filtered.is_none() {
-            continue;
-        }
-        text.push_str(&format!("; horizontal RMS {what} {} filtered", m(filtered)));
-        if n.smoother.is_some() {
-            text.push_str(&format!(", {} smoothed", m(rms(&n.smoother, outages))));
-        }
-    }
-    text
-}
-
-/// The GNSS/INS tab: the filter's horizontal, vertical and yaw errors with their ±3σ (dashed), the
-/// smoother's beside them when the scenario has one, outages shaded, and the pure inertial solution's
-/// final error in words (on the plot it would dwarf the filter's).
-///
-/// With `draw` (the editor's outages and the drag in progress), the plots take drags as outage edits
-/// instead of pans (see [`super::outages`]); the edit made, if any, is returned.
-fn fusion_plots(
-    ui: &mut egui::Ui,
-    f: Option<&crate::jobs::FusedSeries>,
-    (inertial_end, duration): (Option<f64>, f64),
-    room_for_nees: bool,
-    view: &std::cell::Cell<Option<(f64, f64)>>,
-    mut draw: Option<(&[[f64; 2]], &mut Option<super::OutageDrag>)>,
-) -> Option<crate::aiding_draft::OutageEdit> {
-    let Some(f) = f else {
-        ui.label(
-            "No GNSS/INS filter in this scenario: tick \"GNSS receiver\" and \"GNSS/INS filter\" in \
-             the editor's GNSS / fusion section.",
-        );
-        return None;
-    };
-    let mut edit = None;
-    ui.label(fusion_numbers(f, inertial_end));
-    let n = if room_for_nees { 4.0 } else { 3.0 };
-    let third = (ui.available_height() / n - 8.0).max(90.0);
-    let grey = Color32::from_gray(200).gamma_multiply(0.35);
-    type Pick = fn(&crate::jobs::ErrorCurves) -> (&Series, &Series);
-    let panels: [(&str, &str, Pick, bool); 3] = [
-        (
-            "fused_h",
-            "horizontal [m]",
-            |c| (&c.horizontal, &c.horizontal_3s),
-            false,
-        ),
-        (
-            "fused_v",
-            "vertical [m]",
-            |c| (&c.vertical, &c.vertical_3s),
-            true,
-        ),
-        ("fused_yaw", "yaw [°]", |c| (&c.yaw, &c.yaw_3s), true),
-    ];
-    // (name, curves, colour of the error, colour of its 3σ)
-    let mut solutions = vec![("filter", &f.filter, AXES[0], AXES[1])];
-    if let Some(s) = &f.smoothed {
-        solutions.push(("smoother", s, AXES[2], Color32::from_rgb(150, 70, 200)));
-    }
-    for (i, (id, unit, pick, two_sided)) in panels.into_iter().enumerate() {
-        let top = pick(&f.filter)
-            .1
-            .iter()
-            .map(|p| p[1].abs())
-            .fold(1e-9, f64::max)
-            * 1.1;
-        let mut plot = timed(id)
-            .height(third)
-            .legend(Legend::default())
-            .y_axis_label(unit.to_string());
-        if i == 2 && !room_for_nees {
-            plot = plot.x_axis_label("time [s]");
-        }
-        if draw.is_some() {
-            plot = plot.allow_drag(false).allow_boxed_zoom(false);
-        }
-        let bottom = if two_sided { -top } else { 0.0 };
-        plot.show(ui, |p| {
-            view.set(Some(clamp_time(p, duration)));
-            // Drawing: the editor's outages (what is edited); otherwise the run's.
-            let shaded = draw.as_ref().map_or(&f.outages[..], |(o, _)| o);
-            for [a, b] in shaded {
-                p.polygon(
-                    egui_plot::Polygon::new(
-                        "",
-                        PlotPoints::from(vec![[*a, bottom], [*b, bottom], [*b, top], [*a, top]]),
-                    )
-                    .fill_color(grey)
-                    .stroke(egui::Stroke::NONE),
-                );
-            }
-            for (name, curves, colour, sigma_colour) in &solutions {
-                let (err, sigma) = pick(curves);
-                p.line(Line::new(*name, PlotPoints::from(err.clone())).color(*colour));
-                let label = format!("{name} 3σ");
-                p.line(
-                    Line::new(label.clone(), PlotPoints::from(sigma.clone()))
-                        .color(*sigma_colour)
-                        .style(LineStyle::dashed_loose()),
-                );
-                if two_sided {
-                    let neg: Vec<[f64; 2]> = sigma.iter().map(|q| [q[0], -q[1]]).collect();
-                    p.line(
-                        Line::new(label, PlotPoints::from(neg))
-                            .color(*sigma_colour)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                }
-            }
-            if let Some((outages, drag)) = draw.as_mut() {
-                if let Some(e) = super::outages::outage_input(p, outages, drag, (bottom, top)) {
-                    edit = Some(e);
-                }
-            }
-        });
-    }
-    edit
 }
 
 #[cfg(test)]
