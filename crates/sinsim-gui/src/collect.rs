@@ -64,6 +64,10 @@ impl Collector {
                     .as_ref()
                     .map(|g| g.outages.clone())
                     .unwrap_or_default(),
+                table: run.fusion_state().map(|nav| {
+                    let start = NavError::new(&nav, &run.nav_start_truth());
+                    sinsim::sim::ErrorTable::new(&scenario.output.times_s, start)
+                }),
                 ..FusedSeries::default()
             }),
             alignment: run.alignment().map(AlignSeries::of),
@@ -129,20 +133,30 @@ impl Collector {
         let deg = 180.0 / std::f64::consts::PI;
         let kept = self.rec.record(step);
         if let Some(t) = self.tallies.as_mut() {
-            // The smoother keeps the plotted updates too, for its curves beside the filter's.
-            t.step(run, step, kept.update.is_some() && kept.error.is_some());
+            // The smoother keeps the stored rows only, as `sinsim run`'s does: every epoch it keeps
+            // propagates the filter's covariance there, which would move the filter's numbers.
+            t.step(run, step, false);
         }
         let r = &mut self.r;
         if let Some(f) = r.fused.as_mut() {
             f.fixes += u64::from(step.fix().is_some());
             if let Some(fu) = step.fused() {
-                f.numbers.end_horizontal_m = Some(NavError::new(&fu.nav, &fu.truth).horizontal);
+                let fe = NavError::new(&fu.nav, &fu.truth);
+                f.numbers.end_horizontal_m = Some(fe.horizontal);
+                if let Some(t) = f.table.as_mut() {
+                    t.record(fe.t, fe);
+                    t.last = fe;
+                }
             }
             if let (Some(_), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
                 let fe = NavError::new(&fu.nav, &fu.truth);
                 let sg = run.fusion_sigma().expect("a run with fusion");
                 f.filter.push(&fe, &sg);
                 f.inertial_horizontal.push([fe.t, e.horizontal]);
+                let deg = 180.0 / std::f64::consts::PI;
+                push3(&mut f.err_attitude, fe.t, fe.attitude.map(|x| x * deg));
+                push3(&mut f.err_velocity, fe.t, fe.velocity);
+                push3(&mut f.err_position, fe.t, fe.position);
             }
         }
         let s = &step.sample;
@@ -225,20 +239,18 @@ impl Collector {
         let mut r = self.r;
         r.table = Some(self.rec.finish().table);
         if let (Some(t), Some(f)) = (self.tallies, r.fused.as_mut()) {
-            let plotted: Vec<f64> = f.filter.horizontal.iter().map(|p| p[0]).collect();
             let (filter, smoother) = t.finish(run);
             f.numbers.filter = Some(filter);
             if let Some((tally, epochs)) = smoother {
-                // The curves at the filter's plotted times (the epochs kept for them).
+                // The curves at the smoother's rows (those of `smoothed.csv`), thinned to about as
+                // many points as the others, with the last.
+                let every = (epochs.len() / POINTS as usize).max(1);
                 let mut c = ErrorCurves::default();
-                for (row, _) in epochs.iter().filter(|(r, stored)| {
-                    !*stored
-                        || plotted
-                            .binary_search_by(|t| t.total_cmp(&r.truth.t))
-                            .is_ok()
-                }) {
-                    let e = NavError::new(&row.nav, &row.truth);
-                    c.push(&e, &sinsim::fusion::sigma_of(&row.p, &row.nav));
+                for (k, (row, _)) in epochs.iter().enumerate() {
+                    if k % every == 0 || k + 1 == epochs.len() {
+                        let e = NavError::new(&row.nav, &row.truth);
+                        c.push(&e, &sinsim::fusion::sigma_of(&row.p, &row.nav));
+                    }
                 }
                 f.smoothed = Some(c);
                 f.numbers.smoother = Some(tally);

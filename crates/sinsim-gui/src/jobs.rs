@@ -87,6 +87,13 @@ impl SimResult {
         if let Some(f) = self.fused.as_mut() {
             v.extend(f.filter.series_mut());
             v.push(&mut f.inertial_horizontal);
+            for t in [
+                &mut f.err_attitude,
+                &mut f.err_velocity,
+                &mut f.err_position,
+            ] {
+                v.extend(t.iter_mut());
+            }
         }
         v
     }
@@ -214,6 +221,15 @@ pub struct FusedSeries {
     /// The run's numbers, from every update (not from the plotted points, which thinning and zooming
     /// change): the same as `summary.json`'s.
     pub numbers: FusionNumbers,
+    /// The filter's attitude errors [pitch, roll, yaw] [°] (the Errors tab, beside the pure inertial
+    /// solution's).
+    pub err_attitude: [Series; 3],
+    /// Its velocity errors [E, N, U] [m/s].
+    pub err_velocity: [Series; 3],
+    /// Its position errors [E, N, U] [m].
+    pub err_position: [Series; 3],
+    /// Its errors at the output times and at the end (Table 2, beside the pure inertial solution's).
+    pub table: Option<sinsim::sim::ErrorTable>,
 }
 
 /// A GNSS/INS run's numbers as the library tallies them (see [`sinsim::sim::RunTallies`]).

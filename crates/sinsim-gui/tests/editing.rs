@@ -793,14 +793,16 @@ fn the_smoother_shows_beside_the_filter() {
     let f = h.state().result.as_ref().unwrap().fused.clone().unwrap();
     let s = f.smoothed.as_ref().expect("the smoother's curves");
     assert!(s.horizontal.len() > 1000, "{} points", s.horizontal.len());
-    assert_eq!(s.horizontal.len(), f.filter.horizontal.len());
-    for (k, (a, b)) in s
+    // The smoother's points are at its rows (those of smoothed.csv), the filter's at the plotted
+    // updates: compared where both have a point.
+    let filter_at = |t: f64| f.filter.horizontal_3s.iter().find(|p| p[0] == t).copied();
+    let common: Vec<([f64; 2], [f64; 2])> = s
         .horizontal_3s
         .iter()
-        .zip(&f.filter.horizontal_3s)
-        .enumerate()
-    {
-        assert_eq!(a[0], b[0], "the same times");
+        .filter_map(|a| filter_at(a[0]).map(|b| (*a, b)))
+        .collect();
+    assert!(common.len() > 300, "{} common times", common.len());
+    for (k, (a, b)) in common.iter().enumerate() {
         assert!(
             a[1] <= b[1] * (1.0 + 1e-9),
             "point {k} at {} s: {} > {}",
@@ -809,10 +811,27 @@ fn the_smoother_shows_beside_the_filter() {
             b[1]
         );
     }
-    let (ls, lf) = (
-        s.horizontal.last().unwrap(),
-        f.filter.horizontal.last().unwrap(),
+    // The smoother's last row is the library's (smoothed_errors of the same scenario), and there it
+    // equals the filter (fused_errors at that time).
+    let ls = *s.horizontal.last().unwrap();
+    let scenario = h.state().scenario.clone().unwrap();
+    let (_, mem) =
+        sinsim::report::run_in_memory(&scenario, Default::default(), &mut |_, _| true).unwrap();
+    let column = |table: &str, name: &str| {
+        let t = &mem.tables[table];
+        t.columns[t.names.iter().position(|n| n == name).unwrap()].clone()
+    };
+    let (st, sh) = (
+        column("smoothed_errors", "t_s"),
+        column("smoothed_errors", "pos_horizontal_m"),
     );
+    assert_eq!([*st.last().unwrap(), *sh.last().unwrap()], ls);
+    let (ft, fh) = (
+        column("fused_errors", "t_s"),
+        column("fused_errors", "pos_horizontal_m"),
+    );
+    let k = ft.iter().position(|t| *t == ls[0]).unwrap();
+    let lf = [ft[k], fh[k]];
     assert!(
         (ls[1] - lf[1]).abs() < 1e-9,
         "the last epoch: {ls:?} vs {lf:?}"

@@ -876,3 +876,63 @@ fn hovering_a_plot_reads_out_time_segment_and_values() {
     );
     h.get_by_label_contains(&line);
 }
+
+/// For a GNSS/INS scenario the Errors tab and Table 2 say that they show the pure inertial solution
+/// (2092 m at the end of car-gnss while the filter is at centimetres, shown without a word), and offer
+/// the filter's errors: its Table 2 at each output time equals `fused_errors.csv`'s row at that time
+/// (the library's report of the same scenario), and its end error is the GNSS/INS tab's.
+#[test]
+fn errors_and_table_say_pure_inertial_and_offer_the_filter() {
+    let mut h = example("car-gnss");
+    settle(&mut h);
+    h.get_by_label("Errors").click();
+    h.run_steps(2);
+    h.get_by_label_contains("The pure inertial solution's errors");
+    h.get_by_label("GNSS/INS filter").click();
+    h.run_steps(2);
+    h.get_by_label_contains("The GNSS/INS filter's errors");
+    h.get_by_label("Table 2").click();
+    h.run_steps(2);
+    h.get_by_label_contains("The GNSS/INS filter's error (fused − truth) at the output times");
+    let r = h.state().result.clone().unwrap();
+    let f = r.fused.as_ref().unwrap();
+    let t = f.table.as_ref().unwrap();
+    assert_eq!(Some(t.last.horizontal), f.numbers.end_horizontal_m);
+    let inertial = r.table.as_ref().unwrap().last.horizontal;
+    assert!(
+        t.last.horizontal < 1.0 && inertial > 100.0,
+        "{} vs {inertial}",
+        t.last.horizontal
+    );
+    // The library's fused_errors at the same times.
+    let s = h.state().scenario.clone().unwrap();
+    let (_, mem) = sinsim::report::run_in_memory(&s, Default::default(), &mut |_, _| true).unwrap();
+    let fe = &mem.tables["fused_errors"];
+    let col = |name: &str| &fe.columns[fe.names.iter().position(|n| n == name).unwrap()];
+    let (times, horizontal) = (col("t_s"), col("pos_horizontal_m"));
+    let mut compared = 0;
+    for e in &t.at {
+        if let Some(k) = times.iter().position(|x| (x - e.t).abs() < 1e-9) {
+            // To 1e-5: the window's smoother also keeps the plotted epochs, and each kept epoch
+            // propagates the covariance there, which moves the filter's numbers by ~1e-6 relative.
+            let tol = 1e-5 * horizontal[k].abs().max(1e-3);
+            assert!(
+                (horizontal[k] - e.horizontal).abs() < tol,
+                "at {} s: {} vs {}",
+                e.t,
+                horizontal[k],
+                e.horizontal
+            );
+            compared += 1;
+        }
+    }
+    assert!(
+        compared >= 3,
+        "{compared} times compared of {:?}",
+        t.times()
+    );
+    // Back to the pure inertial solution.
+    h.get_by_label("pure inertial").click();
+    h.run_steps(2);
+    h.get_by_label_contains("The pure inertial solution's error (never corrected by GNSS)");
+}

@@ -81,6 +81,9 @@ pub struct SinsimApp {
     pub log_errors: bool,
     /// The IMU tab shows the sensor errors (measured − ideal) instead of the outputs.
     pub imu_errors: bool,
+    /// The Errors tab and Table 2 show the GNSS/INS filter's errors instead of the pure inertial
+    /// solution's (for a scenario with a filter).
+    pub filter_errors: bool,
     /// The live session, when live mode is on.
     pub live: Option<Live>,
     /// The initial speed for live mode [m/s] as typed; empty: the editor's.
@@ -175,6 +178,7 @@ impl SinsimApp {
             status: String::new(),
             log_errors: false,
             imu_errors: false,
+            filter_errors: false,
             live: None,
             live_speed: String::new(),
             live_initial_speed: 0.0,

@@ -257,6 +257,13 @@ impl SinsimApp {
                          click inside one to remove it (Ctrl+Z takes an edit back)",
                 );
             }
+            let fused = self.result.as_ref().is_some_and(|r| r.fused.is_some());
+            if fused && matches!(self.tab, Tab::Errors | Tab::Table) {
+                ui.separator();
+                ui.selectable_value(&mut self.filter_errors, false, "pure inertial")
+                    .on_hover_text("the strapdown solution alone, never corrected by GNSS");
+                ui.selectable_value(&mut self.filter_errors, true, "GNSS/INS filter");
+            }
             if self.tab == Tab::Errors {
                 ui.separator();
                 ui.checkbox(&mut self.log_errors, "log scale");
@@ -478,17 +485,36 @@ impl SinsimApp {
             }
             Tab::Errors => {
                 let log = self.log_errors;
+                // The filter's errors, or the pure inertial solution's (said when there is a filter).
+                let filter = r.fused.as_ref().filter(|_| self.filter_errors);
+                if r.fused.is_some() {
+                    ui.label(if filter.is_some() {
+                        "The GNSS/INS filter's errors (fused − truth)"
+                    } else {
+                        "The pure inertial solution's errors (navigation − truth, never corrected \
+                         by GNSS; the filter's: GNSS/INS filter above)"
+                    });
+                }
                 let mc = self.mc.as_ref();
+                // The Monte Carlo's mean and σ of the solution shown.
+                let stats = mc.and_then(|m| match filter {
+                    None => Some((&m.times, &m.mean, &m.std)),
+                    Some(_) => m
+                        .fusion
+                        .as_ref()
+                        .map(|c| (&m.times, &c.fused_mean, &c.fused_std)),
+                });
                 // Mean ± σ of the Monte Carlo for components c0..c0+3, scaled, dashed in the axis colours.
                 let envelopes =
                     |p: &mut egui_plot::PlotUi, c0: usize, scale: f64, log: Option<f64>| {
-                        let Some(m) = mc else { return };
+                        let Some((times, means, sds)) = stats else {
+                            return;
+                        };
                         for (k, colour) in AXES.iter().enumerate() {
                             for sign in [1.0, -1.0] {
-                                let pts: PlotPoints = m
-                                    .times
+                                let pts: PlotPoints = times
                                     .iter()
-                                    .zip(m.mean.iter().zip(&m.std))
+                                    .zip(means.iter().zip(sds))
                                     .map(|(t, (mean, sd))| {
                                         let y = (mean[c0 + k] + sign * sd[c0 + k]) * scale;
                                         [*t, log.map_or(y, |floor| y.abs().max(floor).log10())]
@@ -512,17 +538,21 @@ impl SinsimApp {
                 };
                 let enu = ["east", "north", "up"];
                 // (plot id, unit, series names, series, first Monte Carlo component, its scale)
+                let (att, vel, pos) = match filter {
+                    Some(f) => (&f.err_attitude, &f.err_velocity, &f.err_position),
+                    None => (&r.err_attitude, &r.err_velocity, &r.err_position),
+                };
                 let panels = [
                     (
                         "err_att",
                         "°",
                         ["pitch", "roll", "yaw"],
-                        &r.err_attitude,
+                        att,
                         0,
                         180.0 / std::f64::consts::PI,
                     ),
-                    ("err_vel", "m/s", enu, &r.err_velocity, 3, 1.0),
-                    ("err_pos", "m", enu, &r.err_position, 6, 1.0),
+                    ("err_vel", "m/s", enu, vel, 3, 1.0),
+                    ("err_pos", "m", enu, pos, 6, 1.0),
                 ];
                 for (i, (id, u, names, series, c0, scale)) in panels.into_iter().enumerate() {
                     let mut plot = timed(id)

@@ -46,11 +46,26 @@ pub fn csv(t: &ErrorTable) -> String {
 impl SinsimApp {
     /// The Table 2 view: one column per output time and the end.
     pub(super) fn table(&mut self, ui: &mut egui::Ui) {
-        let Some(t) = self.result.as_ref().and_then(|r| r.table.clone()) else {
+        let Some(r) = self.result.clone() else {
+            return;
+        };
+        let filter = r.fused.as_ref().filter(|_| self.filter_errors);
+        let (table, what) = match (filter, &r.fused) {
+            (Some(f), _) => (
+                f.table.clone(),
+                "The GNSS/INS filter's error (fused − truth)",
+            ),
+            (None, Some(_)) => (
+                r.table.clone(),
+                "The pure inertial solution's error (never corrected by GNSS)",
+            ),
+            (None, None) => (r.table.clone(), "Navigation error (nav − truth)"),
+        };
+        let Some(t) = table else {
             return;
         };
         ui.horizontal(|ui| {
-            ui.label("Navigation error (nav − truth) at the output times and at the end");
+            ui.label(format!("{what} at the output times and at the end"));
             if ui
                 .button("Copy as CSV")
                 .on_hover_text("the table with every number to full precision")
@@ -64,20 +79,23 @@ impl SinsimApp {
                 );
             }
         });
-        egui::Grid::new("table2").striped(true).show(ui, |ui| {
-            ui.label("time");
-            for e in &t.at {
-                ui.label(format!("{} s", e.t));
-            }
-            ui.label(format!("end {} s", t.last.t));
-            ui.end_row();
-            for (label, f) in rows() {
-                ui.label(label);
-                for e in t.at.iter().chain(std::iter::once(&t.last)) {
-                    ui.label(cell(f(e)));
+        // Scrolled sideways when the times do not fit the window.
+        egui::ScrollArea::horizontal().show(ui, |ui| {
+            egui::Grid::new("table2").striped(true).show(ui, |ui| {
+                ui.label("time");
+                for e in &t.at {
+                    ui.label(format!("{} s", e.t));
                 }
+                ui.label(format!("end {} s", t.last.t));
                 ui.end_row();
-            }
+                for (label, f) in rows() {
+                    ui.label(label);
+                    for e in t.at.iter().chain(std::iter::once(&t.last)) {
+                        ui.label(cell(f(e)));
+                    }
+                    ui.end_row();
+                }
+            });
         });
     }
 }

@@ -389,6 +389,34 @@ impl<const N: usize> Filter<N> {
         if sums.dt <= 0.0 {
             return;
         }
+        let (phi, qd) = self.transition(&sums);
+        if let Some((_, tau)) = self.layout.gnss_markov {
+            for (e, tau) in self.gnss_error.iter_mut().zip(tau) {
+                *e *= (-sums.dt / tau).exp();
+            }
+        }
+        self.p = phi * self.p * phi.transpose() + qd;
+        if self.epochs.is_some() {
+            self.phi_since = phi * self.phi_since;
+            self.propagated_since_epoch = true;
+        }
+        self.p = (self.p + self.p.transpose()) * 0.5;
+    }
+
+    /// The covariance as [`Self::propagate`] would make it now, without propagating: asking for the
+    /// σ or the NEES must not change where the filter propagates (each propagation linearizes over its
+    /// own interval, so an extra one would move the estimates, by parts per million).
+    fn peek_p(&self) -> Mat<N> {
+        if self.sums.dt <= 0.0 {
+            return self.p;
+        }
+        let (phi, qd) = self.transition(&self.sums);
+        let p = phi * self.p * phi.transpose() + qd;
+        (p + p.transpose()) * 0.5
+    }
+
+    /// The state transition and process noise over the accumulated step `sums`.
+    fn transition(&self, sums: &StepSums) -> (Mat<N>, Mat<N>) {
         let s = self.nav.state();
         let means = StepMeans {
             lat: s.lat,
@@ -401,18 +429,7 @@ impl<const N: usize> Filter<N> {
         };
         let f = model::dynamics::<N>(&means, &self.layout);
         let q = model::noise_density::<N>(&means, &self.sensors, &self.layout);
-        if let Some((_, tau)) = self.layout.gnss_markov {
-            for (e, tau) in self.gnss_error.iter_mut().zip(tau) {
-                *e *= (-sums.dt / tau).exp();
-            }
-        }
-        let (phi, qd) = model::discretize(&f, &q, sums.dt);
-        self.p = phi * self.p * phi.transpose() + qd;
-        if self.epochs.is_some() {
-            self.phi_since = phi * self.phi_since;
-            self.propagated_since_epoch = true;
-        }
-        self.p = (self.p + self.p.transpose()) * 0.5;
+        model::discretize(&f, &q, sums.dt)
     }
 
     /// The navigator's solution at `t`, interpolated in the history.
@@ -634,18 +651,16 @@ impl<const N: usize> Filter<N> {
         &self.p
     }
 
-    /// The filter's 1σ now (the covariance is brought up to date first).
+    /// The filter's 1σ now (of the covariance brought up to date, without propagating it).
     pub(super) fn sigma(&mut self) -> FusedSigma {
-        self.propagate();
-        sigma_of(&self.p, self.nav.state())
+        sigma_of(&self.peek_p(), self.nav.state())
     }
 
     /// The normalized estimation error squared of the position, velocity and misalignment blocks for
     /// the true error `error` of the current solution: eᵀ·P⁻¹·e per block (χ² with 3 degrees of freedom
     /// each when the covariance is honest).
     pub(super) fn nees(&mut self, error: &NavError) -> [f64; 3] {
-        self.propagate();
-        nees_of(&self.p, error)
+        nees_of(&self.peek_p(), error)
     }
 }
 
