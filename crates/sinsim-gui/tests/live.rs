@@ -214,3 +214,32 @@ fn replacing_the_segments_drops_an_alignment_they_cannot_hold() {
     );
     assert!(!format!("{:?}", app.error).contains("-0"));
 }
+
+/// A live command's key flies it while held (docs/gui.md): a left turn stopped when the arrow key was
+/// let go (it kept turning); a click on a button keeps its command on.
+#[test]
+fn live_keys_fly_while_held_and_buttons_latch() {
+    let mut h = harness(SinsimApp::default(), 1.0 / 30.0);
+    settle(&mut h);
+    h.get_by_label("Live").click();
+    h.run_steps(5);
+    let key = |h: &mut Harness<'static, SinsimApp>, pressed: bool| {
+        h.event(egui::Event::Key {
+            key: egui::Key::ArrowLeft,
+            physical_key: None,
+            pressed,
+            repeat: false,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(3);
+    };
+    key(&mut h, true);
+    assert_eq!(live(&h).command, "Turn left");
+    h.run_steps(10);
+    assert_eq!(live(&h).command, "Turn left", "held");
+    key(&mut h, false);
+    assert_eq!(live(&h).command, "Cruise", "let go");
+    h.get_by_label("Turn right (ArrowRight)").click();
+    h.run_steps(10);
+    assert_eq!(live(&h).command, "Turn right", "a click latches");
+}

@@ -163,15 +163,21 @@ impl SinsimApp {
         let mut stop = false;
         ui.horizontal(|ui| {
             ui.label(RichText::new(format!("LIVE  t = {:.1} s", live.t)).strong());
+            // A key flies its command while it is held and the vehicle cruises on when it is let
+            // go; a button latches its command until another is chosen.
             for (label, key) in COMMANDS {
                 let active = live.command == label;
                 let pressed = keys && ui.input(|i| i.key_pressed(key));
+                let released = keys && ui.input(|i| i.key_released(key));
                 if ui
                     .selectable_label(active, format!("{label} ({key:?})"))
+                    .on_hover_text("hold the key, or click to keep it on")
                     .clicked()
                     || pressed
                 {
                     live.command(label);
+                } else if released && active && label != COMMANDS[0].0 {
+                    live.command(COMMANDS[0].0);
                 }
             }
             ui.separator();
