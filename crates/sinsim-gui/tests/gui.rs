@@ -277,7 +277,8 @@ fn live_mode_records_the_turns_flown_as_segments() {
     h.get_by_label("Turn left (ArrowLeft)").click();
     h.step();
     fly(&mut h, 8.0);
-    h.key_press(Key::ArrowRight);
+    // A key flies its command while held.
+    h.event(key_down(Key::ArrowRight));
     h.step();
     fly(&mut h, 4.0);
     h.get_by_label("Cruise (Space)").click();
@@ -483,9 +484,20 @@ fn live_keys_do_not_fire_while_typing() {
     // Away from the field (Escape leaves it), W is the throttle again.
     h.key_press(Key::Escape);
     h.run_steps(1);
-    h.key_press(Key::W);
+    h.event(key_down(Key::W));
     h.run_steps(1);
     assert_eq!(h.state().live.as_ref().unwrap().command, "Throttle up");
+}
+
+/// A key pressed and held (no release yet).
+fn key_down(key: Key) -> egui::Event {
+    egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: Modifiers::NONE,
+    }
 }
 
 /// The GNSS / fusion section: ticking the receiver and the filter, typing a lever arm and an outage,
@@ -935,4 +947,51 @@ fn errors_and_table_say_pure_inertial_and_offer_the_filter() {
     h.get_by_label("pure inertial").click();
     h.run_steps(2);
     h.get_by_label_contains("The pure inertial solution's error (never corrected by GNSS)");
+}
+
+/// Plot keys sit above their plots, never over the data: the legends inside the plot areas covered the
+/// end of every error curve, the third outage, the final yaw 3σ and the map's track. At 1024 × 700 and
+/// 1600 × 1000, on the map, the IMU, Errors and GNSS/INS tabs of car-gnss, every key entry lies outside
+/// every plot area.
+#[test]
+fn plot_keys_never_cover_the_plots() {
+    for size in [[1024.0, 700.0], [1600.0, 1000.0]] {
+        let mut h = example("car-gnss");
+        h.set_size(egui::vec2(size[0], size[1]));
+        settle(&mut h);
+        for (tab, plots, entries) in [
+            ("Trajectory", &["map"][..], &["uniform", "turn"][..]),
+            (
+                "IMU",
+                &["gyro", "accel"][..],
+                &["measured (solid)", "ideal (dashed)"][..],
+            ),
+            (
+                "Errors",
+                &["err_att", "err_vel", "err_pos"][..],
+                &["pitch", "north"][..],
+            ),
+            (
+                "GNSS/INS",
+                &["fused_h", "fused_v", "fused_yaw"][..],
+                &["filter ±3σ", "smoother ±3σ", "GNSS outage (grey)"][..],
+            ),
+        ] {
+            h.get_by_label(tab).click();
+            h.run_steps(3);
+            for entry in entries {
+                let keys: Vec<egui::Rect> = h.query_all_by_label(entry).map(|n| n.rect()).collect();
+                assert!(!keys.is_empty(), "{tab}: no key entry {entry}");
+                for name in plots {
+                    let frame = *plot_memory(&h, name).transform().frame();
+                    for k in &keys {
+                        assert!(
+                            !frame.intersects(*k),
+                            "{size:?} {tab}: the key {entry} at {k:?} covers the plot {name} at {frame:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

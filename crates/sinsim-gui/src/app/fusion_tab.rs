@@ -1,10 +1,10 @@
 //! The GNSS/INS tab: the filter's (and the smoother's) errors with ±3σ, outages shaded and drawn, its
 //! numbers from the run's tallies, and the Monte Carlo's NEES.
 
-use super::plots::{clamp_time, inside, timed, AXES};
+use super::plots::{clamp_time, inside, key, timed, AXES, KEY_PX};
 use crate::jobs::{Series, SimResult};
 use egui::Color32;
-use egui_plot::{Legend, Line, LineStyle, PlotPoints};
+use egui_plot::{Line, LineStyle, PlotPoints};
 
 /// The Monte Carlo's NEES (position, velocity, attitude, 3 degrees of freedom each) averaged over the
 /// runs, with the 95 % band an honest covariance keeps it in (χ²(3N)/N quantiles).
@@ -25,9 +25,15 @@ pub(super) fn nees_plot(
         share(1),
         share(2)
     ));
+    let mut items: Vec<(&str, Color32, bool)> = ["position", "velocity", "attitude"]
+        .iter()
+        .zip(AXES)
+        .map(|(n, c)| (*n, c, false))
+        .collect();
+    items.push(("95 % band", Color32::from_gray(160), true));
+    key(ui, &items);
     timed("nees")
         .height((ui.available_height() - 8.0).max(90.0))
-        .legend(Legend::default())
         .x_axis_label("time [s]")
         .y_axis_label("mean NEES")
         .show(ui, |p| {
@@ -144,9 +150,20 @@ pub(super) fn fusion_plots(
             .map(|p| p[1].abs())
             .fold(1e-9, f64::max)
             * 1.1;
+        let mut items: Vec<(String, Color32, bool)> = Vec::new();
+        for (name, _, colour, sigma_colour) in &solutions {
+            items.push((name.to_string(), *colour, false));
+            items.push((format!("{name} ±3σ"), *sigma_colour, true));
+        }
+        items.push(("GNSS outage (grey)".into(), Color32::from_gray(200), false));
+        let items: Vec<(&str, Color32, bool)> =
+            items.iter().map(|(n, c, d)| (n.as_str(), *c, *d)).collect();
+        // One key, above the first of the three plots (they draw the same solutions).
+        if i == 0 {
+            key(ui, &items);
+        }
         let mut plot = timed(id)
-            .height(third)
-            .legend(Legend::default())
+            .height(if i == 0 { third - KEY_PX } else { third })
             .y_axis_label(unit.to_string());
         if i == 2 && !room_for_nees {
             plot = plot.x_axis_label("time [s]");

@@ -5,7 +5,7 @@ use super::fusion_tab::{fusion_plots, nees_plot};
 use super::{SinsimApp, Tab};
 use crate::jobs::Series;
 use egui::Color32;
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, Points, VLine};
 use sinsim::imu::units::MILLI_G;
 use sinsim::{Named, SegmentKind};
 
@@ -220,6 +220,46 @@ pub fn log_floor<'a>(series: impl IntoIterator<Item = &'a Series>) -> f64 {
     (top * 1e-6).max(f64::MIN_POSITIVE)
 }
 
+/// A plot's key, drawn above the plot in one wrapped row: a legend inside the plot area hides the data
+/// it names (the ends of the error curves, an outage, the last 3σ). `dashed` marks a dashed line.
+pub(super) fn key(ui: &mut egui::Ui, items: &[(&str, Color32, bool)]) {
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        for (name, colour, dashed) in items {
+            // A short stroke in the series' colour and style.
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(22.0, 12.0), egui::Sense::hover());
+            let (y, stroke) = (rect.center().y, egui::Stroke::new(2.5, *colour));
+            if *dashed {
+                for k in 0..3 {
+                    let x = rect.left() + 8.0 * k as f32;
+                    ui.painter()
+                        .line_segment([egui::pos2(x, y), egui::pos2(x + 5.0, y)], stroke);
+                }
+            } else {
+                ui.painter().line_segment(
+                    [egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)],
+                    stroke,
+                );
+            }
+            ui.label(*name);
+            ui.add_space(8.0);
+        }
+    });
+}
+
+/// The key of three series in the axis colours.
+pub(super) fn key3(ui: &mut egui::Ui, names: [&str; 3]) {
+    let items: Vec<(&str, Color32, bool)> = names
+        .iter()
+        .zip(AXES)
+        .map(|(n, c)| (*n, c, false))
+        .collect();
+    key(ui, &items);
+}
+
+/// Height [points] of a key row above a plot.
+pub(super) const KEY_PX: f32 = 22.0;
+
 /// Highlight colour of the selected segment on every plot.
 const SELECTED: Color32 = Color32::from_rgb(255, 200, 40);
 
@@ -344,10 +384,23 @@ impl SinsimApp {
         };
         match self.tab {
             Tab::Trajectory => {
+                let mut kinds: Vec<SegmentKind> = Vec::new();
+                for (kind, _) in &r.track {
+                    if !kinds.contains(kind) {
+                        kinds.push(*kind);
+                    }
+                }
+                let mut items: Vec<(&str, Color32, bool)> = kinds
+                    .iter()
+                    .map(|k| (k.name(), kind_colour(*k), false))
+                    .collect();
+                if self.selected.is_some() {
+                    items.push(("selected segment", SELECTED, false));
+                }
+                key(ui, &items);
                 plot("map")
                     .data_aspect(1.0)
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .x_axis_label("east [m]")
                     .y_axis_label("north [m]")
                     .show(ui, |p| {
@@ -399,17 +452,17 @@ impl SinsimApp {
                     });
             }
             Tab::Motion => {
+                key3(ui, ["pitch", "roll", "yaw"]);
                 timed("attitude")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .y_axis_label("attitude [°]")
                     .show(ui, |p| {
                         lines(p, ["pitch", "roll", "yaw"], &r.attitude, None, "°");
                         mark(p);
                     });
+                key3(ui, ["east", "north", "up"]);
                 timed("velocity")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .x_axis_label("time [s]")
                     .y_axis_label("velocity [m/s]")
                     .show(ui, |p| {
@@ -419,18 +472,18 @@ impl SinsimApp {
             }
             Tab::Imu if self.imu_errors => {
                 // The sensor errors themselves: what the error model added to the ideal outputs.
+                key3(ui, ["x (right)", "y (forward)", "z (up)"]);
                 timed("gyro_error")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .y_axis_label("gyro error [°/h]")
                     .show(ui, |p| {
                         let e = imu_error(&r.gyro_measured, &r.gyro_ideal, 3600.0);
                         lines(p, ["x (right)", "y (forward)", "z (up)"], &e, None, "°/h");
                         mark(p);
                     });
+                key3(ui, ["x (right)", "y (forward)", "z (up)"]);
                 timed("accel_error")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .x_axis_label("time [s]")
                     .y_axis_label("accelerometer error [mg]")
                     .show(ui, |p| {
@@ -465,17 +518,27 @@ impl SinsimApp {
                         );
                     }
                 };
+                let imu_key = |ui: &mut egui::Ui| {
+                    let items: Vec<(&str, Color32, bool)> = ["x", "y", "z"]
+                        .iter()
+                        .zip(AXES)
+                        .map(|(n, c)| (*n, c, false))
+                        .chain([("measured (solid)", Color32::GRAY, false)])
+                        .chain([("ideal (dashed)", Color32::GRAY, true)])
+                        .collect();
+                    key(ui, &items);
+                };
+                imu_key(ui);
                 timed("gyro")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .y_axis_label("angular rate [°/s] (x right, y forward, z up)")
                     .show(ui, |p| {
                         both(p, &r.gyro_measured, &r.gyro_ideal, "°/s");
                         mark(p);
                     });
+                imu_key(ui);
                 timed("accel")
-                    .height(half)
-                    .legend(Legend::default())
+                    .height(half - KEY_PX)
                     .x_axis_label("time [s]")
                     .y_axis_label("specific force [m/s²]")
                     .show(ui, |p| {
@@ -555,10 +618,16 @@ impl SinsimApp {
                     ("err_pos", "m", enu, pos, 6, 1.0),
                 ];
                 for (i, (id, u, names, series, c0, scale)) in panels.into_iter().enumerate() {
-                    let mut plot = timed(id)
-                        .height(third)
-                        .legend(Legend::default())
-                        .y_axis_label(unit(u));
+                    let mut items: Vec<(&str, Color32, bool)> = names
+                        .iter()
+                        .zip(AXES)
+                        .map(|(n, c)| (*n, c, false))
+                        .collect();
+                    if stats.is_some() {
+                        items.push(("Monte Carlo mean ± σ", Color32::GRAY, true));
+                    }
+                    key(ui, &items);
+                    let mut plot = timed(id).height(third - KEY_PX).y_axis_label(unit(u));
                     if i + 1 == panels.len() {
                         plot = plot.x_axis_label("time [s]");
                     }
@@ -631,10 +700,25 @@ fn align_plots(ui: &mut egui::Ui, a: Option<&crate::jobs::AlignSeries>) {
         ("align_level", "level 3σ and error [°]", &[0usize, 1][..]),
         ("align_heading", "heading 3σ and error [°]", &[2usize][..]),
     ] {
-        let mut plot = plot(id)
-            .height(half)
-            .legend(Legend::default())
-            .y_axis_label(unit);
+        let names: Vec<String> = axes
+            .iter()
+            .map(|k| {
+                format!(
+                    "{} 3σ (line), error at the start (dot)",
+                    ["pitch", "roll", "yaw"][*k]
+                )
+            })
+            .collect();
+        let mut items: Vec<(&str, Color32, bool)> = names
+            .iter()
+            .zip(axes)
+            .map(|(n, k)| (n.as_str(), AXES[*k], false))
+            .collect();
+        if a.limits.is_some() {
+            items.push(("static limit (3σ)", Color32::from_gray(160), true));
+        }
+        key(ui, &items);
+        let mut plot = plot(id).height(half - KEY_PX).y_axis_label(unit);
         if id == "align_heading" {
             plot = plot.x_axis_label("time [s]");
         }
