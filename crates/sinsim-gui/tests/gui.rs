@@ -338,7 +338,7 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     h.run_steps(1);
     h.state_mut().wait_for_monte_carlo();
     h.run_steps(1);
-    assert!(h.query_by_label("σ envelopes of 6 runs (dashed)").is_some());
+    assert!(h.query_all_by_label("Monte Carlo mean ± σ of 6 runs").count() == 3);
     let s = h.state().scenario.clone().unwrap();
     let got = h.state().mc.clone().unwrap();
     let plan = s.plan().unwrap();
@@ -994,4 +994,34 @@ fn plot_keys_never_cover_the_plots() {
             }
         }
     }
+}
+
+/// A flat height is drawn on an axis of about a metre (it was ±45 km: the axis of its rounding), and
+/// the segment boundaries are dashed and coloured, unlike the grid.
+#[test]
+fn a_flat_height_gets_a_readable_axis() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    let r = h.state().result.clone().unwrap();
+    let (lo, hi) = r
+        .height
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+    assert!(
+        hi - lo < 1e-3,
+        "the default scenario flies level: {lo}..{hi}"
+    );
+    let y = plot_memory(&h, "height").bounds().range_y();
+    let span = y.end() - y.start();
+    assert!((1.0..=2.0).contains(&span), "height axis {y:?}");
+    assert!(*y.start() <= lo && *y.end() >= hi);
+    h.get_by_label("segment boundaries");
+    assert_eq!(
+        sinsim_gui::app::min_span(&vec![[0.0, 5.0]], 1.0),
+        (4.5, 5.5)
+    );
+    assert_eq!(
+        sinsim_gui::app::min_span(&vec![[0.0, 0.0], [1.0, 30.0]], 1.0),
+        (0.0, 30.0)
+    );
 }

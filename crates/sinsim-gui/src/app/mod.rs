@@ -21,7 +21,7 @@ pub use file_dialog::{FileDialog, Purpose};
 pub use fusion_tab::fusion_numbers;
 pub use link::LINK_KEYS;
 pub use outages::OutageDrag;
-pub use plots::{clamped_view, imu_error, plot_id};
+pub use plots::{clamped_view, imu_error, min_span, plot_id};
 pub use readout::readout_text;
 pub use table::{cell, csv as table_csv, rows as table_rows};
 pub use zoom::{wanted as zoom_wanted, Detail, ZOOM_SETTLE_S};

@@ -260,6 +260,29 @@ pub(super) fn key3(ui: &mut egui::Ui, names: [&str; 3]) {
 /// Height [points] of a key row above a plot.
 pub(super) const KEY_PX: f32 = 22.0;
 
+/// Colour of the segment boundaries on the height plot (dashed: grid lines are solid grey).
+const BOUNDARY: Color32 = Color32::from_rgb(150, 120, 200);
+
+/// The least span [m] of the height axis: a flat height is drawn on ±0.5 m, not on ±45 km.
+const MIN_HEIGHT_SPAN_M: f64 = 1.0;
+
+/// The range of `s`'s values widened about its middle to at least `span` (a constant series would
+/// otherwise get an axis of its own rounding).
+pub fn min_span(s: &Series, span: f64) -> (f64, f64) {
+    let (lo, hi) = s
+        .iter()
+        .map(|p| p[1])
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        return (-0.5 * span, 0.5 * span);
+    }
+    let mid = 0.5 * (lo + hi);
+    (lo.min(mid - 0.5 * span), hi.max(mid + 0.5 * span))
+}
+
 /// Highlight colour of the selected segment on every plot.
 const SELECTED: Color32 = Color32::from_rgb(255, 200, 40);
 
@@ -324,9 +347,6 @@ impl SinsimApp {
                             self.start_monte_carlo();
                         }
                     }
-                }
-                if let Some(m) = &self.mc {
-                    ui.label(format!("σ envelopes of {} runs (dashed)", m.runs));
                 }
             }
         });
@@ -438,15 +458,31 @@ impl SinsimApp {
                             }
                         }
                     });
+                key(
+                    ui,
+                    &[
+                        ("height", AXES[2], false),
+                        ("segment boundaries", BOUNDARY, true),
+                    ],
+                );
+                let (lo, hi) = min_span(&r.height, MIN_HEIGHT_SPAN_M);
                 timed("height")
-                    .height(half)
+                    .height(half - KEY_PX)
                     .x_axis_label("time [s]")
                     .y_axis_label("height [m]")
+                    .include_y(lo)
+                    .include_y(hi)
                     .show(ui, |p| {
-                        p.line(Line::new("height", PlotPoints::from(r.height.clone())));
+                        p.line(
+                            Line::new("height", PlotPoints::from(r.height.clone())).color(AXES[2]),
+                        );
                         super::readout::readout(p, r, &[("height", &r.height)], "m");
                         for t in &r.boundary_times {
-                            p.vline(VLine::new("", *t).color(Color32::from_gray(70)));
+                            p.vline(
+                                VLine::new("", *t)
+                                    .color(BOUNDARY)
+                                    .style(LineStyle::dashed_loose()),
+                            );
                         }
                         mark(p);
                     });
@@ -617,14 +653,15 @@ impl SinsimApp {
                     ("err_vel", "m/s", enu, vel, 3, 1.0),
                     ("err_pos", "m", enu, pos, 6, 1.0),
                 ];
+                let mc_label = mc.map(|m| format!("Monte Carlo mean ± σ of {} runs", m.runs));
                 for (i, (id, u, names, series, c0, scale)) in panels.into_iter().enumerate() {
                     let mut items: Vec<(&str, Color32, bool)> = names
                         .iter()
                         .zip(AXES)
                         .map(|(n, c)| (*n, c, false))
                         .collect();
-                    if stats.is_some() {
-                        items.push(("Monte Carlo mean ± σ", Color32::GRAY, true));
+                    if let (Some(_), Some(label)) = (stats, mc_label.as_deref()) {
+                        items.push((label, Color32::GRAY, true));
                     }
                     key(ui, &items);
                     let mut plot = timed(id).height(third - KEY_PX).y_axis_label(unit(u));
