@@ -124,8 +124,9 @@ fn a_turn_over_the_bank_limit_is_refused_at_its_row() {
     let bank = (50.0 * 90f64.to_radians() / g).atan().to_degrees();
     let needs = format!("needs a bank of {bank:.2}°");
     assert!(e.message().contains(&needs), "{}", e.message());
-    // The banner, the row and the fields.
-    assert_eq!(h.query_all_by_label_contains(&needs).count(), 3);
+    // The row and the fields say it whole; the banner says where.
+    assert_eq!(h.query_all_by_label_contains(&needs).count(), 2);
+    h.get_by_label_contains("Not valid: segment 2");
     h.get_by_label_contains("stale: the plots show the last valid scenario");
     // Mended: the message and the stale mark go.
     retype(&mut h, "Steady turn", "30");
@@ -151,7 +152,45 @@ fn a_static_segment_while_moving_is_refused_at_its_row() {
     assert_eq!(e.segment(), Some(4));
     let row_text = row_text(&h, 4);
     assert!(row_text.contains("static"), "{row_text}");
-    assert_eq!(h.query_all_by_label_contains(&e.message()).count(), 3);
+    // Whole under its row and in its editor; the banner names the segment.
+    assert_eq!(h.query_all_by_label_contains(&e.message()).count(), 2);
+    h.get_by_label_contains("Not valid: segment 4");
+}
+
+/// Validation messages are at their field, whole, in the field's words: latitude 95 was reported only
+/// in the banner (cut with "…", two identical tooltips), and a turn's messages named the file's keys
+/// (`angle_deg`) instead of the labels shown (Heading change).
+#[test]
+fn messages_are_at_their_field_in_its_words() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    retype(&mut h, "Latitude", "95");
+    h.run_steps(3);
+    let e = h.state().error.clone().expect("refused");
+    assert!(e.message().contains("lat_deg"), "{}", e.message());
+    h.get_by_label_contains("Not valid: Latitude (Initial state)");
+    // Under the Latitude field, in words, whole.
+    let at_field = h.get_by_label_contains("Latitude = 95");
+    let field = h.get_by_label("Latitude");
+    assert!(at_field.rect().top() >= field.rect().bottom() - 1.0);
+    assert!(h.query_by_label_contains("`lat_deg`").is_none());
+    retype(&mut h, "Latitude", "34");
+    settle(&mut h);
+    assert!(h.state().error.is_none());
+    // A turn's heading change out of range: at the field, named as the field is.
+    row(&h, 2).click();
+    h.run_steps(2);
+    retype(&mut h, "Heading change", "-5");
+    h.run_steps(3);
+    let e = h.state().error.clone().expect("refused");
+    assert_eq!(e.segment(), Some(2));
+    h.get_by_label_contains("Not valid: segment 2, Heading change");
+    assert!(
+        h.query_by_label_contains("`angle_deg`").is_none(),
+        "a file key shown"
+    );
+    let said: Vec<_> = h.query_all_by_label_contains("Heading change =").collect();
+    assert!(!said.is_empty(), "{}", e.message());
 }
 
 /// The rows show where each segment starts (the default: 10 s cruise, 30 s turn with 2 s roll-in and

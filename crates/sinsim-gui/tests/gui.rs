@@ -122,15 +122,15 @@ fn an_invalid_value_shows_its_message_and_does_not_run() {
     retype(&mut h, "Heading change", "ninety");
     h.run_steps(3);
     assert!(!h.state().running());
-    let msg = "segment 2: `angle_deg` = \"ninety\" is not a number";
-    // Shown above the editor (with the segment number), under its red row in the list and under the
-    // segment's fields.
-    assert_eq!(h.query_all_by_label_contains(msg).count(), 1);
+    // The banner names the segment and the field; under its red row in the list and under the
+    // field the message is whole, in the field's words.
+    h.get_by_label("Not valid: segment 2, Heading change");
     assert_eq!(
-        h.query_all_by_label_contains("`angle_deg` = \"ninety\" is not a number")
+        h.query_all_by_label_contains("Heading change = \"ninety\" is not a number")
             .count(),
-        3
+        2
     );
+    assert!(h.query_by_label_contains("`angle_deg`").is_none());
     // A value the number parser accepts but the scenario rules refuse: the library's message.
     retype(&mut h, "Heading change", "-10");
     h.run_steps(3);
@@ -138,7 +138,13 @@ fn an_invalid_value_shows_its_message_and_does_not_run() {
     let e = h.state().error.clone().expect("an error");
     assert_eq!(e.segment(), Some(2));
     assert!(
-        h.query_all_by_label_contains(&e.message()).count() >= 1,
+        e.message().contains("`angle_deg` = -10 is out of range"),
+        "{e}"
+    );
+    assert!(
+        h.query_all_by_label_contains("Heading change = -10 is out of range")
+            .count()
+            >= 1,
         "{e}"
     );
     // The last result stays on screen.
@@ -338,7 +344,11 @@ fn monte_carlo_envelopes_from_the_errors_tab() {
     h.run_steps(1);
     h.state_mut().wait_for_monte_carlo();
     h.run_steps(1);
-    assert!(h.query_all_by_label("Monte Carlo mean ± σ of 6 runs").count() == 3);
+    assert!(
+        h.query_all_by_label("Monte Carlo mean ± σ of 6 runs")
+            .count()
+            == 3
+    );
     let s = h.state().scenario.clone().unwrap();
     let got = h.state().mc.clone().unwrap();
     let plan = s.plan().unwrap();

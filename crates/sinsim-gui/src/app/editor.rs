@@ -17,16 +17,28 @@ impl SinsimApp {
         // The banner's line is always there, so the fields below do not move when it comes and goes.
         match &self.error {
             Some(e) => {
-                // One line, cut at the panel's edge (the whole message on hover and at its field or
-                // row): a message that wrapped would move every field below it mid-typing.
-                let text = format!("Not valid: {e}");
+                // One short line saying where (the whole message, in the field's words, is at its
+                // field): a message that wrapped would move every field below it mid-typing.
+                let kind = e
+                    .segment()
+                    .and_then(|n| self.draft.segments.get(n - 1))
+                    .map(|s| s.kind.clone());
+                let key = super::messages::error_key(e, kind.as_deref());
+                let label = |k: &str| super::messages::in_words(&format!("`{k}`"), kind.as_deref());
+                let text = match (e.segment(), key) {
+                    (Some(n), Some(k)) => format!("Not valid: segment {n}, {}", label(k)),
+                    (Some(n), None) => format!("Not valid: segment {n} (see its row)"),
+                    (None, Some(k)) => format!("Not valid: {} (Initial state)", label(k)),
+                    (None, None) => format!("Not valid: {}", e.message()),
+                };
+                // Cut at the panel's edge only when no field shows the message (egui shows the
+                // whole of a cut label on hover).
                 ui.add(
                     egui::Label::new(
                         egui::RichText::new(&text).color(Color32::from_rgb(220, 50, 50)),
                     )
                     .truncate(),
-                )
-                .on_hover_text(text);
+                );
             }
             None => {
                 ui.weak("Valid scenario");
@@ -42,9 +54,24 @@ impl SinsimApp {
         egui::CollapsingHeader::new("Initial state")
             .default_open(true)
             .show(ui, |ui| {
+                let at = self
+                    .error
+                    .as_ref()
+                    .filter(|e| super::messages::about_initial(e))
+                    .map(|e| (super::messages::error_key(e, None), e.message()));
                 for (k, label, unit) in INITIAL {
                     let text = self.draft.initial.entry(k.to_string()).or_default();
                     changed |= field(ui, label, unit, text);
+                    // The message under the field it is about, in the editor's words, whole.
+                    if let Some((_, m)) = at.as_ref().filter(|(key, _)| *key == Some(k)) {
+                        ui.add(
+                            egui::Label::new(
+                                egui::RichText::new(super::messages::in_words(m, None))
+                                    .color(Color32::from_rgb(220, 50, 50)),
+                            )
+                            .wrap(),
+                        );
+                    }
                 }
             });
         egui::CollapsingHeader::new("IMU errors")

@@ -8,6 +8,7 @@ mod file_dialog;
 mod fusion_tab;
 mod link;
 mod live_bar;
+mod messages;
 mod outages;
 mod plots;
 mod readout;

@@ -60,8 +60,14 @@ impl SinsimApp {
                         if !s.label.is_empty() {
                             line.push_str(&format!("  \u{2014} {}", s.label));
                         }
+                        // A refused row: red text, or on the selection's blue a mark (red on blue
+                        // cannot be read).
+                        let refused = bad == Some(i + 1);
+                        if refused && self.selected == Some(i) {
+                            line.push_str("  (not valid)");
+                        }
                         let mut text = RichText::new(line).monospace();
-                        if bad == Some(i + 1) {
+                        if refused && self.selected != Some(i) {
                             text = text.color(RED);
                         }
                         // The selected row has the buttons, at the right edge; every row's text is cut
@@ -99,7 +105,11 @@ impl SinsimApp {
                     });
                     if bad == Some(i + 1) {
                         if let Some(e) = &self.error {
-                            ui.colored_label(RED, format!("    {}", e.message()));
+                            let words = super::messages::in_words(&e.message(), Some(&s.kind));
+                            ui.add(
+                                egui::Label::new(RichText::new(format!("    {words}")).color(RED))
+                                    .wrap(),
+                            );
                         }
                     }
                 }
@@ -159,6 +169,18 @@ impl SinsimApp {
         };
         ui.label(RichText::new(head).strong());
         changed |= field(ui, "Label", "", &mut seg.label);
+        // This segment's message, at the field it is about (or at the end), in the editor's words.
+        let message = self
+            .error
+            .as_ref()
+            .filter(|e| e.segment() == Some(i + 1))
+            .map(|e| {
+                (
+                    super::messages::error_key(e, Some(&seg.kind)),
+                    super::messages::in_words(&e.message(), Some(&seg.kind)),
+                )
+            });
+        let mut said = false;
         for p in params(&seg.kind) {
             let text = seg.values.entry(p.key.to_string()).or_default();
             if let ParamValue::Choice(choices) = p.value {
@@ -171,12 +193,16 @@ impl SinsimApp {
             } else {
                 changed |= field(ui, p.label, p.unit, text);
             }
+            if let Some((_, m)) = message.as_ref().filter(|(k, _)| *k == Some(p.key)) {
+                ui.add(egui::Label::new(RichText::new(m).color(RED)).wrap());
+                said = true;
+            }
         }
         if seg.kind == "turn" {
             changed |= turn_by(ui, seg, info.as_ref(), &mut self.turn_by);
         }
-        if let Some(e) = self.error.as_ref().filter(|e| e.segment() == Some(i + 1)) {
-            ui.colored_label(RED, e.message());
+        if let (Some((_, m)), false) = (&message, said) {
+            ui.add(egui::Label::new(RichText::new(m).color(RED)).wrap());
         }
         changed
     }
