@@ -910,6 +910,15 @@ fn errors_and_table_say_pure_inertial_and_offer_the_filter() {
     h.get_by_label("Errors").click();
     h.run_steps(2);
     h.get_by_label_contains("The pure inertial solution's errors");
+    // The tab bar keeps one line (the choice sits with the description, not in the bar).
+    let (tabs, mc) = (
+        h.get_by_label("Trajectory").rect(),
+        h.get_by_label("Monte Carlo").rect(),
+    );
+    assert!(
+        (tabs.center().y - mc.center().y).abs() < 2.0,
+        "{tabs:?} vs {mc:?}"
+    );
     h.get_by_label("GNSS/INS filter").click();
     h.run_steps(2);
     h.get_by_label_contains("The GNSS/INS filter's errors");

@@ -301,6 +301,15 @@ impl SinsimApp {
         Some((s.t_start, s.t_end))
     }
 
+    /// The choice between the pure inertial solution and the GNSS/INS filter (Errors and Table 2 of a
+    /// scenario with a filter).
+    pub(super) fn solution_choice(&mut self, ui: &mut egui::Ui) {
+        ui.selectable_value(&mut self.filter_errors, false, "pure inertial")
+            .on_hover_text("the strapdown solution alone, never corrected by GNSS");
+        ui.selectable_value(&mut self.filter_errors, true, "GNSS/INS filter");
+        ui.separator();
+    }
+
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         // Wrapped: the Errors tab's Monte Carlo controls must not widen the panel past the window.
         ui.horizontal_wrapped(|ui| {
@@ -319,13 +328,6 @@ impl SinsimApp {
                     "drag across a plot to add a GNSS outage, drag an outage's edge to move it, \
                          click inside one to remove it (Ctrl+Z takes an edit back)",
                 );
-            }
-            let fused = self.result.as_ref().is_some_and(|r| r.fused.is_some());
-            if fused && matches!(self.tab, Tab::Errors | Tab::Table) {
-                ui.separator();
-                ui.selectable_value(&mut self.filter_errors, false, "pure inertial")
-                    .on_hover_text("the strapdown solution alone, never corrected by GNSS");
-                ui.selectable_value(&mut self.filter_errors, true, "GNSS/INS filter");
             }
             if self.tab == Tab::Errors {
                 ui.separator();
@@ -585,15 +587,18 @@ impl SinsimApp {
             Tab::Errors => {
                 let log = self.log_errors;
                 // The filter's errors, or the pure inertial solution's (said when there is a filter).
-                let filter = r.fused.as_ref().filter(|_| self.filter_errors);
                 if r.fused.is_some() {
-                    ui.label(if filter.is_some() {
-                        "The GNSS/INS filter's errors (fused − truth)"
-                    } else {
-                        "The pure inertial solution's errors (navigation − truth, never corrected \
-                         by GNSS; the filter's: GNSS/INS filter above)"
+                    ui.horizontal_wrapped(|ui| {
+                        self.solution_choice(ui);
+                        ui.label(if self.filter_errors {
+                            "The GNSS/INS filter's errors (fused − truth)"
+                        } else {
+                            "The pure inertial solution's errors (navigation − truth, never \
+                             corrected by GNSS)"
+                        });
                     });
                 }
+                let filter = r.fused.as_ref().filter(|_| self.filter_errors);
                 let mc = self.mc.as_ref();
                 // The Monte Carlo's mean and σ of the solution shown.
                 let stats = mc.and_then(|m| match filter {

@@ -65,6 +65,9 @@ impl SinsimApp {
             return;
         };
         ui.horizontal(|ui| {
+            if r.fused.is_some() {
+                self.solution_choice(ui);
+            }
             ui.label(format!("{what} at the output times and at the end"));
             if ui
                 .button("Copy as CSV")
