@@ -121,3 +121,52 @@ fn every_file_a_run_writes_is_a_run_output_name() {
         fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// A non-finite point breaks a figure's line: a ±3σ pair drawn as one closed outline was joined by a
+/// vertical line at its end (the smoother's yaw ±3σ in `fusion.png`). Here the SVG holds the series as
+/// two lines, and no segment runs from +3σ to −3σ.
+#[test]
+fn a_broken_series_is_drawn_as_separate_lines() {
+    use sinsim::report::plot::{figure, Panel};
+    let dir = std::env::temp_dir().join(format!("sinsim-break-{}", std::process::id()));
+    fs::create_dir_all(&dir).unwrap();
+    let (png, svg) = (dir.join("f.png"), dir.join("f.svg"));
+    let pm: Vec<(f64, f64)> = [
+        (0.0, 3.0),
+        (10.0, 3.0),
+        (f64::NAN, f64::NAN),
+        (0.0, -3.0),
+        (10.0, -3.0),
+    ]
+    .to_vec();
+    let panel = Panel::lines("t", "x", "y", vec![("±3σ".into(), pm)]);
+    figure(&png, &svg, "break", &[panel], 1, (400, 300)).unwrap();
+    let text = fs::read_to_string(&svg).unwrap();
+    // The series' lines: its colour (the first axis colour) at width 1 (the legend swatch is width 2).
+    let lines: Vec<Vec<(f64, f64)>> = text
+        .lines()
+        .filter(|l| l.contains("<polyline") && l.contains("stroke=\"#D62728\" stroke-width=\"1\""))
+        .map(|l| {
+            let pts = l
+                .split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            pts.split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect()
+        })
+        .collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    for l in &lines {
+        // Each is level (+3σ or −3σ): nothing runs from one to the other.
+        assert!(l.iter().all(|p| (p.1 - l[0].1).abs() < 1.0), "{l:?}");
+    }
+    assert!((lines[0][0].1 - lines[1][0].1).abs() > 50.0);
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -432,11 +432,13 @@ pub(super) fn draw(
     s: Option<&Curves>,
     outages: &[[f64; 2]],
 ) -> Result<Vec<String>> {
-    // A ±3σ envelope as one closed outline: +3σ forward in time, −3σ back.
+    // A ±3σ envelope as two lines of one series: +3σ, a break (a non-finite point), −3σ; drawn as one
+    // outline it was joined by a vertical line at the end.
     let envelope = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
         v.iter()
             .copied()
-            .chain(v.iter().rev().map(|(t, x)| (*t, -x)))
+            .chain(std::iter::once((f64::NAN, f64::NAN)))
+            .chain(v.iter().map(|(t, x)| (*t, -x)))
             .collect()
     };
     let shaded: Vec<(f64, f64)> = outages.iter().map(|[a, b]| (*a, *b)).collect();

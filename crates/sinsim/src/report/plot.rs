@@ -280,14 +280,27 @@ fn draw_panel<DB: DrawingBackend>(
         } else {
             AXIS_COLOURS[i % AXIS_COLOURS.len()]
         };
-        // Width 1: plotters' bitmap backend draws spikes at near-vertical steps of thicker lines.
-        chart
-            .draw_series(LineSeries::new(s.iter().copied(), colour.stroke_width(1)))
-            .map_err(|e| err(&e))?
-            .label(name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(2))
-            });
+        // Width 1: plotters' bitmap backend draws spikes at near-vertical steps of thicker lines. A
+        // non-finite point breaks the line (a ±3σ pair is two lines of one name, not one closed
+        // outline joined at the ends); the name is labelled once.
+        let mut labelled = false;
+        for piece in s
+            .split(|q| !(q.0.is_finite() && q.1.is_finite()))
+            .filter(|piece| !piece.is_empty())
+        {
+            let drawn = chart
+                .draw_series(LineSeries::new(
+                    piece.iter().copied(),
+                    colour.stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?;
+            if !labelled {
+                drawn.label(name.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(2))
+                });
+                labelled = true;
+            }
+        }
     }
     if !p.dots.is_empty() {
         chart
