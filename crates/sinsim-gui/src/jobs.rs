@@ -280,18 +280,30 @@ pub type Stepper<T> = Box<dyn FnMut(&AtomicBool, &AtomicU64) -> Option<Result<T,
 /// `scenario`'s run as a [`Stepper`] of [`CHUNK`] samples a step, reporting the fraction done (in
 /// units of [`PROGRESS_FULL`]) and stopping when cancelled.
 pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
-    stepped_run(scenario, None)
+    stepped_run(scenario, None, None)
 }
+
+/// What a running simulation has drawn so far: its points up to now, refreshed every twentieth of the
+/// run, so that a long run fills the plots as it streams.
+pub type Partial = Arc<std::sync::Mutex<Option<Arc<SimResult>>>>;
+
+/// Parts of the run between two [`Partial`] snapshots.
+const SNAPSHOTS: u64 = 20;
 
 /// The series of `scenario`'s run from `a` to `b` [s] only, at the step that keeps about [`POINTS`]
 /// points in that window (every sample of a short one): the full-rate data of a zoomed-in view. The
 /// run streams from its start (the errors there depend on all before) and stops after `b`.
 pub fn window_of(scenario: Scenario, (a, b): (f64, f64)) -> Stepper<SimResult> {
-    stepped_run(scenario, Some((a, b)))
+    stepped_run(scenario, Some((a, b)), None)
 }
 
-fn stepped_run(scenario: Scenario, window: Option<(f64, f64)>) -> Stepper<SimResult> {
+fn stepped_run(
+    scenario: Scenario,
+    window: Option<(f64, f64)>,
+    partial: Option<Partial>,
+) -> Stepper<SimResult> {
     let mut state: Option<(sinsim::sim::Run, Collector, u64)> = None;
+    let mut next_snapshot = 0u64;
     let mut failed = false;
     Box::new(move |cancel: &AtomicBool, done: &AtomicU64| {
         if failed {
@@ -354,6 +366,12 @@ fn stepped_run(scenario: Scenario, window: Option<(f64, f64)>) -> Stepper<SimRes
         }
         if cancel.load(Ordering::Relaxed) {
             return Some(Err(JobError::Cancelled));
+        }
+        if let Some(p) = &partial {
+            if run.samples_taken() >= next_snapshot {
+                next_snapshot = run.samples_taken() + (*last / SNAPSHOTS).max(1);
+                *p.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(c.snapshot(run)));
+            }
         }
         None
     })
@@ -532,6 +550,21 @@ impl SimJob {
     /// Starts `scenario` on a worker thread; `repaint` is called when it finishes.
     pub fn start(scenario: Scenario, repaint: impl Fn() + Send + 'static) -> Self {
         Job::stepped("simulation", PROGRESS_FULL, simulation(scenario), repaint)
+    }
+
+    /// Starts `scenario` as [`SimJob::start`] does, leaving its points so far in `partial` as it
+    /// streams.
+    pub fn start_streaming(
+        scenario: Scenario,
+        partial: Partial,
+        repaint: impl Fn() + Send + 'static,
+    ) -> Self {
+        Job::stepped(
+            "simulation",
+            PROGRESS_FULL,
+            stepped_run(scenario, None, Some(partial)),
+            repaint,
+        )
     }
 
     /// Starts the run of `scenario` over `window` only, at full rate (see [`window_of`]).

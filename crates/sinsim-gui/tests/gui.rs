@@ -1044,3 +1044,59 @@ fn a_flat_height_gets_a_readable_axis() {
         (0.0, 30.0)
     );
 }
+
+/// A long run fills the plots as it streams (ship-24h showed "simulating…" on every tab for minutes):
+/// before it ends, the window shows the points streamed so far with the share done, and *Cancel*
+/// stops it. The Monte Carlo, which had a progress bar and no Cancel, stops on *Cancel Monte Carlo*.
+#[test]
+fn a_long_run_streams_into_the_plots_and_cancels() {
+    let text = sinsim_gui::examples::example("ship-24h").unwrap();
+    let draft = Draft::from_toml(text, "ship-24h.toml").unwrap();
+    let mut h = harness(SinsimApp::new(draft));
+    let mut partial = None;
+    for _ in 0..2000 {
+        h.step();
+        if let (None, Some(r)) = (&h.state().result, h.state().shown()) {
+            // The first snapshot comes at once, the next a twentieth of the run later.
+            if r.height.len() > 2 {
+                partial = Some(r);
+                break;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let partial = partial.expect("points shown before the run ended");
+    assert!(h.state().running());
+    assert!(partial.height.len() > 2);
+    let t_end = partial.height.last().unwrap()[0];
+    assert!(t_end > 0.0 && t_end < 86_400.0, "streamed up to {t_end} s");
+    h.run_steps(1);
+    h.get_by_label_contains("simulating:");
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert!(!h.state().running());
+    assert!(
+        h.state().status.contains("cancelled"),
+        "{}",
+        h.state().status
+    );
+    // The Monte Carlo of a shorter scenario, cancelled.
+    let mut h = example("car-gnss");
+    settle(&mut h);
+    h.get_by_label("Errors").click();
+    h.run_steps(1);
+    retype(&mut h, "Runs", "500");
+    h.get_by_label("Monte Carlo").click();
+    h.run_steps(1);
+    assert!(h.state().running_monte_carlo(), "{}", h.state().status);
+    h.run_steps(1);
+    h.get_by_label("Cancel Monte Carlo").click();
+    h.run_steps(2);
+    assert!(h.state().mc.is_none());
+    assert!(
+        h.state().status.contains("Monte Carlo cancelled"),
+        "{}",
+        h.state().status
+    );
+    assert!(h.query_by_label("Cancel Monte Carlo").is_none());
+}

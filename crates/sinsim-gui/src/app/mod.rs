@@ -104,6 +104,8 @@ pub struct SinsimApp {
     pub mc: Option<McStats>,
     mc_job: Option<McJob>,
     job: Option<SimJob>,
+    /// The running simulation's points so far (shown while there is no result yet).
+    pub partial: crate::jobs::Partial,
     edited_at: Option<f64>,
     repaint: Option<egui::Context>,
     /// The draft's undo and redo.
@@ -191,6 +193,7 @@ impl SinsimApp {
             mc: None,
             mc_job: None,
             job: None,
+            partial: Default::default(),
             edited_at: Some(f64::NEG_INFINITY),
             repaint: None,
         }
@@ -264,11 +267,16 @@ impl SinsimApp {
         if let Some(j) = self.job.take() {
             j.cancel();
         }
-        self.job = Some(SimJob::start(scenario, move || {
-            if let Some(c) = &ctx {
-                c.request_repaint();
-            }
-        }));
+        self.partial = Default::default();
+        self.job = Some(SimJob::start_streaming(
+            scenario,
+            self.partial.clone(),
+            move || {
+                if let Some(c) = &ctx {
+                    c.request_repaint();
+                }
+            },
+        ));
     }
 
     /// Starts a Monte Carlo of the current scenario with `self.mc_runs` runs.
@@ -363,6 +371,14 @@ impl SinsimApp {
                 Err(JobError::Cancelled) => "export cancelled".into(),
                 Err(e) => format!("export failed: {e}"),
             };
+        }
+    }
+
+    /// Stops a running Monte Carlo (its statistics are dropped).
+    pub fn cancel_monte_carlo(&mut self) {
+        if let Some(j) = self.mc_job.take() {
+            j.cancel();
+            self.status = "Monte Carlo cancelled".into();
         }
     }
 

@@ -343,6 +343,9 @@ impl SinsimApp {
                                 .desired_width(120.0)
                                 .show_percentage(),
                         );
+                        if ui.button("Cancel Monte Carlo").clicked() {
+                            self.cancel_monte_carlo();
+                        }
                     }
                     None => {
                         if ui.button("Monte Carlo").clicked() {
@@ -360,6 +363,14 @@ impl SinsimApp {
             );
         }
         let shown = self.shown();
+        if self.result.is_none() && shown.is_some() {
+            if let Some(j) = &self.job {
+                ui.label(format!(
+                    "simulating: {:.0} % streamed; the plots fill as the run goes (Cancel in the top bar)",
+                    100.0 * j.progress()
+                ));
+            }
+        }
         let Some(r) = shown.as_ref() else {
             ui.label(if self.job.is_some() {
                 "simulating…"

@@ -46,7 +46,11 @@ pub fn wanted(r: &SimResult, view: (f64, f64)) -> Option<((f64, f64), u64)> {
 impl SinsimApp {
     /// The result the plots show: the run's, with the zoomed-in stretch at full rate when there is one.
     pub fn shown(&self) -> Option<Arc<SimResult>> {
-        let r = self.result.as_ref()?;
+        // Before the first result: what the running simulation has streamed so far.
+        let Some(r) = self.result.as_ref() else {
+            let p = self.partial.lock().unwrap_or_else(|e| e.into_inner());
+            return p.clone().filter(|_| self.job.is_some());
+        };
         match &self.detail {
             Some(d) if Arc::ptr_eq(&d.base, r) => Some(d.merged.clone()),
             _ => Some(r.clone()),
