@@ -2,7 +2,7 @@
 //! and what the window then shows.
 
 use egui::{Key, Modifiers};
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use sinsim::scenario::Scenario;
 use sinsim::sim::{ErrorTable, Simulation, TABLE_ROWS};
@@ -969,12 +969,17 @@ fn errors_and_table_say_pure_inertial_and_offer_the_filter() {
 }
 
 /// Plot keys sit above their plots, never over the data: the legends inside the plot areas covered the
-/// end of every error curve, the third outage, the final yaw 3σ and the map's track. At 1024 × 700 and
-/// 1600 × 1000, on the map, the IMU, Errors and GNSS/INS tabs of car-gnss, every key entry lies outside
-/// every plot area.
+/// end of every error curve, the third outage, the final yaw 3σ and the map's track. At 1024 × 700,
+/// 1400 × 900, 1600 × 1000 and 1920 × 1080, on the map, the IMU, Errors and GNSS/INS tabs of car-gnss,
+/// every key entry lies outside every plot area, and no text runs off the window.
 #[test]
-fn plot_keys_never_cover_the_plots() {
-    for size in [[1024.0, 700.0], [1600.0, 1000.0]] {
+fn the_window_at_four_sizes_hides_no_data_and_cuts_no_text() {
+    for size in [
+        [1024.0, 700.0],
+        [1400.0, 900.0],
+        [1600.0, 1000.0],
+        [1920.0, 1080.0],
+    ] {
         let mut h = example("car-gnss");
         h.set_size(egui::vec2(size[0], size[1]));
         settle(&mut h);
@@ -995,9 +1000,26 @@ fn plot_keys_never_cover_the_plots() {
                 &["fused_h", "fused_v", "fused_yaw"][..],
                 &["filter ±3σ", "smoother ±3σ", "GNSS outage (grey)"][..],
             ),
+            ("Table 2", &[][..], &[][..]),
         ] {
             h.get_by_label(tab).click();
             h.run_steps(3);
+            // No text runs off the window's right edge; on the plots' side (the editor scrolls) none
+            // runs off its bottom either.
+            let (w, hgt) = (size[0] as f32, size[1] as f32);
+            let plots_left = h.get_by_label("Trajectory").rect().left() - 8.0;
+            for n in h.query_all(
+                egui_kittest::kittest::By::new()
+                    .predicate(|n| n.label().is_some_and(|l| !l.is_empty())),
+            ) {
+                let r = n.rect();
+                let below = r.left() >= plots_left && r.bottom() > hgt + 1.0;
+                assert!(
+                    r.right() <= w + 1.0 && !below && r.left() >= -1.0,
+                    "{size:?} {tab}: {:?} at {r:?} runs off the window",
+                    n.accesskit_node().label()
+                );
+            }
             for entry in entries {
                 let keys: Vec<egui::Rect> = h.query_all_by_label(entry).map(|n| n.rect()).collect();
                 assert!(!keys.is_empty(), "{tab}: no key entry {entry}");

@@ -64,7 +64,8 @@ impl SinsimApp {
         let Some(t) = table else {
             return;
         };
-        ui.horizontal(|ui| {
+        // Wrapped: in a narrow window *Copy as CSV* goes on to a second line, not off the edge.
+        ui.horizontal_wrapped(|ui| {
             if r.fused.is_some() {
                 self.solution_choice(ui);
             }
