@@ -1006,7 +1006,7 @@ fn the_window_at_four_sizes_hides_no_data_and_cuts_no_text() {
             h.run_steps(3);
             // No text runs off the window's right edge; on the plots' side (the editor scrolls) none
             // runs off its bottom either.
-            let (w, hgt) = (size[0] as f32, size[1] as f32);
+            let (w, hgt) = (size[0], size[1]);
             let plots_left = h.get_by_label("Trajectory").rect().left() - 8.0;
             for n in h.query_all(
                 egui_kittest::kittest::By::new()
