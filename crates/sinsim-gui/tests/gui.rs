@@ -1122,3 +1122,24 @@ fn a_long_run_streams_into_the_plots_and_cancels() {
     );
     assert!(h.query_by_label("Cancel Monte Carlo").is_none());
 }
+
+/// The segment list grows with the window (it kept 260 px at any size, so car-gnss's 14 segments
+/// needed scrolling in a 1080 px window): at 1920 × 1080 every row shows above the editor's prompt.
+#[test]
+fn the_segment_list_grows_with_the_window() {
+    let visible = |size: [f32; 2]| {
+        let mut h = example("car-gnss");
+        h.set_size(egui::vec2(size[0], size[1]));
+        settle(&mut h);
+        let prompt = h.get_by_label("Select a segment to edit it.").rect().top();
+        let n = h.state().draft.segments.len();
+        let shown = (1..=n)
+            .filter(|k| common::row(&h, *k).rect().bottom() <= prompt + 0.5)
+            .count();
+        (shown, n)
+    };
+    let (big, n) = visible([1920.0, 1080.0]);
+    assert_eq!(big, n, "{big} of {n} rows at 1080 px");
+    let (small, _) = visible([1024.0, 700.0]);
+    assert!(small >= 4 && small < n, "{small} of {n} rows at 700 px");
+}

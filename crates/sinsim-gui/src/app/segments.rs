@@ -47,9 +47,11 @@ impl SinsimApp {
         let mut action: Option<(usize, SegmentAction)> = None;
         // The list in a box of its own, and the selected segment's editor below it: opening an editor
         // never moves the row under the cursor.
+        // A third of the window's height (it kept 260 px at any size), within reason.
+        let list_height = (ui.ctx().content_rect().height() * 0.3).clamp(120.0, 480.0);
         egui::ScrollArea::vertical()
             .id_salt("segment-list")
-            .max_height(260.0)
+            .max_height(list_height)
             .show(ui, |ui| {
                 for (i, s) in self.draft.segments.iter().enumerate() {
                     ui.horizontal(|ui| {
