@@ -191,6 +191,18 @@ fn messages_are_at_their_field_in_its_words() {
     );
     let said: Vec<_> = h.query_all_by_label_contains("Heading change =").collect();
     assert!(!said.is_empty(), "{}", e.message());
+    retype(&mut h, "Heading change", "90");
+    settle(&mut h);
+    // A field of another section: the IMU rate, its message under it.
+    h.get_by_label("IMU errors").click();
+    h.run_steps(2);
+    retype(&mut h, "IMU rate", "0");
+    h.run_steps(3);
+    let e = h.state().error.clone().expect("refused");
+    assert!(e.message().contains("`rate_hz` = 0"), "{}", e.message());
+    h.get_by_label("Not valid: IMU rate (see the field)");
+    let at_field = h.get_by_label_contains("IMU rate = 0 is out of range");
+    assert!(at_field.rect().top() >= h.get_by_label("IMU rate").rect().bottom() - 1.0);
 }
 
 /// The rows show where each segment starts (the default: 10 s cruise, 30 s turn with 2 s roll-in and

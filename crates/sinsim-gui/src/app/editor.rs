@@ -1,5 +1,6 @@
 //! The scenario editor: name, seed, initial state, IMU errors, navigation settings, every field as typed.
 
+use super::messages::say;
 use super::{field, hinted, SinsimApp};
 use crate::draft::INITIAL;
 use crate::sensor_draft::{label, preset_hints, preset_model, TRIADS};
@@ -14,6 +15,11 @@ impl SinsimApp {
     /// The editor; returns whether anything changed.
     pub(super) fn editor(&mut self, ui: &mut egui::Ui) -> bool {
         let mut changed = false;
+        // A message about one of the other sections' fields, shown at that field.
+        let at = self.error.as_ref().and_then(|e| {
+            let toml = self.draft.to_toml().unwrap_or_default();
+            super::messages::at_field(e, &toml)
+        });
         // The banner's line is always there, so the fields below do not move when it comes and goes.
         match &self.error {
             Some(e) => {
@@ -25,11 +31,12 @@ impl SinsimApp {
                     .map(|s| s.kind.clone());
                 let key = super::messages::error_key(e, kind.as_deref());
                 let label = |k: &str| super::messages::in_words(&format!("`{k}`"), kind.as_deref());
-                let text = match (e.segment(), key) {
-                    (Some(n), Some(k)) => format!("Not valid: segment {n}, {}", label(k)),
-                    (Some(n), None) => format!("Not valid: segment {n} (see its row)"),
-                    (None, Some(k)) => format!("Not valid: {} (Initial state)", label(k)),
-                    (None, None) => format!("Not valid: {}", e.message()),
+                let text = match (e.segment(), key, &at) {
+                    (Some(n), Some(k), _) => format!("Not valid: segment {n}, {}", label(k)),
+                    (Some(n), None, _) => format!("Not valid: segment {n} (see its row)"),
+                    (None, Some(k), _) => format!("Not valid: {} (Initial state)", label(k)),
+                    (None, None, Some(a)) => format!("Not valid: {} (see the field)", a.label),
+                    (None, None, None) => format!("Not valid: {}", e.message()),
                 };
                 // Cut at the panel's edge only when no field shows the message (egui shows the
                 // whole of a cut label on hover).
@@ -48,8 +55,11 @@ impl SinsimApp {
             .default_open(true)
             .show(ui, |ui| {
                 changed |= field(ui, "Name", "", &mut self.draft.name);
+                say(ui, &at, "", "name");
                 changed |= field(ui, "Seed", "", &mut self.draft.seed);
+                say(ui, &at, "", "seed");
                 changed |= field(ui, "Table 2 times", "s", &mut self.draft.times);
+                say(ui, &at, "output", "times_s");
             });
         egui::CollapsingHeader::new("Initial state")
             .default_open(true)
@@ -78,6 +88,7 @@ impl SinsimApp {
             .default_open(false)
             .show(ui, |ui| {
                 changed |= field(ui, "IMU rate", "Hz", &mut self.draft.rate_hz);
+                say(ui, &at, "imu", "rate_hz");
                 ui.horizontal(|ui| {
                     ui.add_sized([150.0, 18.0], egui::Label::new("Preset"));
                     egui::ComboBox::from_id_salt("preset")
@@ -100,6 +111,7 @@ impl SinsimApp {
             .default_open(false)
             .show(ui, |ui| {
                 changed |= field(ui, "Sub-samples", "", &mut self.draft.subsamples);
+                say(ui, &at, "nav", "subsamples");
                 ui.horizontal(|ui| {
                     ui.add_sized([150.0, 18.0], egui::Label::new("Vertical channel"));
                     for v in VerticalKind::names() {
@@ -128,6 +140,7 @@ impl SinsimApp {
                             });
                     });
                     changed |= field(ui, "GNSS rate", "Hz", &mut a.rate_hz);
+                    say(ui, &at, "gnss", "rate_hz");
                     ui.horizontal(|ui| {
                         let l = ui.add_sized([150.0, 18.0], egui::Label::new("Lever arm"));
                         for (axis, t) in ["right", "forward", "up"]
@@ -188,6 +201,7 @@ impl SinsimApp {
                         });
                     }
                     changed |= field(ui, "Outages", "s", &mut a.outages);
+                    say(ui, &at, "gnss", "outages");
                     ui.weak("start-end, start-end (e.g. 120-180, 300-360)");
                     changed |= ui.checkbox(&mut a.fusion, "GNSS/INS filter").changed();
                     if a.fusion {
@@ -257,7 +271,9 @@ impl SinsimApp {
                         }
                     });
                     changed |= field(ui, "Alignment window", "s", &mut a.duration_s);
+                    say(ui, &at, "alignment", "duration_s");
                     changed |= field(ui, "Base motion", "m", &mut a.base_motion_m);
+                    say(ui, &at, "alignment", "base_motion_m");
                     ui.weak("base motion: the Kalman alignment's measurement σ (empty: 0.05 m)");
                 }
             });

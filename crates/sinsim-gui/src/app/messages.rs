@@ -40,6 +40,92 @@ pub fn about_initial(e: &DraftError) -> bool {
     e.segment().is_none() && error_key(e, None).is_some()
 }
 
+/// The table (`imu`, `gnss`, `alignment`, … or `""` for the top level) and key an error of the draft
+/// whose TOML is `toml` is about: the table from the line the library names (its last header at or
+/// before that line, or a `[table]` the message starts with), the key from the message's first
+/// backticked word (a field's own key for a field that is not a number).
+pub fn table_key(e: &DraftError, toml: &str) -> Option<(Option<String>, String)> {
+    match e {
+        DraftError::Field(f) => Some((None, f.key.clone())),
+        DraftError::Scenario(s) => {
+            let key = s.message.split('`').nth(1)?.to_string();
+            let named = s
+                .message
+                .strip_prefix('[')
+                .and_then(|m| m.split_once(']'))
+                .map(|(t, _)| t.to_string());
+            let from_line = s.line.map(|line| {
+                toml.lines()
+                    .take(line)
+                    .filter_map(|l| {
+                        let l = l.trim();
+                        l.strip_prefix('[').and_then(|h| h.split(']').next())
+                    })
+                    .last()
+                    .unwrap_or("")
+                    .trim_start_matches('[')
+                    .to_string()
+            });
+            Some((named.or(from_line), key))
+        }
+    }
+}
+
+/// The editor's fields outside the initial state and the segments: (table, key, label).
+pub const FIELDS: [(&str, &str, &str); 9] = [
+    ("", "name", "Name"),
+    ("", "seed", "Seed"),
+    ("output", "times_s", "Table 2 times"),
+    ("imu", "rate_hz", "IMU rate"),
+    ("nav", "subsamples", "Sub-samples"),
+    ("gnss", "rate_hz", "GNSS rate"),
+    ("gnss", "outages", "Outages"),
+    ("alignment", "duration_s", "Alignment window"),
+    ("alignment", "base_motion_m", "Base motion"),
+];
+
+/// A message about one of [`FIELDS`]: its table, key and label, and the message in the label's words.
+#[derive(Debug, Clone)]
+pub struct AtField {
+    /// The field's table and key.
+    pub table: &'static str,
+    /// The key.
+    pub key: &'static str,
+    /// Its label.
+    pub label: &'static str,
+    /// The message, with the key in the label's words.
+    pub text: String,
+}
+
+/// The field of [`FIELDS`] an error of the draft (whose TOML is `toml`) is about, if any.
+pub fn at_field(e: &DraftError, toml: &str) -> Option<AtField> {
+    if e.segment().is_some() || about_initial(e) {
+        return None;
+    }
+    let (table, key) = table_key(e, toml)?;
+    let (t, k, l) = FIELDS
+        .iter()
+        .find(|(t, k, _)| *k == key && table.as_deref().is_none_or(|x| x == *t))?;
+    Some(AtField {
+        table: t,
+        key: k,
+        label: l,
+        text: e.message().replace(&format!("`{k}`"), l),
+    })
+}
+
+/// Shows `at`'s message under the field `table`/`key` when it is about it.
+pub fn say(ui: &mut egui::Ui, at: &Option<AtField>, table: &str, key: &str) {
+    if let Some(a) = at.as_ref().filter(|a| a.table == table && a.key == key) {
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(&a.text).color(egui::Color32::from_rgb(220, 50, 50)),
+            )
+            .wrap(),
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,6 +146,35 @@ mod tests {
         assert_eq!(
             in_words("`lat_deg` = 95 is out of range", None),
             "Latitude = 95 is out of range"
+        );
+    }
+
+    #[test]
+    fn the_table_of_a_message_comes_from_its_line() {
+        let toml = "name = \"a\"\n[imu]\nrate_hz = 0\n[gnss]\nrate_hz = -1\n";
+        let err = |line, message: &str| {
+            DraftError::Scenario(sinsim::scenario::ScenarioError {
+                origin: "editor".into(),
+                line: Some(line),
+                column: None,
+                segment: None,
+                message: message.into(),
+            })
+        };
+        let imu = err(3, "`rate_hz` = 0 is out of range");
+        assert_eq!(
+            table_key(&imu, toml),
+            Some((Some("imu".into()), "rate_hz".into()))
+        );
+        let gnss = err(5, "[gnss] `rate_hz` = -1 is out of range");
+        assert_eq!(
+            table_key(&gnss, toml),
+            Some((Some("gnss".into()), "rate_hz".into()))
+        );
+        let top = err(1, "`name` is empty");
+        assert_eq!(
+            table_key(&top, toml),
+            Some((Some(String::new()), "name".into()))
         );
     }
 }
