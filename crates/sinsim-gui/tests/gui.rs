@@ -1143,3 +1143,16 @@ fn the_segment_list_grows_with_the_window() {
     let (small, _) = visible([1024.0, 700.0]);
     assert!(small >= 4 && small < n, "{small} of {n} rows at 700 px");
 }
+
+/// The Alignment tab's two plots start their plot areas at the same pixel (their y labels differ in
+/// length, "0.013" beside "0.30", and the two plot areas began 7 px apart).
+#[test]
+fn the_alignment_plots_line_up() {
+    let mut h = example("ship-align");
+    settle(&mut h);
+    h.get_by_label("Alignment").click();
+    h.run_steps(3);
+    let level = plot_memory(&h, "align_level").transform().frame().left();
+    let heading = plot_memory(&h, "align_heading").transform().frame().left();
+    assert!((level - heading).abs() < 0.5, "{level} vs {heading}");
+}

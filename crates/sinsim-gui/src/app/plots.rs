@@ -771,7 +771,11 @@ fn align_plots(ui: &mut egui::Ui, a: Option<&crate::jobs::AlignSeries>) {
             items.push(("static limit (3σ)", Color32::from_gray(160), true));
         }
         key(ui, &items);
-        let mut plot = plot(id).height(half - KEY_PX).y_axis_label(unit);
+        // The same y-axis width as the time plots, so the two share their time axis's pixels.
+        let mut plot = plot(id)
+            .height(half - KEY_PX)
+            .y_axis_min_width(Y_AXIS_PX)
+            .y_axis_label(unit);
         if id == "align_heading" {
             plot = plot.x_axis_label("time [s]");
         }
