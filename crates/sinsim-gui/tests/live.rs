@@ -243,3 +243,25 @@ fn live_keys_fly_while_held_and_buttons_latch() {
     h.run_steps(10);
     assert_eq!(live(&h).command, "Turn right", "a click latches");
 }
+
+/// In live mode the time plots follow the flight: their view was clamped to the first frame's
+/// 0.065 s and stayed there while the vehicle flew on (the plots showed the first instant only).
+#[test]
+fn live_plots_follow_the_flight() {
+    let mut h = harness(SinsimApp::default(), 0.1);
+    settle(&mut h);
+    h.get_by_label("Live").click();
+    h.run_steps(1);
+    h.state_mut().live.as_mut().unwrap().speedup = 20.0;
+    h.get_by_label("IMU").click();
+    for _ in 0..60 {
+        h.step();
+    }
+    let l = h.state_mut().live.as_mut().unwrap();
+    l.wait();
+    let t = l.t;
+    h.run_steps(3);
+    let (a, b) = h.state().view.expect("a plot over time");
+    assert!(t > 60.0, "flew {t} s");
+    assert!(b >= 0.8 * t && a <= 0.1 * t, "the view {a}..{b} at t = {t}");
+}

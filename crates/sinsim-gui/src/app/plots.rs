@@ -172,15 +172,20 @@ const AUTO_MARGIN: f64 = 0.05;
 pub fn clamp_time(p: &mut egui_plot::PlotUi, duration: f64) -> (f64, f64) {
     let x = p.plot_bounds().range_x();
     let (a, b) = (*x.start(), *x.end());
+    // A double click shows the whole run again (egui_plot's own reset is undone by the linked axes).
+    if p.response().double_clicked() {
+        p.set_auto_bounds([true, true]);
+        return (a, b);
+    }
+    // A view the user has not moved follows the data (a live flight grows; a view clamped while it
+    // was short would stay at its first second).
+    if p.auto_bounds().x {
+        return (a, b);
+    }
     let Some((lo, hi)) = time_limits(duration) else {
         return (a, b);
     };
-    // A double click shows the whole run (egui_plot's own reset is undone by the linked axes).
-    let (c, d) = if p.response().double_clicked() {
-        (lo, hi)
-    } else {
-        clamped_view((a, b), (lo, hi))
-    };
+    let (c, d) = clamped_view((a, b), (lo, hi));
     if (c, d) != (a, b) {
         p.set_plot_bounds_x(c..=d);
     }
