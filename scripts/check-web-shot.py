@@ -3,8 +3,8 @@
 usage: python3 scripts/check-web-shot.py SHOT.png
 
 The map draws each segment kind in its colour (turns red 220,60,60; uniform blue 60,120,220; climbs
-purple 150,70,200): the check counts pixels of those colours right of the editor, more than the
-legend's dots alone have. A page that did not render, or rendered without a result, has none. Reads
+purple 150,70,200): the check counts pixels of those colours in the map's area (right of the editor,
+below the plot key, above the height plot). A page that did not render, or rendered without a result, has none. Reads
 the PNG with the standard library only.
 """
 
@@ -63,15 +63,17 @@ def main():
     width, height, bpp, rows = read_png(sys.argv[1])
     colours = {"turn": (220, 60, 60), "uniform": (60, 120, 220), "climb": (150, 70, 200)}
     counts = {k: 0 for k in colours}
-    for y in range(height):
+    # The map's area only: below the tab bar and the plot key (whose swatches have these colours too)
+    # and above the height plot (whose line is blue as well).
+    for y in range(height // 10, height // 2):
         line = rows[y]
         for x in range(width // 3, width):
             px = tuple(line[x * bpp : x * bpp + 3])
             for k, c in colours.items():
                 if all(abs(p - q) <= 12 for p, q in zip(px, c)):
                     counts[k] += 1
-    # A legend dot is about 50 pixels; the paper's turns are kilometres of red line.
-    need = {"turn": 200, "uniform": 50, "climb": 80}
+    # The paper's turns are kilometres of red line; its climbs a few short purple stretches.
+    need = {"turn": 200, "uniform": 20, "climb": 20}
     missing = [k for k, n in counts.items() if n < need[k]]
     print(f"{sys.argv[1]}: {width}x{height}, map pixels by kind: {counts}")
     if missing:
