@@ -1233,3 +1233,36 @@ fn export_over_an_earlier_run_leaves_one_runs_files() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A GNSS field's message is under that field too, named as the editor names it (Position σ, not
+/// `position_sigma_m`).
+#[test]
+fn a_gnss_fields_message_is_at_the_field() {
+    let mut h = example("car-gnss");
+    settle(&mut h);
+    h.get_by_label("GNSS / fusion").click();
+    h.run_steps(2);
+    // All three σ, one out of range (one alone gets "give all three").
+    for (i, v) in ["-1", "1", "1"].iter().enumerate() {
+        h.get_all_by_label("Position σ").nth(i).unwrap().click();
+        h.run_steps(1);
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_all_by_label("Position σ")
+            .nth(i)
+            .unwrap()
+            .type_text(v);
+        h.run_steps(2);
+    }
+    h.run_steps(3);
+    let e = h.state().error.clone().expect("refused");
+    assert!(
+        e.message().contains("`position_sigma_m` E = -1"),
+        "{}",
+        e.message()
+    );
+    h.get_by_label("Not valid: Position σ (see the field)");
+    let said = h.get_by_label_contains("Position σ E = -1 is out of range");
+    let field = h.get_all_by_label("Position σ").next().unwrap().rect();
+    assert!(said.rect().top() >= field.bottom() - 1.0);
+    assert!(h.query_by_label_contains("`position_sigma_m`").is_none());
+}

@@ -159,21 +159,24 @@ impl SinsimApp {
                         }
                         ui.label("m");
                     });
+                    say(ui, &at, "gnss", "lever_arm_m");
                     // σ per axis; the empty fields show the preset's.
                     let preset = sinsim::gnss::GnssPreset::from_name(&a.preset)
                         .map(|p| sinsim::gnss::GnssSettings::preset(p, 1.0));
-                    for (label, unit, texts, hint) in [
+                    for (label, unit, texts, hint, key) in [
                         (
                             "Position σ",
                             "m",
                             &mut a.position_sigma,
                             preset.as_ref().map(|p| p.position_sigma_m),
+                            "position_sigma_m",
                         ),
                         (
                             "Velocity σ",
                             "m/s",
                             &mut a.velocity_sigma,
                             preset.as_ref().and_then(|p| p.velocity_sigma_mps),
+                            "velocity_sigma_mps",
                         ),
                     ] {
                         ui.horizontal(|ui| {
@@ -199,6 +202,7 @@ impl SinsimApp {
                             }
                             ui.label(unit);
                         });
+                        say(ui, &at, "gnss", key);
                     }
                     changed |= field(ui, "Outages", "s", &mut a.outages);
                     say(ui, &at, "gnss", "outages");
@@ -216,7 +220,7 @@ impl SinsimApp {
                         ui.label("Aids");
                         let defaults = sinsim::fusion::FusionSettings::default();
                         let shown = sinsim::names::shown_number;
-                        for (on, label, hover, sigma, sigma_label, default) in [
+                        for (on, label, hover, sigma, sigma_label, default, key) in [
                             (
                                 &mut a.zupt,
                                 "Zero-velocity updates at rest",
@@ -225,6 +229,7 @@ impl SinsimApp {
                                 &mut a.zupt_sigma,
                                 "ZUPT σ",
                                 defaults.zupt_sigma_mps,
+                                "zupt_sigma_mps",
                             ),
                             (
                                 &mut a.nhc,
@@ -234,14 +239,17 @@ impl SinsimApp {
                                 &mut a.nhc_sigma,
                                 "NHC σ",
                                 defaults.nhc_sigma_mps,
+                                "nhc_sigma_mps",
                             ),
                         ] {
                             changed |= ui.checkbox(on, label).on_hover_text(hover).changed();
                             if *on {
                                 changed |= hinted(ui, sigma_label, "m/s", sigma, &shown(default));
+                                say(ui, &at, "fusion", key);
                             }
                         }
                         changed |= hinted(ui, "Odometer σ", "m/s", &mut a.odometer_sigma, "none");
+                        say(ui, &at, "fusion", "odometer_sigma_mps");
                         changed |= ui
                             .checkbox(&mut a.markov, "Estimate the receiver's correlated error")
                             .on_hover_text(

@@ -72,14 +72,20 @@ pub fn table_key(e: &DraftError, toml: &str) -> Option<(Option<String>, String)>
 }
 
 /// The editor's fields outside the initial state and the segments: (table, key, label).
-pub const FIELDS: [(&str, &str, &str); 9] = [
+pub const FIELDS: [(&str, &str, &str); 15] = [
     ("", "name", "Name"),
     ("", "seed", "Seed"),
     ("output", "times_s", "Table 2 times"),
     ("imu", "rate_hz", "IMU rate"),
     ("nav", "subsamples", "Sub-samples"),
     ("gnss", "rate_hz", "GNSS rate"),
+    ("gnss", "lever_arm_m", "Lever arm"),
+    ("gnss", "position_sigma_m", "Position σ"),
+    ("gnss", "velocity_sigma_mps", "Velocity σ"),
     ("gnss", "outages", "Outages"),
+    ("fusion", "zupt_sigma_mps", "ZUPT σ"),
+    ("fusion", "nhc_sigma_mps", "NHC σ"),
+    ("fusion", "odometer_sigma_mps", "Odometer σ"),
     ("alignment", "duration_s", "Alignment window"),
     ("alignment", "base_motion_m", "Base motion"),
 ];
