@@ -1266,3 +1266,35 @@ fn a_gnss_fields_message_is_at_the_field() {
     assert!(said.rect().top() >= field.bottom() - 1.0);
     assert!(h.query_by_label_contains("`position_sigma_m`").is_none());
 }
+
+/// A sensor term's message is under its row, named as the row is (Gyro scale-factor error, not
+/// `scale_ppm`).
+#[test]
+fn a_sensor_terms_message_is_under_its_row() {
+    let mut h = harness(SinsimApp::default());
+    settle(&mut h);
+    h.get_by_label("IMU errors").click();
+    h.run_steps(2);
+    for (i, v) in ["1e9", "0", "0"].iter().enumerate() {
+        h.get_all_by_label("Gyro scale-factor error")
+            .nth(i)
+            .unwrap()
+            .click();
+        h.run_steps(1);
+        h.get_all_by_label("Gyro scale-factor error")
+            .nth(i)
+            .unwrap()
+            .type_text(v);
+        h.run_steps(1);
+    }
+    h.run_steps(3);
+    let e = h.state().error.clone().expect("refused");
+    assert!(e.message().contains("`scale_ppm` = 1e9"), "{}", e.message());
+    let said = h.get_by_label_contains("Gyro scale-factor error = 1e9 is out of range");
+    let row = h
+        .get_all_by_label("Gyro scale-factor error")
+        .next()
+        .unwrap()
+        .rect();
+    assert!(said.rect().top() >= row.bottom() - 1.0);
+}

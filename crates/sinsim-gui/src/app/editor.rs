@@ -295,6 +295,11 @@ impl SinsimApp {
         let mut changed = false;
         // The preset's model once a frame, for the hints of every term of both triads.
         let model = preset_model(&self.draft.preset);
+        // A message about a term ([imu.gyro] `bias_dph` …): its table and key, shown under its row.
+        let about = self.error.as_ref().and_then(|e| {
+            let toml = self.draft.to_toml().unwrap_or_default();
+            super::messages::table_key(e, &toml).map(|(t, k)| (t, k, e.message()))
+        });
         for (name, sensor) in TRIADS {
             let title = if name == "gyro" {
                 "Gyro"
@@ -360,6 +365,23 @@ impl SinsimApp {
                                 }
                             });
                         });
+                        // This term's message, under its row, named as the row is.
+                        let table = format!("imu.{name}");
+                        if let Some((_, key, m)) = about.as_ref().filter(|(t, key, _)| {
+                            t.as_deref() == Some(table.as_str())
+                                && term.keys.iter().any(|(k, _)| k == key)
+                        }) {
+                            let words = m
+                                .replace(&format!("[{table}] "), "")
+                                .replace(&format!("`{key}`"), &text);
+                            ui.add(
+                                egui::Label::new(
+                                    egui::RichText::new(words)
+                                        .color(Color32::from_rgb(220, 50, 50)),
+                                )
+                                .wrap(),
+                            );
+                        }
                     }
                 });
         }
