@@ -111,6 +111,12 @@ impl Collector {
         [e, n]
     }
 
+    /// Keeps `planned`, the whole planned track, in the result (see [`SimResult::planned`]).
+    pub fn with_planned(mut self, planned: Series) -> Self {
+        self.r.planned = planned;
+        self
+    }
+
     /// Leaves the tallies and the smoother out (a run kept over a window only: the numbers and the
     /// smoother's curves are the whole run's).
     pub fn without_smoother(mut self) -> Self {

@@ -26,6 +26,9 @@ pub type Series = Vec<[f64; 2]>;
 pub struct SimResult {
     /// East–north track [m] from the start, one polyline per segment, with the segment's kind.
     pub track: Vec<(SegmentKind, Series)>,
+    /// The whole planned east–north track [m], drawn under the streamed one while a first run goes
+    /// (empty when not computed).
+    pub planned: Series,
     /// Segment starts on the map [m].
     pub boundaries: Series,
     /// Segment start times [s].
@@ -283,6 +286,32 @@ pub fn simulation(scenario: Scenario) -> Stepper<SimResult> {
     stepped_run(scenario, None, None)
 }
 
+/// The most integration steps the planned track may cost (ship-24h takes 4.4e6, about 1.5 s on a
+/// worker thread before the run starts): beyond, the plan (a long fast sway) is not flown twice.
+const MAX_PLANNED_STEPS: f64 = 5e6;
+
+/// The plan of `run` flown at about [`POINTS`] samples (the exact truth, thinned), as east–north
+/// points from the start: the map of the whole route before the run has streamed it.
+fn planned_track(run: &sinsim::sim::Run) -> Series {
+    let plan = run.plan();
+    let d = plan.duration();
+    if d.is_nan()
+        || d <= 0.0
+        || sinsim::trajectory::quadrature_steps(&plan.phases) > MAX_PLANNED_STEPS
+    {
+        return Vec::new();
+    }
+    let origin = run.initial_truth().position();
+    let rate = (POINTS as f64 / d).min(run.rate_hz());
+    let mut out = Vec::with_capacity(POINTS as usize + 1);
+    for s in sinsim::trajectory::TruthGenerator::new(plan, rate) {
+        let Ok(s) = s else { break };
+        let [e, n, _] = origin.enu_to(&s.truth.position());
+        out.push([e, n]);
+    }
+    out
+}
+
 /// What a running simulation has drawn so far: its points up to now, refreshed every twentieth of the
 /// run, so that a long run fills the plots as it streams.
 pub type Partial = Arc<std::sync::Mutex<Option<Arc<SimResult>>>>;
@@ -312,6 +341,11 @@ fn stepped_run(
         if state.is_none() {
             match Simulation::new(&scenario).run() {
                 Ok(run) => {
+                    let planned = if partial.is_some() && window.is_none() {
+                        planned_track(&run)
+                    } else {
+                        Vec::new()
+                    };
                     let n = run.sample_count();
                     let (every, last) = match window {
                         None => ((n / POINTS).max(1), n),
@@ -322,7 +356,8 @@ fn stepped_run(
                         }
                     };
                     let mut run = run;
-                    let mut c = Collector::new(&mut run, &scenario, every, window.is_none());
+                    let mut c = Collector::new(&mut run, &scenario, every, window.is_none())
+                        .with_planned(planned);
                     if window.is_some() {
                         c = c.without_smoother();
                     }

@@ -1068,8 +1068,8 @@ fn a_flat_height_gets_a_readable_axis() {
 }
 
 /// A long run fills the plots as it streams (ship-24h showed "simulating…" on every tab for minutes):
-/// before it ends, the window shows the points streamed so far with the share done, and *Cancel*
-/// stops it. The Monte Carlo, which had a progress bar and no Cancel, stops on *Cancel Monte Carlo*.
+/// before it ends, the window shows the whole planned route and the points streamed so far with the
+/// share done, and *Cancel* stops it. The Monte Carlo, which had a progress bar and no Cancel, stops on *Cancel Monte Carlo*.
 #[test]
 fn a_long_run_streams_into_the_plots_and_cancels() {
     let text = sinsim_gui::examples::example("ship-24h").unwrap();
@@ -1092,6 +1092,21 @@ fn a_long_run_streams_into_the_plots_and_cancels() {
     assert!(partial.height.len() > 2);
     let t_end = partial.height.last().unwrap()[0];
     assert!(t_end > 0.0 && t_end < 86_400.0, "streamed up to {t_end} s");
+    // The whole planned route is on the map already, reaching far beyond what has streamed.
+    let far = |pts: &[[f64; 2]]| pts.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+    let streamed: Vec<[f64; 2]> = partial.track.iter().flat_map(|(_, s)| s.clone()).collect();
+    assert!(
+        partial.planned.len() > 1000,
+        "{} planned points",
+        partial.planned.len()
+    );
+    assert!(
+        far(&partial.planned) > 2.0 * far(&streamed),
+        "{} vs {}",
+        far(&partial.planned),
+        far(&streamed)
+    );
+    h.get_by_label("planned route");
     h.run_steps(1);
     h.get_by_label_contains("simulating:");
     h.get_by_label("Cancel").click();

@@ -435,6 +435,9 @@ impl SinsimApp {
                 if self.selected.is_some() {
                     items.push(("selected segment", SELECTED, false));
                 }
+                if self.result.is_none() && !r.planned.is_empty() {
+                    items.push(("planned route", Color32::from_gray(110), false));
+                }
                 key(ui, &items);
                 plot("map")
                     .data_aspect(1.0)
@@ -442,6 +445,14 @@ impl SinsimApp {
                     .x_axis_label("east [m]")
                     .y_axis_label("north [m]")
                     .show(ui, |p| {
+                        // The whole route, under what has streamed of it so far.
+                        if !r.planned.is_empty() {
+                            p.line(
+                                Line::new("", PlotPoints::from(r.planned.clone()))
+                                    .color(Color32::from_gray(110))
+                                    .width(1.0),
+                            );
+                        }
                         let mut shown = std::collections::BTreeSet::new();
                         for (kind, s) in &r.track {
                             let name = if shown.insert(*kind) { kind.name() } else { "" };
