@@ -1,7 +1,7 @@
 //! The GNSS/INS tab: the filter's (and the smoother's) errors with ±3σ, outages shaded and drawn, its
 //! numbers from the run's tallies, and the Monte Carlo's NEES.
 
-use super::plots::{clamp_time, inside, key, timed, AXES, KEY_PX};
+use super::plot_kit::{clamp_time, inside, key, timed, AXES, KEY_PX};
 use crate::jobs::{Series, SimResult};
 use egui::Color32;
 use egui_plot::{Line, LineStyle, PlotPoints};
