@@ -24,6 +24,14 @@ pub fn check(path: &Path) -> Result<(), Failure> {
         rate,
         plan.distance() / 1000.0
     );
+    if let Some(t) = scenario.start_utc {
+        let (week, tow) = t.gps_week_tow(0.0);
+        say!(
+            "starts {} (GPS week {week}, time of week {tow} s; GPS − UTC {} s)",
+            t.utc_text(0.0),
+            t.gps_minus_utc_s()
+        );
+    }
     say!(
         "{:>4}  {:<10} {:>9} {:>9}  {:>17}  {:>19}  {:>19}  notes",
         "#",

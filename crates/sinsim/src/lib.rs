@@ -63,6 +63,7 @@ pub mod records;
 pub mod report;
 pub mod scenario;
 pub mod sim;
+pub mod time;
 pub mod trajectory;
 pub mod validation;
 

@@ -1005,3 +1005,68 @@ fn computing_commands_stop_on_a_signal_and_leave_nothing() {
     assert!(!out.exists(), "the output directory is left");
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `start_utc` (the UTC instant of t = 0): `check` prints it with GPS time, `run` writes it into
+/// summary.json (2026-03-01T06:00:00Z is GPS week 2408, 21 618 s: worked in `time.rs`'s test), and a
+/// time without its Z, or not a time, is refused with its line and what is allowed.
+#[test]
+fn start_utc_is_read_checked_and_reported() {
+    let dir = tmp("start-utc");
+    let body =
+        "[initial]\nlat_deg = 30\nlon_deg = 100\n[[segment]]\nkind = \"static\"\nduration_s = 2\n";
+    let good = dir.join("good.toml");
+    fs::write(
+        &good,
+        format!("start_utc = \"2026-03-01T06:00:00Z\"\n{body}"),
+    )
+    .unwrap();
+    let o = sinsim(&["check", good.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains(
+            "starts 2026-03-01T06:00:00Z (GPS week 2408, time of week 21618 s; GPS − UTC 18 s)"
+        ),
+        "{out}"
+    );
+    let run = dir.join("run");
+    let o = sinsim(&[
+        "run",
+        good.to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["start"]["utc"], "2026-03-01T06:00:00Z");
+    assert_eq!(summary["start"]["gps_week"], 2408);
+    assert_eq!(summary["start"]["gps_tow_s"], 21618.0);
+    for (value, says) in [
+        ("\"2026-03-01 06:00\"", "does not end in Z"),
+        ("\"2026-02-30T00:00:00Z\"", "is not a valid time"),
+        ("5", "must be a string"),
+    ] {
+        let bad = dir.join("bad.toml");
+        fs::write(&bad, format!("name = \"x\"\nstart_utc = {value}\n{body}")).unwrap();
+        let o = sinsim(&["check", bad.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{value}: {err}");
+        assert!(
+            err.contains("bad.toml:2") && err.contains(says),
+            "{value}: {err}"
+        );
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}

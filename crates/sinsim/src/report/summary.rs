@@ -88,6 +88,15 @@ struct SegmentJson {
     distance_m: f64,
 }
 
+/// `start` of `summary.json`: t = 0 in UTC and in GPS time.
+#[derive(Serialize)]
+struct StartJson {
+    utc: String,
+    gps_week: u32,
+    gps_tow_s: f64,
+    gps_minus_utc_s: f64,
+}
+
 #[derive(Serialize)]
 struct ImuErrorsJson {
     preset: &'static str,
@@ -120,6 +129,9 @@ pub struct Summary {
     name: String,
     scenario: String,
     seed: u64,
+    /// The UTC instant of t = 0 and GPS time then, with `start_utc`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    start: Option<StartJson>,
     duration_s: f64,
     samples: u64,
     segments: usize,
@@ -183,6 +195,15 @@ impl Summary {
             name: s.name.clone(),
             scenario: s.origin.clone(),
             seed: i.seed,
+            start: s.start_utc.map(|t| {
+                let (week, tow) = t.gps_week_tow(0.0);
+                StartJson {
+                    utc: t.utc_text(0.0),
+                    gps_week: week,
+                    gps_tow_s: tow,
+                    gps_minus_utc_s: t.gps_minus_utc_s(),
+                }
+            }),
             duration_s: i.run.last_truth.t,
             samples: i.run.samples,
             segments: i.plan.segments.len(),

@@ -100,6 +100,9 @@ pub struct Scenario {
     pub description: Option<String>,
     /// Seed for the noise of later stages (`seed`; default 0).
     pub seed: u64,
+    /// The UTC instant of t = 0 (`start_utc`), for GNSS time, the magnetic model's date and message
+    /// time stamps; `None` leaves the run without a calendar.
+    pub start_utc: Option<crate::time::StartTime>,
     /// The initial state (`[initial]`).
     pub initial: InitialState,
     /// IMU settings (`[imu]`).
@@ -137,6 +140,7 @@ impl Scenario {
                 name: name.to_string(),
                 description: None,
                 seed: 0,
+                start_utc: None,
                 initial,
                 imu: ImuSettings::default(),
                 nav: NavSettings::default(),

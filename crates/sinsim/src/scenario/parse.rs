@@ -454,7 +454,15 @@ impl Scenario {
                 Some(a)
             }
         };
+        let start_utc = match &raw.start_utc {
+            None => None,
+            Some(t) => Some(
+                crate::time::StartTime::parse(t.get_ref())
+                    .map_err(|m| ctx.err(line_of(t.span().start), None, m))?,
+            ),
+        };
         let scenario = Scenario {
+            start_utc,
             nav,
             motion,
             gnss,

@@ -22,6 +22,8 @@ pub(super) struct RawScenario {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) seed: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) start_utc: Option<Spanned<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) initial: Option<RawInitial>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) imu: Option<RawImu>,
@@ -271,6 +273,7 @@ impl Scenario {
             name: Some(self.name.clone()),
             description: self.description.clone(),
             seed: Some(self.seed),
+            start_utc: self.start_utc.map(|t| Spanned::new(0..0, t.utc_text(0.0))),
             initial: Some(RawInitial {
                 lat_deg: Some(i.lat_deg),
                 lon_deg: Some(i.lon_deg),
