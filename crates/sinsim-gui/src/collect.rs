@@ -146,16 +146,15 @@ impl Collector {
         let r = &mut self.r;
         if let Some(f) = r.fused.as_mut() {
             f.fixes += u64::from(step.fix().is_some());
-            if let Some(fu) = step.fused() {
-                let fe = NavError::new(&fu.nav, &fu.truth);
+            let fused = step.fused().map(|fu| NavError::new(&fu.nav, &fu.truth));
+            if let Some(fe) = fused {
                 f.numbers.end_horizontal_m = Some(fe.horizontal);
                 if let Some(t) = f.table.as_mut() {
                     t.record(fe.t, fe);
                     t.last = fe;
                 }
             }
-            if let (Some(_), Some(e), Some(fu)) = (kept.update, kept.error, step.fused()) {
-                let fe = NavError::new(&fu.nav, &fu.truth);
+            if let (Some(_), Some(e), Some(fe)) = (kept.update, kept.error, fused) {
                 let sg = run.fusion_sigma().expect("a run with fusion");
                 f.filter.push(&fe, &sg);
                 f.inertial_horizontal.push([fe.t, e.horizontal]);

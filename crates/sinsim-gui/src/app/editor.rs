@@ -1,6 +1,9 @@
 //! The scenario editor: name, seed, initial state, IMU errors, navigation settings, every field as typed.
 
 use super::messages::say;
+
+/// An error's table (when known), key and message.
+type TableKeyMessage = (Option<String>, String, String);
 use super::{field, hinted, SinsimApp};
 use crate::draft::INITIAL;
 use crate::sensor_draft::{label, preset_hints, preset_model, TRIADS};
@@ -15,11 +18,19 @@ impl SinsimApp {
     /// The editor; returns whether anything changed.
     pub(super) fn editor(&mut self, ui: &mut egui::Ui) -> bool {
         let mut changed = false;
-        // A message about one of the other sections' fields, shown at that field.
-        let at = self.error.as_ref().and_then(|e| {
-            let toml = self.draft.to_toml().unwrap_or_default();
-            super::messages::at_field(e, &toml)
-        });
+        // The error's table and key, from the draft's TOML written once a frame: for a message about
+        // one of the other sections' fields (shown at that field) and about a sensor term.
+        let toml = self
+            .error
+            .as_ref()
+            .map(|_| self.draft.to_toml().unwrap_or_default());
+        let (at, about) = match (&self.error, &toml) {
+            (Some(e), Some(toml)) => (
+                super::messages::at_field(e, toml),
+                super::messages::table_key(e, toml).map(|(t, k)| (t, k, e.message())),
+            ),
+            _ => (None, None),
+        };
         // The banner's line is always there, so the fields below do not move when it comes and goes.
         match &self.error {
             Some(e) => {
@@ -74,13 +85,7 @@ impl SinsimApp {
                     changed |= field(ui, label, unit, text);
                     // The message under the field it is about, in the editor's words, whole.
                     if let Some((_, m)) = at.as_ref().filter(|(key, _)| *key == Some(k)) {
-                        ui.add(
-                            egui::Label::new(
-                                egui::RichText::new(super::messages::in_words(m, None))
-                                    .color(Color32::from_rgb(220, 50, 50)),
-                            )
-                            .wrap(),
-                        );
+                        super::messages::show(ui, &super::messages::in_words(m, None));
                     }
                 }
             });
@@ -105,7 +110,7 @@ impl SinsimApp {
                     "Body axes: x right, y forward, z up. Grey values are the preset's; type to \
                      override a term (all its values), empty it to take the preset's again.",
                 );
-                changed |= self.sensor_terms(ui);
+                changed |= self.sensor_terms(ui, &about);
             });
         egui::CollapsingHeader::new("Navigation")
             .default_open(false)
@@ -291,15 +296,12 @@ impl SinsimApp {
 
     /// Every error term of both triads: a row per term with its unit (any of the term's keys) and its
     /// values, the preset's shown in the empty fields.
-    fn sensor_terms(&mut self, ui: &mut egui::Ui) -> bool {
+    /// `about`: the error's table, key and message, shown under the term's row it is about
+    /// (`[imu.gyro] `bias_dph` …`).
+    fn sensor_terms(&mut self, ui: &mut egui::Ui, about: &Option<TableKeyMessage>) -> bool {
         let mut changed = false;
         // The preset's model once a frame, for the hints of every term of both triads.
         let model = preset_model(&self.draft.preset);
-        // A message about a term ([imu.gyro] `bias_dph` …): its table and key, shown under its row.
-        let about = self.error.as_ref().and_then(|e| {
-            let toml = self.draft.to_toml().unwrap_or_default();
-            super::messages::table_key(e, &toml).map(|(t, k)| (t, k, e.message()))
-        });
         for (name, sensor) in TRIADS {
             let title = if name == "gyro" {
                 "Gyro"
@@ -374,13 +376,7 @@ impl SinsimApp {
                             let words = m
                                 .replace(&format!("[{table}] "), "")
                                 .replace(&format!("`{key}`"), &text);
-                            ui.add(
-                                egui::Label::new(
-                                    egui::RichText::new(words)
-                                        .color(Color32::from_rgb(220, 50, 50)),
-                                )
-                                .wrap(),
-                            );
+                            super::messages::show(ui, &words);
                         }
                     }
                 });

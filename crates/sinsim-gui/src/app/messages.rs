@@ -120,15 +120,18 @@ pub fn at_field(e: &DraftError, toml: &str) -> Option<AtField> {
     })
 }
 
+/// A validation message in red, wrapped to the panel (whole, never cut).
+pub fn show(ui: &mut egui::Ui, text: &str) {
+    ui.add(
+        egui::Label::new(egui::RichText::new(text).color(egui::Color32::from_rgb(220, 50, 50)))
+            .wrap(),
+    );
+}
+
 /// Shows `at`'s message under the field `table`/`key` when it is about it.
 pub fn say(ui: &mut egui::Ui, at: &Option<AtField>, table: &str, key: &str) {
     if let Some(a) = at.as_ref().filter(|a| a.table == table && a.key == key) {
-        ui.add(
-            egui::Label::new(
-                egui::RichText::new(&a.text).color(egui::Color32::from_rgb(220, 50, 50)),
-            )
-            .wrap(),
-        );
+        show(ui, &a.text);
     }
 }
 

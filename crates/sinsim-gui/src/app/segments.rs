@@ -108,10 +108,7 @@ impl SinsimApp {
                     if bad == Some(i + 1) {
                         if let Some(e) = &self.error {
                             let words = super::messages::in_words(&e.message(), Some(&s.kind));
-                            ui.add(
-                                egui::Label::new(RichText::new(format!("    {words}")).color(RED))
-                                    .wrap(),
-                            );
+                            super::messages::show(ui, &format!("    {words}"));
                         }
                     }
                 }
@@ -196,7 +193,7 @@ impl SinsimApp {
                 changed |= field(ui, p.label, p.unit, text);
             }
             if let Some((_, m)) = message.as_ref().filter(|(k, _)| *k == Some(p.key)) {
-                ui.add(egui::Label::new(RichText::new(m).color(RED)).wrap());
+                super::messages::show(ui, m);
                 said = true;
             }
         }
@@ -204,7 +201,7 @@ impl SinsimApp {
             changed |= turn_by(ui, seg, info.as_ref(), &mut self.turn_by);
         }
         if let (Some((_, m)), false) = (&message, said) {
-            ui.add(egui::Label::new(RichText::new(m).color(RED)).wrap());
+            super::messages::show(ui, m);
         }
         changed
     }
