@@ -333,20 +333,13 @@ fn protocol_run(s: &Scenario, seed: u64) -> Result<ProtocolRun, Failure> {
             let e = NavError::new(&f.nav, &f.truth);
             let sigma = filter
                 .wants_sigma(f.nav.t, dt)
-                .then(|| {
-                    run.fusion_sigma()
-                        .map(|s| s.position[0].hypot(s.position[1]))
-                })
+                .then(|| run.fusion_sigma().map(|s| s.horizontal()))
                 .flatten();
             filter.record(&e, sigma);
             k += 1;
             if k.is_multiple_of(every) {
                 let sg = run.fusion_sigma().expect("fusion");
-                curve.push((
-                    f.nav.t,
-                    e.horizontal,
-                    3.0 * sg.position[0].hypot(sg.position[1]),
-                ));
+                curve.push((f.nav.t, e.horizontal, 3.0 * sg.horizontal()));
                 run.fusion_mark_output(f.truth);
             }
         }
@@ -355,7 +348,7 @@ fn protocol_run(s: &Scenario, seed: u64) -> Result<ProtocolRun, Failure> {
     for r in run.fusion_smooth() {
         let e = NavError::new(&r.nav, &r.truth);
         let sg = sigma_of(&r.p, &r.nav);
-        smoother.record(&e, Some(sg.position[0].hypot(sg.position[1])));
+        smoother.record(&e, Some(sg.horizontal()));
     }
     Ok((filter.drifts, smoother.drifts, fixes, curve))
 }

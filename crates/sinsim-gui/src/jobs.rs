@@ -186,8 +186,7 @@ impl ErrorCurves {
     pub fn push(&mut self, e: &sinsim::NavError, sigma: &sinsim::fusion::FusedSigma) {
         let t = e.t;
         self.horizontal.push([t, e.horizontal]);
-        self.horizontal_3s
-            .push([t, 3.0 * sigma.position[0].hypot(sigma.position[1])]);
+        self.horizontal_3s.push([t, 3.0 * sigma.horizontal()]);
         self.vertical.push([t, e.position[2]]);
         self.vertical_3s.push([t, 3.0 * sigma.position[2]]);
         self.yaw.push([t, e.attitude[2].to_degrees()]);

@@ -166,7 +166,7 @@ fn filter_and_smoother(s: &Scenario, seed: u64) -> Vec<(f64, f64, f64, f64, f64,
                 next += 1.0;
                 let e = NavError::new(&f.nav, &f.truth);
                 let sg = run.fusion_sigma().unwrap();
-                filtered.push((f.nav.t, e.horizontal, sg.position[0].hypot(sg.position[1])));
+                filtered.push((f.nav.t, e.horizontal, sg.horizontal()));
                 run.fusion_mark_output(f.truth);
             }
         }
@@ -181,14 +181,7 @@ fn filter_and_smoother(s: &Scenario, seed: u64) -> Vec<(f64, f64, f64, f64, f64,
             let e = NavError::new(&r.nav, &r.truth);
             let sg = sinsim::fusion::sigma_of(&r.p, &r.nav);
             let nees = sinsim::fusion::nees_of(&r.p, &e);
-            (
-                f.0,
-                f.1,
-                f.2,
-                e.horizontal,
-                sg.position[0].hypot(sg.position[1]),
-                nees,
-            )
+            (f.0, f.1, f.2, e.horizontal, sg.horizontal(), nees)
         })
         .collect()
 }
@@ -414,7 +407,7 @@ fn outage_drift(s: &Scenario, seed: u64) -> (f64, f64) {
                 let e = NavError::new(&f.nav, &f.truth);
                 let sg = run.fusion_sigma().unwrap();
                 max = max.max(e.horizontal);
-                worst = worst.max(e.horizontal / sg.position[0].hypot(sg.position[1]));
+                worst = worst.max(e.horizontal / sg.horizontal());
             }
         }
     }

@@ -34,6 +34,14 @@ pub struct FusedSigma {
     pub position: [f64; 3],
 }
 
+impl FusedSigma {
+    /// The horizontal position σ, √(σ_E² + σ_N²) [m]: what the tallies, the figures and the tables
+    /// compare a horizontal error with.
+    pub fn horizontal(&self) -> f64 {
+        self.position[0].hypot(self.position[1])
+    }
+}
+
 /// The filter's estimates of the sensor errors at one instant (body axes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SensorEstimates {

@@ -316,7 +316,7 @@ fn fuse_into(
             let s: FusedSigma = filter.sigma();
             w.row(&masked(fused_error_row(&e, &s), &mask))?;
             tally.record(&e, None);
-            outage_tally.record(&e, Some(s.position[0].hypot(s.position[1])));
+            outage_tally.record(&e, Some(s.horizontal()));
             compared += 1;
             // 3000 to 6000 points per curve for a file of unknown length: every row until 6000 points,
             // then every other point kept and rows taken at twice the stride, and so on.

@@ -73,8 +73,7 @@ impl Curves {
     pub(super) fn add_parts(&mut self, e: &NavError, s: &FusedSigma, yaw: bool) {
         let t = e.t;
         self.horizontal.push((t, e.horizontal));
-        self.horizontal_3s
-            .push((t, 3.0 * s.position[0].hypot(s.position[1])));
+        self.horizontal_3s.push((t, 3.0 * s.horizontal()));
         self.vertical.push((t, e.position[2]));
         self.vertical_3s.push((t, 3.0 * s.position[2]));
         if yaw {

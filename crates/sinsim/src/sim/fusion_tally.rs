@@ -190,7 +190,7 @@ impl RunTallies {
         let e = NavError::new(&f.nav, &f.truth);
         let sigma = self.filter.wants_sigma(f.nav.t, self.update_dt).then(|| {
             let s = run.fusion_sigma().expect("a run with a filter");
-            s.position[0].hypot(s.position[1])
+            s.horizontal()
         });
         self.filter.record(&e, sigma);
         let stored = step.update.is_some() && self.k_update.is_multiple_of(self.row_every);
@@ -211,7 +211,7 @@ impl RunTallies {
         if let Some(d) = self.filter.drifts.last_mut() {
             if d.end_sigma_horizontal_m.is_nan() {
                 let sigma = run.fusion_sigma().expect("a run with a filter");
-                d.end_sigma_horizontal_m = sigma.position[0].hypot(sigma.position[1]);
+                d.end_sigma_horizontal_m = sigma.horizontal();
             }
         }
         let rows = run.fusion_smooth();
@@ -223,7 +223,7 @@ impl RunTallies {
         for (r, _) in rows.iter().zip(&self.stored).filter(|(_, s)| **s) {
             let e = NavError::new(&r.nav, &r.truth);
             let sigma = crate::fusion::sigma_of(&r.p, &r.nav);
-            smoother.record(&e, Some(sigma.position[0].hypot(sigma.position[1])));
+            smoother.record(&e, Some(sigma.horizontal()));
         }
         let epochs = rows.into_iter().zip(self.stored).collect();
         (self.filter, Some((smoother, epochs)))
